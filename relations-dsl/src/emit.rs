@@ -1,0 +1,347 @@
+//! Rust code for a compiled form: one `impl RelationForm<M>` of straight-line `f64` code.
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::ast::Cmp;
+use crate::compiled::{Compiled, Roots};
+use crate::ir::{Bound, Measure};
+use crate::program::{Input, Op, Reg};
+use crate::spec::{Feature, Motion, OpCounts, Sense, Side};
+
+fn float(v: f64) -> TokenStream {
+    if v.is_nan() {
+        return quote!(f64::NAN);
+    }
+    if v.is_infinite() {
+        return if v > 0.0 {
+            quote!(f64::INFINITY)
+        } else {
+            quote!(f64::NEG_INFINITY)
+        };
+    }
+    let lit = Literal::f64_suffixed(v.abs());
+    if v < 0.0 {
+        quote!((-#lit))
+    } else {
+        quote!(#lit)
+    }
+}
+
+fn reg(r: Reg) -> Ident {
+    format_ident!("t{}", r)
+}
+
+struct Body {
+    statements: TokenStream,
+    results: Vec<TokenStream>,
+}
+
+fn body(c: &Compiled, roots: &[Reg]) -> Body {
+    let p = &c.program;
+    let live = p.reachable(roots);
+    let mut uses_subject = false;
+    let mut uses_reference = false;
+    let mut uses_branch = false;
+    let operand = |r: Reg| -> TokenStream {
+        match p.as_constant(r) {
+            Some(v) => float(v),
+            None => {
+                let id = reg(r);
+                quote!(#id)
+            }
+        }
+    };
+    let mut stmts = Vec::new();
+    for &r in &live {
+        let value = match p.ops[r as usize] {
+            Op::Const(_) => continue,
+            Op::Input(input) => match input {
+                Input::Subject(k) => {
+                    uses_subject = true;
+                    quote!(sc[#k])
+                }
+                Input::Reference(k) => {
+                    uses_reference = true;
+                    quote!(rc[#k])
+                }
+                Input::Param(k) => quote!(p[#k]),
+                Input::Branch => {
+                    uses_branch = true;
+                    quote!(zb)
+                }
+                Input::TwistSubject(k) => quote!(vs[#k]),
+                Input::TwistReference(k) => quote!(vr[#k]),
+            },
+            Op::Add(a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a + #b)
+            }
+            Op::Sub(a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a - #b)
+            }
+            Op::Mul(a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a * #b)
+            }
+            Op::Neg(a) => {
+                let a = operand(a);
+                quote!(-#a)
+            }
+            Op::Recip(a) => {
+                let a = operand(a);
+                quote!(1.0 / #a)
+            }
+            Op::Sqrt(a) => {
+                let a = operand(a);
+                quote!(#a.sqrt())
+            }
+            Op::Atan2(a, b) => {
+                let (a, b) = (operand(a), operand(b));
+                quote!(#a.atan2(#b))
+            }
+            Op::Sin(a) => {
+                let a = operand(a);
+                quote!(#a.sin())
+            }
+            Op::Cos(a) => {
+                let a = operand(a);
+                quote!(#a.cos())
+            }
+        };
+        let id = reg(r);
+        stmts.push(quote!(let #id: f64 = #value;));
+    }
+    let mut prelude = TokenStream::new();
+    if uses_subject {
+        prelude.extend(quote!(let sc = s.coefficients();));
+    }
+    if uses_reference {
+        prelude.extend(quote!(let rc = r.coefficients();));
+    }
+    if uses_branch {
+        prelude.extend(quote!(let zb: f64 = z.value();));
+    }
+    Body {
+        statements: quote!(#prelude #(#stmts)*),
+        results: roots.iter().map(|&r| operand(r)).collect(),
+    }
+}
+
+fn matrix(results: &[TokenStream], m: usize) -> TokenStream {
+    // nalgebra's array constructor takes columns.
+    let columns = (0..6).map(|k| {
+        let col = (0..m).map(|i| &results[i * 6 + k]);
+        quote!([#(#col),*])
+    });
+    quote!(::relations::nalgebra::SMatrix::<f64, #m, 6>::from([#(#columns),*]))
+}
+
+fn counts(c: OpCounts) -> TokenStream {
+    let OpCounts {
+        add,
+        mul,
+        div_sqrt,
+        trig,
+    } = c;
+    quote!(::relations::OpCounts { add: #add, mul: #mul, div_sqrt: #div_sqrt, trig: #trig })
+}
+
+fn sense(s: Sense) -> TokenStream {
+    match s {
+        Sense::Equality => quote!(::relations::Sense::Equality),
+        Sense::Inequality => quote!(::relations::Sense::Inequality),
+    }
+}
+
+fn kind(k: crate::kind::Kind) -> (TokenStream, TokenStream) {
+    let id = Ident::new(k.name(), Span::call_site());
+    (
+        quote!(::relations::primitive::#id),
+        quote!(::relations::Kind::#id),
+    )
+}
+
+fn completion(c: &Compiled, s: Sense) -> TokenStream {
+    let Some(pred) = c.ir.completions.iter().find(|p| p.sense == s) else {
+        return quote!(None);
+    };
+    let atoms = pred.atoms.iter().map(|a| {
+        let lhs = match a.measure {
+            Measure::Norm(lo, hi) => {
+                let squares = (lo..hi).map(|i| quote!(x[#i] * x[#i]));
+                quote!((0.0 #(+ #squares)*).sqrt())
+            }
+            Measure::Component(i) => quote!(x[#i]),
+        };
+        let rhs = match a.bound {
+            Bound::Const(v) => float(v),
+            Bound::Param(k) => quote!(p[#k]),
+        };
+        match a.cmp {
+            Cmp::Lt => quote!(#lhs < #rhs),
+            Cmp::Le => quote!(#lhs <= #rhs),
+            Cmp::Gt => quote!(#lhs > #rhs),
+            Cmp::Ge => quote!(#lhs >= #rhs),
+        }
+    });
+    quote!(Some(true #(&& #atoms)*))
+}
+
+/// The `impl RelationForm<M> for #name` block of a compiled form.
+pub fn emit(c: &Compiled, name: &Ident, include_path: &str) -> TokenStream {
+    let ir = &c.ir;
+    let m = ir.dim();
+    let np = ir.params.len();
+    let (subject_ty, subject_kind) = kind(ir.subject.1);
+    let (reference_ty, reference_kind) = kind(ir.reference.1);
+    let form_name = &ir.name;
+    let doc = ir.docs.join("\n");
+    let rank = ir.rank.0;
+    let senses = ir.senses.iter().map(|&s| sense(s));
+    let branch = match &ir.branch {
+        Some(b) => quote!(Some(#b)),
+        None => quote!(None),
+    };
+    let params = ir.params.iter().map(|p| {
+        let (n, q) = (&p.name, p.dimension.name());
+        let default = match p.default {
+            Some(v) => {
+                let v = float(v);
+                quote!(Some(#v))
+            }
+            None => quote!(None),
+        };
+        quote!(::relations::ParamSpec { name: #n, quantity: #q, default: #default })
+    });
+    let preserved = ir.preserves.iter().map(|g| {
+        let motion = match g.motion {
+            Motion::Translate => quote!(Translate),
+            Motion::Rotate => quote!(Rotate),
+        };
+        let feature = match g.feature {
+            Feature::All => quote!(All),
+            Feature::Axis => quote!(Axis),
+            Feature::Plane => quote!(Plane),
+        };
+        let side = match g.operand {
+            Side::Subject => quote!(Subject),
+            Side::Reference => quote!(Reference),
+        };
+        let text = &g.text;
+        quote!(::relations::GeneratorSpec {
+            motion: ::relations::Motion::#motion,
+            feature: ::relations::Feature::#feature,
+            operand: ::relations::Side::#side,
+            text: #text,
+        })
+    });
+    let labels = ir.output.iter().map(|c| &c.label);
+    let predicates = ir.completions.iter().map(|p| {
+        let s = sense(p.sense);
+        let t = &p.text;
+        quote!((#s, #t))
+    });
+    let roots = &c.roots;
+    let js = Roots::flat(&roots.jac_subject);
+    let jr = Roots::flat(&roots.jac_reference);
+    let mut jac = js.clone();
+    jac.extend(&jr);
+    let ops_eval = counts(c.program.counts(&roots.value));
+    let ops_jac = counts(c.program.counts(&jac));
+    let ops_curv = counts(c.program.counts(&roots.curvature));
+    let ops_all = counts(c.program.counts(&roots.all()));
+
+    let eval = body(c, &roots.value);
+    let (eval_stmts, eval_res) = (&eval.statements, &eval.results);
+    let jsb = body(c, &js);
+    let (js_stmts, js_mat) = (&jsb.statements, matrix(&jsb.results, m));
+    let jrb = body(c, &jr);
+    let (jr_stmts, jr_mat) = (&jrb.statements, matrix(&jrb.results, m));
+    let curv = body(c, &roots.curvature);
+    let (curv_stmts, curv_res) = (&curv.statements, &curv.results);
+    let all = body(c, &roots.all());
+    let all_stmts = &all.statements;
+    let all_value = &all.results[..m];
+    let all_js = matrix(&all.results[m..m + 6 * m], m);
+    let all_jr = matrix(&all.results[m + 6 * m..m + 12 * m], m);
+    let all_curv = &all.results[m + 12 * m..];
+    let complete_eq = completion(c, Sense::Equality);
+    let complete_in = completion(c, Sense::Inequality);
+    let sig = quote!(s: &Self::Subject, r: &Self::Reference, z: ::relations::Sign, p: &[f64; #np]);
+    let twists = quote!(vs: &::relations::Twist, vr: &::relations::Twist);
+    quote! {
+        impl ::relations::RelationForm<#m> for #name {
+            type Subject = #subject_ty;
+            type Reference = #reference_ty;
+            type Params = [f64; #np];
+            const NAME: &'static str = #form_name;
+            const DOC: &'static str = #doc;
+            const RANK: usize = #rank;
+            const SUBJECT_KIND: ::relations::Kind = #subject_kind;
+            const REFERENCE_KIND: ::relations::Kind = #reference_kind;
+            const SENSES: &'static [::relations::Sense] = &[#(#senses),*];
+            const BRANCH: Option<&'static str> = #branch;
+            const PARAMS: &'static [::relations::ParamSpec] = &[#(#params),*];
+            const PRESERVED: &'static [::relations::GeneratorSpec] = &[#(#preserved),*];
+            const LABELS: [&'static str; #m] = [#(#labels),*];
+            const PREDICATES: &'static [(::relations::Sense, &'static str)] = &[#(#predicates),*];
+            const SOURCE: &'static str = include_str!(#include_path);
+            const OPS: ::relations::FormOps = ::relations::FormOps {
+                eval: #ops_eval,
+                jacobians: #ops_jac,
+                curvature: #ops_curv,
+                evaluate: #ops_all,
+            };
+
+            #[inline]
+            fn eval(#sig) -> ::relations::nalgebra::SVector<f64, #m> {
+                let _ = (s, r, z, p);
+                #eval_stmts
+                ::relations::nalgebra::SVector::<f64, #m>::from([#(#eval_res),*])
+            }
+
+            #[inline]
+            fn jac_subject(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+                let _ = (s, r, z, p);
+                #js_stmts
+                #js_mat
+            }
+
+            #[inline]
+            fn jac_reference(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+                let _ = (s, r, z, p);
+                #jr_stmts
+                #jr_mat
+            }
+
+            #[inline]
+            fn curvature(#sig, #twists) -> ::relations::nalgebra::SVector<f64, #m> {
+                let _ = (s, r, z, p, vs, vr);
+                #curv_stmts
+                ::relations::nalgebra::SVector::<f64, #m>::from([#(#curv_res),*])
+            }
+
+            #[inline]
+            fn evaluate(#sig, #twists) -> ::relations::Evaluation<#m> {
+                let _ = (s, r, z, p, vs, vr);
+                #all_stmts
+                ::relations::Evaluation {
+                    value: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_value),*]),
+                    jac_subject: #all_js,
+                    jac_reference: #all_jr,
+                    curvature: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_curv),*]),
+                }
+            }
+
+            fn complete(x: &::relations::nalgebra::SVector<f64, #m>, p: &[f64; #np], sense: ::relations::Sense) -> Option<bool> {
+                let _ = (x, p);
+                match sense {
+                    ::relations::Sense::Equality => #complete_eq,
+                    ::relations::Sense::Inequality => #complete_in,
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,81 @@
+//! The relation compiler: `.rel` source → checked IR → symbolic CGA G(4,1) → symbolic
+//! Jacobians and curvature → common-subexpression-eliminated straight-line program → Rust.
+//!
+//! This crate is a plain library so every stage is testable without a proc-macro; the
+//! `taskmap-macros` crate is a thin shim over [`expand`].
+//!
+//! ```
+//! let source = r#"
+//! /// Signed distance of a point above a plane.
+//! form gap(S: Point, R: Plane) {
+//!     output x = [point(S) | unit(plane(R))];
+//!     sense equality;
+//!     rank 1;
+//!     preserves translate(plane(R)), rotate(all);
+//!     complete |x[0]| < 1 mm;
+//! }"#;
+//! let compiled = relations_dsl::compile(source).expect("a valid form");
+//! assert_eq!(compiled.ir.dim(), 1);
+//! // A point 0.3 m above the plane z = 0.1 through the origin's neighbourhood.
+//! let out = compiled.run(&relations_dsl::program::Inputs {
+//!     subject: &[0.2, -0.4, 0.4],
+//!     reference: &[0.0, 0.0, 0.1, 0.0, 0.0, 1.0],
+//!     ..Default::default()
+//! });
+//! assert!((out.value[0] - 0.3).abs() < 1e-15);
+//! // Moving the point vertically is observed; moving it sideways is not.
+//! assert_eq!(out.jac_subject[0], [0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+//!
+//! // A wrong rank is refused with a diagnostic pointing at the number.
+//! let wrong = source.replace("rank 1", "rank 2");
+//! let err = relations_dsl::compile(&wrong).unwrap_err();
+//! assert!(err.render("gap.rel", &wrong).contains("declared rank 2"));
+//! ```
+
+pub mod ast;
+pub mod blade;
+pub mod check;
+pub mod compiled;
+pub mod derivative;
+pub mod diagnostic;
+pub mod emit;
+pub mod generator;
+pub mod ir;
+pub mod kind;
+pub mod lexer;
+pub mod parser;
+pub mod poly;
+pub mod program;
+pub mod proof;
+pub mod reference;
+pub mod sample;
+pub mod spec;
+pub mod symbolic;
+pub mod units;
+
+pub use compiled::{Compiled, Outputs};
+pub use diagnostic::{Diagnostic, Diagnostics, Span};
+
+/// Runs the whole pipeline on one `.rel` source: parse, check, build the symbolic task map,
+/// differentiate, lower with CSE, and prove rank and null directions on generic samples.
+pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
+    let ast = parser::parse(source)?;
+    let ir = check::check(&ast, source)?;
+    let mut cas = poly::Cas::new();
+    let symbols = symbolic::Symbols::declare(&mut cas, &ir);
+    let derivatives = derivative::differentiate(&mut cas, &ir, &symbols);
+    let compiled = Compiled::lower(ir, &cas, &symbols, &derivatives);
+    proof::prove(&compiled)?;
+    Ok(compiled)
+}
+
+/// Compiles a source and emits the `impl RelationForm` block for the type `name`;
+/// `include_path` is the absolute path the generated `include_str!` reads.
+pub fn expand(
+    name: &proc_macro2::Ident,
+    source: &str,
+    include_path: &str,
+) -> Result<proc_macro2::TokenStream, Diagnostics> {
+    let compiled = compile(source)?;
+    Ok(emit::emit(&compiled, name, include_path))
+}
