@@ -636,8 +636,9 @@ mod tests {
         let r = cas.sqrt(&u);
         let rr = cas.mul(&r, &r);
         assert!(rr.minus(&u).is_zero());
-        let inv = cas.recip(&u);
-        assert!(cas.mul(&inv, &u).minus(&Poly::constant(1.0)).is_zero());
+        let inv_sqrt = cas.pow_half(&u, -1);
+        let product = cas.mul(&inv_sqrt, &inv_sqrt);
+        assert_eq!(product, cas.recip(&u));
     }
 
     #[test]
