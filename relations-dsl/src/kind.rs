@@ -155,6 +155,12 @@ impl Kind {
     }
 }
 
+impl std::fmt::Display for Kind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Euclidean cross product.
 pub fn cross(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
     [

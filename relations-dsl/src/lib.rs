@@ -69,13 +69,16 @@ pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
     Ok(compiled)
 }
 
-/// Compiles a source and emits the `impl RelationForm` block for the type `name`;
-/// `include_path` is the absolute path the generated `include_str!` reads.
+/// Compiles a source and emits the `impl RelationForm` block for the type `name`, returning
+/// it with the form's doc lines; `include_path` is the absolute path `include_str!` reads.
 pub fn expand(
     name: &proc_macro2::Ident,
     source: &str,
     include_path: &str,
-) -> Result<proc_macro2::TokenStream, Diagnostics> {
+) -> Result<(Vec<String>, proc_macro2::TokenStream), Diagnostics> {
     let compiled = compile(source)?;
-    Ok(emit::emit(&compiled, name, include_path))
+    Ok((
+        compiled.ir.docs.clone(),
+        emit::emit(&compiled, name, include_path),
+    ))
 }

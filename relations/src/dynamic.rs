@@ -1,0 +1,229 @@
+//! Object-safe access to the generated forms, for registries, CLIs and runtimes that pick a
+//! form from data. The static [`RelationForm`] stays the zero-cost path; this wrapper adds
+//! only kind and length checks and copies into fixed-capacity buffers (no heap).
+
+use std::marker::PhantomData;
+
+use crate::form::{RelationForm, Sign, Twist};
+use crate::primitive::{AnyPrimitive, Primitive};
+use crate::{FormOps, GeneratorSpec, Kind, ParamSpec, Sense};
+
+/// Largest output dimension of any form.
+pub const MAX_DIM: usize = 6;
+
+/// Everything static about a form.
+#[derive(Clone, Copy, Debug)]
+pub struct FormInfo {
+    /// Name.
+    pub name: &'static str,
+    /// Doc comment.
+    pub doc: &'static str,
+    /// Output dimension m.
+    pub dim: usize,
+    /// Registered rank.
+    pub rank: usize,
+    /// Subject kind.
+    pub subject: Kind,
+    /// Reference kind.
+    pub reference: Kind,
+    /// Senses.
+    pub senses: &'static [Sense],
+    /// Branch variable name.
+    pub branch: Option<&'static str>,
+    /// Parameters.
+    pub params: &'static [ParamSpec],
+    /// Preserved freedoms.
+    pub preserved: &'static [GeneratorSpec],
+    /// Component labels.
+    pub labels: &'static [&'static str],
+    /// Completion predicates as written.
+    pub predicates: &'static [(Sense, &'static str)],
+    /// DSL source.
+    pub source: &'static str,
+    /// Op counts.
+    pub ops: FormOps,
+}
+
+/// Results of [`DynForm::evaluate`]; rows beyond `dim` are zero.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct DynEvaluation {
+    /// Output dimension.
+    pub dim: usize,
+    /// x.
+    pub value: [f64; MAX_DIM],
+    /// ∂x/∂δ_s rows.
+    pub jac_subject: [[f64; 6]; MAX_DIM],
+    /// ∂x/∂δ_r rows.
+    pub jac_reference: [[f64; 6]; MAX_DIM],
+    /// h.
+    pub curvature: [f64; MAX_DIM],
+}
+
+impl DynEvaluation {
+    /// x as a slice.
+    pub fn value(&self) -> &[f64] {
+        &self.value[..self.dim]
+    }
+}
+
+/// Why a dynamic evaluation was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FormError {
+    /// An operand has the wrong kind.
+    #[error("{form}: the {side} must be a {expected}, not a {found}")]
+    WrongKind {
+        /// Form name.
+        form: &'static str,
+        /// `subject` or `reference`.
+        side: &'static str,
+        /// Kind the form takes.
+        expected: Kind,
+        /// Kind given.
+        found: Kind,
+    },
+    /// Wrong number of parameters.
+    #[error("{form}: expected {expected} parameter value(s), got {found}")]
+    Params {
+        /// Form name.
+        form: &'static str,
+        /// How many the form has.
+        expected: usize,
+        /// How many were given.
+        found: usize,
+    },
+    /// Wrong output length for a completion check.
+    #[error("{form}: expected an output of {expected} component(s), got {found}")]
+    Dim {
+        /// Form name.
+        form: &'static str,
+        /// m.
+        expected: usize,
+        /// Given length.
+        found: usize,
+    },
+}
+
+/// A relation form behind a vtable.
+pub trait DynForm: Send + Sync {
+    /// Static description.
+    fn info(&self) -> FormInfo;
+    /// Value, Jacobians and curvature.
+    fn evaluate(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &[f64],
+        vs: &Twist,
+        vr: &Twist,
+    ) -> Result<DynEvaluation, FormError>;
+    /// The completion predicate for `sense` (`None`: not a sense of this form).
+    fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError>;
+}
+
+/// The [`DynForm`] of a generated form type.
+pub struct Registered<F, const M: usize>(PhantomData<F>);
+
+impl<F, const M: usize> Registered<F, M> {
+    /// The wrapper (a zero-sized value).
+    pub const fn new() -> Self {
+        Registered(PhantomData)
+    }
+}
+
+impl<F, const M: usize> Default for Registered<F, M> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<F: RelationForm<M>, const M: usize> Registered<F, M> {
+    const FITS: () = assert!(M <= MAX_DIM, "a form's output exceeds MAX_DIM");
+
+    fn params(p: &[f64]) -> Result<F::Params, FormError> {
+        F::Params::try_from(p).map_err(|_| FormError::Params {
+            form: F::NAME,
+            expected: F::PARAMS.len(),
+            found: p.len(),
+        })
+    }
+
+    fn operand<'a, P: Primitive>(
+        any: &'a AnyPrimitive,
+        side: &'static str,
+    ) -> Result<&'a P, FormError> {
+        P::from_any(any).ok_or(FormError::WrongKind {
+            form: F::NAME,
+            side,
+            expected: P::KIND,
+            found: any.kind(),
+        })
+    }
+}
+
+impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
+    fn info(&self) -> FormInfo {
+        let () = Self::FITS;
+        FormInfo {
+            name: F::NAME,
+            doc: F::DOC,
+            dim: M,
+            rank: F::RANK,
+            subject: F::SUBJECT_KIND,
+            reference: F::REFERENCE_KIND,
+            senses: F::SENSES,
+            branch: F::BRANCH,
+            params: F::PARAMS,
+            preserved: F::PRESERVED,
+            labels: const { &F::LABELS },
+            predicates: F::PREDICATES,
+            source: F::SOURCE,
+            ops: F::OPS,
+        }
+    }
+
+    fn evaluate(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &[f64],
+        vs: &Twist,
+        vr: &Twist,
+    ) -> Result<DynEvaluation, FormError> {
+        let s = Self::operand::<F::Subject>(s, "subject")?;
+        let r = Self::operand::<F::Reference>(r, "reference")?;
+        let p = Self::params(params)?;
+        let e = F::evaluate(s, r, z, &p, vs, vr);
+        let mut out = DynEvaluation {
+            dim: M,
+            ..Default::default()
+        };
+        for i in 0..M {
+            out.value[i] = e.value[i];
+            out.curvature[i] = e.curvature[i];
+            for k in 0..6 {
+                out.jac_subject[i][k] = e.jac_subject[(i, k)];
+                out.jac_reference[i][k] = e.jac_reference[(i, k)];
+            }
+        }
+        Ok(out)
+    }
+
+    fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError> {
+        if x.len() != M {
+            return Err(FormError::Dim {
+                form: F::NAME,
+                expected: M,
+                found: x.len(),
+            });
+        }
+        let p = Self::params(params)?;
+        Ok(F::complete(
+            &nalgebra::SVector::<f64, M>::from_column_slice(x),
+            &p,
+            sense,
+        ))
+    }
+}
