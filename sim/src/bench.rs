@@ -1,0 +1,173 @@
+//! `taskmap bench forms`: generated code vs the reference evaluator (jets over the same IR)
+//! vs central finite differences of the generated `eval`, same inputs, same run.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use relations::motion::local_motion;
+use relations::primitive::{AnyPrimitive, Primitive};
+use relations::registry::{FormVisitor, visit_forms};
+use relations::{RelationForm, Sign, Twist};
+use relations_dsl::sample::Sampler;
+use serde::Serialize;
+
+/// Median-time target for the generated path (ns).
+pub const TARGET_NS: f64 = 60.0;
+/// Speed-up target over the reference path.
+pub const TARGET_RATIO: f64 = 20.0;
+
+/// One form's timings.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchRow {
+    /// Form name.
+    pub form: String,
+    /// Median ns of generated `evaluate` (x, both Jacobians, curvature).
+    pub generated_ns: f64,
+    /// Median ns of the reference evaluator (13 jet passes over the IR).
+    pub reference_ns: f64,
+    /// Median ns of central finite differences of generated `eval` (24 + 3 evaluations).
+    pub finite_difference_ns: f64,
+    /// reference / generated.
+    pub reference_ratio: f64,
+    /// finite differences / generated.
+    pub fd_ratio: f64,
+    /// Operations in the generated `evaluate`.
+    pub ops: u32,
+    /// Both targets met.
+    pub meets_targets: bool,
+}
+
+/// Median ns per call of `f`, measured in `batches` batches sized to about `batch_ns`.
+fn median_ns(mut f: impl FnMut(), batches: usize, batch_ns: f64) -> f64 {
+    let t = Instant::now();
+    let mut calls = 0u64;
+    while t.elapsed().as_secs_f64() < 2e-3 {
+        f();
+        calls += 1;
+    }
+    let per = t.elapsed().as_secs_f64() * 1e9 / calls as f64;
+    let n = ((batch_ns / per).ceil() as u64).max(1);
+    let mut samples: Vec<f64> = (0..batches)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..n {
+                f();
+            }
+            t.elapsed().as_secs_f64() * 1e9 / n as f64
+        })
+        .collect();
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+struct Bench {
+    batches: usize,
+    batch_ns: f64,
+    rows: Vec<BenchRow>,
+}
+
+fn typed<P: Primitive>(any: &AnyPrimitive) -> P {
+    P::from_any(any).expect("sampled kind").clone()
+}
+
+impl FormVisitor for Bench {
+    fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
+        let compiled = relations_dsl::compile(F::SOURCE).expect("a registered form compiles");
+        let mut rng = Sampler::new(0xbe4c);
+        let sc = rng.primitive(F::SUBJECT_KIND);
+        let rc = rng.primitive(F::REFERENCE_KIND);
+        let (s_any, r_any) = (
+            AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc).expect("valid sample"),
+            AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc).expect("valid sample"),
+        );
+        let (s, r): (F::Subject, F::Reference) = (typed(&s_any), typed(&r_any));
+        let params: Vec<f64> = F::PARAMS
+            .iter()
+            .map(|p| p.default.unwrap_or(0.05))
+            .collect();
+        let p = F::Params::try_from(&params[..])
+            .ok()
+            .expect("parameter count matches");
+        let (vs, vr) = (Twist::from(rng.twist()), Twist::from(rng.twist()));
+        let z = Sign::Plus;
+
+        let generated = median_ns(
+            || {
+                black_box(F::evaluate(
+                    black_box(&s),
+                    black_box(&r),
+                    z,
+                    black_box(&p),
+                    black_box(&vs),
+                    black_box(&vr),
+                ));
+            },
+            self.batches,
+            self.batch_ns,
+        );
+
+        let (vs_a, vr_a): ([f64; 6], [f64; 6]) = (vs.into(), vr.into());
+        let reference = median_ns(
+            || {
+                black_box(relations_dsl::reference::reference(
+                    &compiled.ir,
+                    black_box(&sc),
+                    black_box(&rc),
+                    &params,
+                    1.0,
+                    &vs_a,
+                    &vr_a,
+                ));
+            },
+            self.batches,
+            self.batch_ns,
+        );
+
+        let h = 1e-5;
+        let finite_difference = median_ns(
+            || {
+                let mut acc = 0.0;
+                for k in 0..6 {
+                    let mut t = Twist::zeros();
+                    t[k] = 1.0;
+                    for sign in [1.0, -1.0] {
+                        let ms = local_motion(s_any.anchor(), &t, sign * h);
+                        let mr = local_motion(r_any.anchor(), &t, sign * h);
+                        acc += F::eval(&s.transformed(&ms), &r, z, &p)[0];
+                        acc += F::eval(&s, &r.transformed(&mr), z, &p)[0];
+                    }
+                }
+                for t in [-h, 0.0, h] {
+                    let ms = local_motion(s_any.anchor(), &vs, t);
+                    let mr = local_motion(r_any.anchor(), &vr, t);
+                    acc += F::eval(&s.transformed(&ms), &r.transformed(&mr), z, &p)[0];
+                }
+                black_box(acc);
+            },
+            self.batches,
+            self.batch_ns,
+        );
+
+        self.rows.push(BenchRow {
+            form: F::NAME.to_string(),
+            generated_ns: generated,
+            reference_ns: reference,
+            finite_difference_ns: finite_difference,
+            reference_ratio: reference / generated,
+            fd_ratio: finite_difference / generated,
+            ops: F::OPS.evaluate.total(),
+            meets_targets: generated <= TARGET_NS && reference / generated >= TARGET_RATIO,
+        });
+    }
+}
+
+/// Runs the form benchmarks; `quick` uses fewer, shorter batches.
+pub fn run(quick: bool) -> Vec<BenchRow> {
+    let mut b = Bench {
+        batches: if quick { 7 } else { 31 },
+        batch_ns: if quick { 2e5 } else { 2e6 },
+        rows: Vec::new(),
+    };
+    visit_forms(&mut b);
+    b.rows
+}

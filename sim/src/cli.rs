@@ -1,0 +1,519 @@
+//! The `taskmap` command line.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use relations::dynamic::DynForm;
+use relations::primitive::AnyPrimitive;
+use relations::registry;
+use relations::{Sign, Twist};
+use serde_json::json;
+
+use crate::e2::{composition, invariance};
+use crate::table::{render, sci};
+
+/// taskmap: language-level task specifications compiled to continuous control.
+#[derive(Parser, Debug)]
+#[command(name = "taskmap", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Inspect and evaluate the registered relation forms.
+    Forms {
+        #[command(subcommand)]
+        command: FormsCommand,
+    },
+    /// The paper's E2 experiments.
+    E2 {
+        #[command(subcommand)]
+        command: E2Command,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        command: BenchCommand,
+    },
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
+enum Format {
+    Table,
+    Json,
+}
+
+#[derive(Subcommand, Debug)]
+enum FormsCommand {
+    /// Name, inputs, output dimension, rank and preserved freedoms of every form.
+    List {
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+    /// A form's DSL source and the op counts of its generated code.
+    Show { name: String },
+    /// Evaluates a form on two primitives given as JSON and prints JSON.
+    Eval {
+        name: String,
+        /// Subject primitive, e.g. '{"line":{"point":[0,0,0],"direction":[0,0,1]}}'.
+        #[arg(long)]
+        subject: String,
+        /// Reference primitive.
+        #[arg(long)]
+        reference: String,
+        /// Branch sign: `auto` picks the one with the smaller residual.
+        #[arg(long, default_value = "auto")]
+        branch: String,
+        /// Parameter from U, e.g. `gap=5mm` or `target=90deg` (SI without a unit).
+        #[arg(long = "param")]
+        params: Vec<String>,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum E2Command {
+    /// Table III: invariance and differential consistency of the eight forms.
+    Invariance {
+        #[arg(long, default_value_t = 2026)]
+        seed: u64,
+        /// Configurations per form.
+        #[arg(long, default_value_t = 8)]
+        configurations: usize,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+    /// Table IV (left): rank/nullity of stacked relations and the contact case.
+    Composition {
+        #[arg(long, default_value_t = 2026)]
+        seed: u64,
+        /// Configurations per composition.
+        #[arg(long, default_value_t = 5)]
+        configurations: usize,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchCommand {
+    /// Generated code vs reference evaluator vs finite differences, per form.
+    Forms {
+        /// Fewer, shorter batches.
+        #[arg(long)]
+        quick: bool,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+}
+
+/// A refusal of user input: one line on stderr, exit code 2.
+struct UsageError(String);
+
+fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
+    Err(UsageError(msg.into()))
+}
+
+/// Parses arguments and runs the command.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(UsageError(msg)) => {
+            eprintln!("error: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_json(v: &impl serde::Serialize) {
+    println!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
+}
+
+fn run(cli: Cli) -> Result<ExitCode, UsageError> {
+    match cli.command {
+        Command::Forms { command } => forms(command),
+        Command::E2 {
+            command:
+                E2Command::Invariance {
+                    seed,
+                    configurations,
+                    format,
+                },
+        } => {
+            let forms: Vec<&'static dyn DynForm> = invariance::PAPER_FORMS
+                .iter()
+                .map(|n| registry::form(n).expect("a paper form is registered"))
+                .collect();
+            let rows = invariance::run(&forms, seed, configurations);
+            if format == Format::Json {
+                print_json(&rows);
+            } else {
+                let body: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| {
+                        vec![
+                            r.form.clone(),
+                            sci(r.i_max),
+                            sci(r.n_max),
+                            sci(r.e_fd_max),
+                            sci(r.e_curvature_max),
+                            if r.rank.0 == r.rank.1 {
+                                r.rank.0.to_string()
+                            } else {
+                                format!("{}..{}", r.rank.0, r.rank.1)
+                            },
+                            r.registered.to_string(),
+                            format!("{:.2e}", r.observable_min),
+                            if r.pass { "pass" } else { "FAIL" }.into(),
+                        ]
+                    })
+                    .collect();
+                println!(
+                    "E2 invariance: {configurations} seeded configurations per form (seed {seed}); probes 20 mm / 0.1 rad, FD step 1e-5, rank cutoff 1e-8"
+                );
+                println!(
+                    "{}",
+                    render(
+                        &[
+                            "form",
+                            "I_max",
+                            "N_max",
+                            "E_FD,max",
+                            "E_h,max",
+                            "rank",
+                            "registered",
+                            "relevant min",
+                            "result"
+                        ],
+                        &body
+                    )
+                );
+                println!(
+                    "† structural zero (coordinate absent from the task map). Thresholds: I, N ≤ 1e-8; E ≤ 1e-6; relevant probes > 1e-6."
+                );
+            }
+            Ok(if rows.iter().all(|r| r.pass) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::E2 {
+            command:
+                E2Command::Composition {
+                    seed,
+                    configurations,
+                    format,
+                },
+        } => {
+            let rows = composition::run(seed, configurations);
+            if format == Format::Json {
+                print_json(&rows);
+            } else {
+                let body: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| {
+                        let per_tol = r
+                            .measured
+                            .iter()
+                            .map(|(t, a, b)| format!("{a}/{b}@{t:.0e}"))
+                            .collect::<Vec<_>>()
+                            .join(" ");
+                        vec![
+                            r.name.clone(),
+                            format!("{}/{}", r.expected.0, r.expected.1),
+                            per_tol,
+                            sci(r.kernel_residual),
+                            sci(r.progress_null_response),
+                            match r.contact_probes {
+                                Some((a, b)) => format!(
+                                    "feasible {}, opposite {}",
+                                    if a { "accepted" } else { "REFUSED" },
+                                    if b { "rejected" } else { "ACCEPTED" }
+                                ),
+                                None => "-".into(),
+                            },
+                            if r.pass { "pass" } else { "FAIL" }.into(),
+                        ]
+                    })
+                    .collect();
+                println!(
+                    "E2 composition: {configurations} near-satisfied configurations each (seed {seed}); Jacobians moved to one body anchor"
+                );
+                println!(
+                    "{}",
+                    render(
+                        &[
+                            "composition",
+                            "expected",
+                            "rank/null at tolerance",
+                            "kernel residual",
+                            "progress |Jv|",
+                            "contact probes",
+                            "result"
+                        ],
+                        &body
+                    )
+                );
+            }
+            Ok(if rows.iter().all(|r| r.pass) {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
+        Command::Bench {
+            command: BenchCommand::Forms { quick, format },
+        } => {
+            let rows = crate::bench::run(quick);
+            if format == Format::Json {
+                print_json(&rows);
+            } else {
+                let body: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| {
+                        vec![
+                            r.form.clone(),
+                            format!("{:.1}", r.generated_ns),
+                            format!("{:.0}", r.reference_ns),
+                            format!("{:.0}", r.finite_difference_ns),
+                            format!("{:.0}x", r.reference_ratio),
+                            format!("{:.1}x", r.fd_ratio),
+                            r.ops.to_string(),
+                            if r.meets_targets { "yes" } else { "no" }.into(),
+                        ]
+                    })
+                    .collect();
+                println!(
+                    "median ns per call of value + both Jacobians + curvature (targets: ≤ {} ns, ≥ {}x the reference)",
+                    crate::bench::TARGET_NS,
+                    crate::bench::TARGET_RATIO
+                );
+                println!(
+                    "{}",
+                    render(
+                        &[
+                            "form",
+                            "generated",
+                            "reference",
+                            "finite diff",
+                            "ref/gen",
+                            "fd/gen",
+                            "ops",
+                            "targets"
+                        ],
+                        &body
+                    )
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn forms(command: FormsCommand) -> Result<ExitCode, UsageError> {
+    match command {
+        FormsCommand::List { format } => {
+            let infos: Vec<_> = registry::forms().iter().map(|f| f.info()).collect();
+            if format == Format::Json {
+                let list: Vec<_> = infos
+                    .iter()
+                    .map(|i| {
+                        json!({
+                            "name": i.name,
+                            "subject": i.subject.name(),
+                            "reference": i.reference.name(),
+                            "m": i.dim,
+                            "rank": i.rank,
+                            "senses": i.senses.iter().map(|s| s.name()).collect::<Vec<_>>(),
+                            "branch": i.branch,
+                            "params": i.params.iter().map(|p| json!({"name": p.name, "quantity": p.quantity, "default": p.default})).collect::<Vec<_>>(),
+                            "preserves": i.preserved.iter().map(|g| g.text).collect::<Vec<_>>(),
+                        })
+                    })
+                    .collect();
+                print_json(&list);
+            } else {
+                let body: Vec<Vec<String>> = infos
+                    .iter()
+                    .map(|i| {
+                        let preserved = if i.preserved.is_empty() {
+                            "nothing".to_string()
+                        } else {
+                            i.preserved
+                                .iter()
+                                .map(|g| g.text)
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        };
+                        vec![
+                            i.name.into(),
+                            format!("{}–{}", i.subject.name(), i.reference.name()),
+                            i.dim.to_string(),
+                            i.rank.to_string(),
+                            preserved,
+                        ]
+                    })
+                    .collect();
+                println!(
+                    "{}",
+                    render(
+                        &["form", "inputs", "m", "rank", "preserved freedoms"],
+                        &body
+                    )
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        FormsCommand::Show { name } => {
+            let Some(form) = registry::form(&name) else {
+                return usage(format!(
+                    "no form named `{name}`; `taskmap forms list` shows them"
+                ));
+            };
+            let i = form.info();
+            println!("{}", i.source.trim_end());
+            println!();
+            for (what, c) in [
+                ("eval", i.ops.eval),
+                ("jac_subject + jac_reference", i.ops.jacobians),
+                ("curvature", i.ops.curvature),
+                ("evaluate (all, shared)", i.ops.evaluate),
+            ] {
+                println!(
+                    "{what:<28} {:>5} ops  ({} add, {} mul, {} div/sqrt, {} trig)",
+                    c.total(),
+                    c.add,
+                    c.mul,
+                    c.div_sqrt,
+                    c.trig
+                );
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        FormsCommand::Eval {
+            name,
+            subject,
+            reference,
+            branch,
+            params,
+        } => eval(&name, &subject, &reference, &branch, &params),
+    }
+}
+
+fn parse_param(
+    form: &dyn DynForm,
+    text: &str,
+    values: &mut [Option<f64>],
+) -> Result<(), UsageError> {
+    let info = form.info();
+    let Some((key, value)) = text.split_once('=') else {
+        return usage(format!("--param `{text}` is not of the form name=value"));
+    };
+    let Some(index) = info.params.iter().position(|p| p.name == key) else {
+        let names: Vec<_> = info.params.iter().map(|p| p.name).collect();
+        return usage(format!(
+            "{} has no parameter `{key}` (parameters: {})",
+            info.name,
+            if names.is_empty() {
+                "none".into()
+            } else {
+                names.join(", ")
+            }
+        ));
+    };
+    let value = value.trim();
+    let split = value
+        .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
+        .unwrap_or(value.len());
+    let (number, unit) = value.split_at(split);
+    let Ok(number) = number.trim().parse::<f64>() else {
+        return usage(format!("--param {key}: `{value}` is not a number"));
+    };
+    let quantity = info.params[index].quantity;
+    let factor = match (quantity, unit.trim()) {
+        (_, "") => 1.0,
+        ("length", "m") => 1.0,
+        ("length", "cm") => 1e-2,
+        ("length", "mm") => 1e-3,
+        ("angle", "rad") => 1.0,
+        ("angle", "deg") => std::f64::consts::PI / 180.0,
+        (q, u) => return usage(format!("--param {key}: `{u}` is not a unit of {q}")),
+    };
+    let si = number * factor;
+    if !si.is_finite() {
+        return usage(format!("--param {key}: value is not finite"));
+    }
+    values[index] = Some(si);
+    Ok(())
+}
+
+fn eval(
+    name: &str,
+    subject: &str,
+    reference: &str,
+    branch: &str,
+    params: &[String],
+) -> Result<ExitCode, UsageError> {
+    let Some(form) = registry::form(name) else {
+        return usage(format!(
+            "no form named `{name}`; `taskmap forms list` shows them"
+        ));
+    };
+    let info = form.info();
+    let s = AnyPrimitive::from_json(subject).or_else(|e| usage(format!("--subject: {e}")))?;
+    let r = AnyPrimitive::from_json(reference).or_else(|e| usage(format!("--reference: {e}")))?;
+    for (side, p, want) in [
+        ("subject", &s, info.subject),
+        ("reference", &r, info.reference),
+    ] {
+        if p.kind() != want {
+            return usage(format!("{name} takes a {want} {side}, got a {}", p.kind()));
+        }
+    }
+    let mut values: Vec<Option<f64>> = info.params.iter().map(|p| p.default).collect();
+    for text in params {
+        parse_param(form, text, &mut values)?;
+    }
+    let values: Vec<f64> = match values
+        .iter()
+        .zip(info.params)
+        .map(|(v, p)| v.ok_or(p.name))
+        .collect::<Result<_, _>>()
+    {
+        Ok(v) => v,
+        Err(missing) => return usage(format!("{name} needs --param {missing}=…")),
+    };
+    let z = match branch {
+        "auto" => invariance::ground_branch(form, &s, &r, &values),
+        "+1" | "1" | "+" => Sign::Plus,
+        "-1" | "-" => Sign::Minus,
+        other => return usage(format!("--branch must be auto, +1 or -1, not `{other}`")),
+    };
+    let e = form
+        .evaluate(&s, &r, z, &values, &Twist::zeros(), &Twist::zeros())
+        .or_else(|e| usage(e.to_string()))?;
+    let m = e.dim;
+    let rank = relations_dsl::proof::rank(&e.jac_subject[..m], 1e-8);
+    let mut complete = serde_json::Map::new();
+    for &sense in info.senses {
+        let done = form
+            .complete(e.value(), &values, sense)
+            .or_else(|e| usage(e.to_string()))?;
+        complete.insert(sense.name().into(), json!(done));
+    }
+    print_json(&json!({
+        "form": name,
+        "branch": z.value(),
+        "x": e.value(),
+        "labels": info.labels,
+        "jac_subject": &e.jac_subject[..m],
+        "jac_reference": &e.jac_reference[..m],
+        "rank": rank,
+        "registered_rank": info.rank,
+        "complete": complete,
+    }));
+    Ok(ExitCode::SUCCESS)
+}

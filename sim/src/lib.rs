@@ -1,0 +1,18 @@
+//! The simulator side of taskmap and its command-line tool.
+//!
+//! Today this crate holds the experiment drivers that need no simulator — the paper's E2
+//! (relation geometry and composition) and the form benchmarks — and the `taskmap` CLI
+//! (`forms`, `e2`, `bench`). The MuJoCo Panda arrives with the simulator issue.
+//!
+//! ```
+//! let forms = [relations::registry::form("line_coincidence").unwrap()];
+//! let rows = sim::e2::invariance::run(&forms, 1, 2);
+//! assert!(rows[0].pass, "{rows:?}");
+//! assert_eq!(rows[0].rank, (4, 4));
+//! ```
+
+pub mod bench;
+pub mod cli;
+pub mod e2;
+pub mod geometry;
+pub mod table;

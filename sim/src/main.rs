@@ -1,0 +1,5 @@
+//! The `taskmap` binary.
+
+fn main() -> std::process::ExitCode {
+    sim::cli::main()
+}
