@@ -1,7 +1,9 @@
 //! `#[relation_form("forms/NAME.rel")]`: expands a relation form into an
 //! `impl relations::RelationForm<M>` on the annotated unit struct.
 //!
-//! The shim has no logic of its own: it resolves the path from `CARGO_MANIFEST_DIR`, hands
+//! The shim has no logic of its own: it resolves the path from `CARGO_MANIFEST_DIR` (or,
+//! when no such file exists there, from the directory of the invoking source file, as
+//! `include_str!` does — which is what trybuild's generated projects need), hands
 //! the text to [`relations_dsl::expand`], and turns diagnostics into one `compile_error!`
 //! with a rendered `file:line:col` snippet, attached to the path literal. On error the struct
 //! is still emitted, so one mistake in a `.rel` file gives one error.
@@ -33,7 +35,14 @@ fn expand(path: &LitStr, item: &ItemStruct) -> proc_macro2::TokenStream {
     };
     let relative = path.value();
     let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
-    let full = std::path::Path::new(&root).join(&relative);
+    let from_manifest = std::path::Path::new(&root).join(&relative);
+    let from_caller = proc_macro::Span::call_site()
+        .local_file()
+        .and_then(|f| f.parent().map(|d| d.join(&relative)));
+    let full = match from_caller {
+        Some(candidate) if !from_manifest.exists() && candidate.exists() => candidate,
+        _ => from_manifest,
+    };
     let source = match std::fs::read_to_string(&full) {
         Ok(s) => s,
         Err(e) => {
@@ -51,6 +60,8 @@ fn expand(path: &LitStr, item: &ItemStruct) -> proc_macro2::TokenStream {
         },
         Err(diagnostics) => {
             let rendered = diagnostics.render(&relative, &source);
+            // rustc prints its own `error:` before the message.
+            let rendered = rendered.strip_prefix("error: ").unwrap_or(&rendered);
             let err = syn::Error::new(path.span(), rendered).into_compile_error();
             // The include keeps Cargo watching the file, so fixing it triggers a rebuild.
             quote! {

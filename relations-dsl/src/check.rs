@@ -12,7 +12,7 @@ use crate::kind::Kind;
 use crate::spec::{Feature, Motion, Sense, Side};
 use crate::units::{self, Dimension};
 
-const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos";
+const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos, wrap";
 
 /// Checks a parsed form.
 pub fn check(form: &ast::Form, source: &str) -> Result<Ir, Diagnostics> {
@@ -36,6 +36,8 @@ enum Name {
     Param(usize),
     Branch,
     Let(NodeId),
+    /// A name whose definition already failed: uses are silent so one mistake gives one error.
+    Poisoned,
 }
 
 struct Checker<'s> {
@@ -77,6 +79,7 @@ impl Checker<'_> {
                 )
                 .with_note("kinds are Point, Line, Plane, Circle, Sphere, Direction, Frame"),
             );
+            self.declare(&op.name, Name::Poisoned);
             return None;
         };
         self.declare(&op.name, Name::Operand(side, kind));
@@ -105,6 +108,7 @@ impl Checker<'_> {
         let mut branch = None;
         let mut params = Vec::new();
         let mut output: Option<(String, Vec<Component>, Span)> = None;
+        let mut output_attempted = false;
         let mut senses: Option<Vec<Sense>> = None;
         let mut rank = None;
         let mut preserves = None;
@@ -142,7 +146,11 @@ impl Checker<'_> {
                     });
                 }
                 Item::Let(name, expr) => {
-                    if let Some(id) = self.expr(expr) {
+                    let Some(id) = self.expr(expr) else {
+                        self.declare(name, Name::Poisoned);
+                        continue;
+                    };
+                    {
                         let id = if self.nodes[id].grades.is_scalar() {
                             self.push(Node::Hold(id), Grades::SCALAR, expr.span())
                         } else {
@@ -152,6 +160,7 @@ impl Checker<'_> {
                     }
                 }
                 Item::Output(name, expr) => {
+                    output_attempted = true;
                     if let Some(components) = self.components(expr) {
                         let value = (name.name.clone(), components, expr.span());
                         once(
@@ -206,7 +215,7 @@ impl Checker<'_> {
                 format!("add `{what} …;` before this brace"),
             )
         };
-        if output.is_none() && !self.errors.iter().any(|e| e.message.contains("output")) {
+        if !output_attempted {
             self.errors.push(missing("output"));
         }
         if senses.is_none() {
@@ -309,6 +318,7 @@ impl Checker<'_> {
         };
         let (side, kind) = match self.names.get(&operand.name) {
             Some(Name::Operand(side, kind)) => (*side, *kind),
+            Some(Name::Poisoned) => return None,
             _ => {
                 self.err(
                     operand.span,
@@ -653,6 +663,7 @@ impl Checker<'_> {
             Some(Name::Param(i)) => Some(self.push(Node::Param(i), Grades::SCALAR, id.span)),
             Some(Name::Branch) => Some(self.push(Node::Branch, Grades::SCALAR, id.span)),
             Some(Name::Let(n)) => Some(n),
+            Some(Name::Poisoned) => None,
             Some(Name::Operand(..)) => {
                 self.err(
                     id.span,
@@ -688,7 +699,11 @@ impl Checker<'_> {
                 );
                 return None;
             };
-            let Some(Name::Operand(side, kind)) = self.names.get(&op.name).copied() else {
+            let found = self.names.get(&op.name).copied();
+            if matches!(found, Some(Name::Poisoned)) {
+                return None;
+            }
+            let Some(Name::Operand(side, kind)) = found else {
                 self.err(
                     op.span,
                     format!("`{}` is not an operand of this form", op.name),
@@ -758,6 +773,7 @@ impl Checker<'_> {
             "atan2" => (Builtin::Atan2, 2),
             "sin" => (Builtin::Sin, 1),
             "cos" => (Builtin::Cos, 1),
+            "wrap" => (Builtin::Wrap, 1),
             other => {
                 self.errors.push(
                     Diagnostic::new(
@@ -825,7 +841,7 @@ impl Checker<'_> {
             ),
             Builtin::Unit => grades_of(0),
             Builtin::Norm => Grades::SCALAR,
-            Builtin::Sqrt | Builtin::Sin | Builtin::Cos | Builtin::Atan2 => {
+            Builtin::Sqrt | Builtin::Sin | Builtin::Cos | Builtin::Atan2 | Builtin::Wrap => {
                 for i in 0..ids.len() {
                     let ok = grades_of(i).is_scalar();
                     if !need(self, i, ok, "a scalar") {

@@ -165,6 +165,7 @@ fn listing(ir: &Ir, cas: &Cas, d: &Derivatives) -> String {
                 ),
                 Func::Sin(u) => format!("sin({})", show(cas, cas.poly(u), &mut atoms)),
                 Func::Cos(u) => format!("cos({})", show(cas, cas.poly(u), &mut atoms)),
+                Func::Wrap(u) => format!("wrap({})", show(cas, cas.poly(u), &mut atoms)),
             },
             Base::Sym(_) => continue,
         };

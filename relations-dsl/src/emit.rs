@@ -109,6 +109,10 @@ fn body(c: &Compiled, roots: &[Reg]) -> Body {
                 let a = operand(a);
                 quote!(#a.cos())
             }
+            Op::Wrap(a) => {
+                let a = operand(a);
+                quote!(#a - ::core::f64::consts::TAU * (#a / ::core::f64::consts::TAU).round())
+            }
         };
         let id = reg(r);
         stmts.push(quote!(let #id: f64 = #value;));

@@ -105,6 +105,8 @@ pub enum Builtin {
     Sin,
     /// `cos(s)`.
     Cos,
+    /// `wrap(s)`: an angle shifted by whole turns into (−π, π].
+    Wrap,
 }
 
 /// A set of grades 0..=5 as a bit mask.

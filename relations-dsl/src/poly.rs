@@ -37,6 +37,8 @@ pub enum Func {
     Sin(PolyId),
     /// `cos(u)`.
     Cos(PolyId),
+    /// `wrap(u)`: u shifted by a whole number of turns into (−π, π]; locally u + const.
+    Wrap(PolyId),
 }
 
 /// A product of bases with exponents counted in halves (2 = first power, −1 = 1/√·).
@@ -386,6 +388,15 @@ impl Cas {
         self.apply(Func::Cos(u))
     }
 
+    /// `wrap(u)`.
+    pub fn wrap(&mut self, u: &Poly) -> Poly {
+        if let Some(a) = u.as_constant() {
+            return Poly::constant(wrap_angle(a));
+        }
+        let u = self.intern_arg(u);
+        self.apply(Func::Wrap(u))
+    }
+
     /// Replaces symbols by polynomials (symbols not in the map stay).
     pub fn substitute(&mut self, p: &Poly, map: &HashMap<SymId, Poly>) -> Poly {
         let mut memo = HashMap::new();
@@ -446,6 +457,11 @@ impl Cas {
                     let u = self.substitute_memo(&u, map, memo);
                     self.cos(&u)
                 }
+                Func::Wrap(u) => {
+                    let u = self.polys[u as usize].clone();
+                    let u = self.substitute_memo(&u, map, memo);
+                    self.wrap(&u)
+                }
             },
         };
         memo.insert(base, value.clone());
@@ -485,11 +501,18 @@ impl Cas {
                 }
                 Func::Sin(u) => self.eval_memo(&self.polys[u as usize], env, memo).sin(),
                 Func::Cos(u) => self.eval_memo(&self.polys[u as usize], env, memo).cos(),
+                Func::Wrap(u) => wrap_angle(self.eval_memo(&self.polys[u as usize], env, memo)),
             },
         };
         memo.insert(base, v);
         v
     }
+}
+
+/// `a` shifted by a whole number of turns into (−π, π] (ties at ±π round away from zero).
+pub fn wrap_angle(a: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    a - tau * (a / tau).round()
 }
 
 /// `v^(half/2)` with exact integer powers where possible.
@@ -590,6 +613,11 @@ impl Differentiator {
                     let du = self.diff(cas, &u);
                     let sin = cas.sin(&u);
                     cas.mul(&sin, &du).scaled(-1.0)
+                }
+                // Away from the cut, wrapping adds a constant.
+                Func::Wrap(u) => {
+                    let u = cas.polys[u as usize].clone();
+                    self.diff(cas, &u)
                 }
             },
         };

@@ -52,6 +52,8 @@ pub enum Op {
     Sin(Reg),
     /// `cos a`.
     Cos(Reg),
+    /// `a` shifted by whole turns into (−π, π].
+    Wrap(Reg),
 }
 
 /// A hash-consed list of operations in dependency order.
@@ -130,6 +132,7 @@ impl Program {
                 Op::Atan2(a, b) => g(a).atan2(g(b)),
                 Op::Sin(a) => g(a).sin(),
                 Op::Cos(a) => g(a).cos(),
+                Op::Wrap(a) => crate::poly::wrap_angle(g(a)),
             };
         }
         v
@@ -147,7 +150,9 @@ impl Program {
                 Op::Add(a, b) | Op::Sub(a, b) | Op::Mul(a, b) | Op::Atan2(a, b) => {
                     stack.extend([a, b])
                 }
-                Op::Neg(a) | Op::Recip(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) => stack.push(a),
+                Op::Neg(a) | Op::Recip(a) | Op::Sqrt(a) | Op::Sin(a) | Op::Cos(a) | Op::Wrap(a) => {
+                    stack.push(a)
+                }
                 Op::Input(_) | Op::Const(_) => {}
             }
         }
@@ -162,7 +167,7 @@ impl Program {
         for r in self.reachable(roots) {
             match self.ops[r as usize] {
                 Op::Add(..) | Op::Sub(..) => c.add += 1,
-                Op::Mul(..) | Op::Neg(..) => c.mul += 1,
+                Op::Mul(..) | Op::Neg(..) | Op::Wrap(..) => c.mul += 1,
                 Op::Recip(..) | Op::Sqrt(..) => c.div_sqrt += 1,
                 Op::Atan2(..) | Op::Sin(..) | Op::Cos(..) => c.trig += 1,
                 Op::Input(_) | Op::Const(_) => {}
@@ -220,6 +225,10 @@ impl<'a> Lowering<'a> {
                 Func::Cos(u) => {
                     let u = self.poly(&self.cas.poly(u).clone());
                     self.program.op(Op::Cos(u))
+                }
+                Func::Wrap(u) => {
+                    let u = self.poly(&self.cas.poly(u).clone());
+                    self.program.op(Op::Wrap(u))
                 }
             },
         };

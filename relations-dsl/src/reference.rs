@@ -32,6 +32,8 @@ pub trait Scalar:
     fn cos(self) -> Self;
     /// `atan2(self, x)`.
     fn atan2(self, x: Self) -> Self;
+    /// Shifted by whole turns into (−π, π].
+    fn wrap(self) -> Self;
     /// Whether this is exactly zero (to skip work).
     fn is_zero(&self) -> bool;
 }
@@ -54,6 +56,9 @@ impl Scalar for f64 {
     }
     fn atan2(self, x: Self) -> Self {
         f64::atan2(self, x)
+    }
+    fn wrap(self) -> Self {
+        crate::poly::wrap_angle(self)
     }
     fn is_zero(&self) -> bool {
         *self == 0.0
@@ -144,6 +149,9 @@ impl Scalar for Jet {
         let n1 = x.v * y.dd - y.v * x.dd;
         let r21 = 2.0 * (x.v * x.d + y.v * y.d);
         Jet::new(y.v.atan2(x.v), n / r2, (n1 * r2 - n * r21) / (r2 * r2))
+    }
+    fn wrap(self) -> Self {
+        Jet::new(crate::poly::wrap_angle(self.v), self.d, self.dd)
     }
     fn is_zero(&self) -> bool {
         self.v == 0.0 && self.d == 0.0 && self.dd == 0.0
@@ -420,6 +428,7 @@ fn call<T: Scalar>(builtin: Builtin, args: &[Dense<T>]) -> Dense<T> {
         Builtin::Sqrt => Dense::scalar(x.0[0].sqrt()),
         Builtin::Sin => Dense::scalar(x.0[0].sin()),
         Builtin::Cos => Dense::scalar(x.0[0].cos()),
+        Builtin::Wrap => Dense::scalar(x.0[0].wrap()),
         Builtin::Atan2 => Dense::scalar(x.0[0].atan2(args[1].0[0])),
     }
 }

@@ -385,6 +385,7 @@ impl<'a> Evaluator<'a> {
             Builtin::Sqrt => Mv::scalar(self.cas.sqrt(&scalar(&args[0]))),
             Builtin::Sin => Mv::scalar(self.cas.sin(&scalar(&args[0]))),
             Builtin::Cos => Mv::scalar(self.cas.cos(&scalar(&args[0]))),
+            Builtin::Wrap => Mv::scalar(self.cas.wrap(&scalar(&args[0]))),
             Builtin::Atan2 => Mv::scalar(self.cas.atan2(&scalar(&args[0]), &scalar(&args[1]))),
         }
     }

@@ -1,0 +1,33 @@
+//! Shared helpers of the cross-crate tests: the registered `.rel` sources and random
+//! generic configurations.
+//!
+//! ```
+//! let forms = taskmap_tests::form_sources();
+//! assert_eq!(forms.len(), 11);
+//! ```
+
+use std::path::PathBuf;
+
+/// Directory of the registered forms.
+pub fn forms_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../relations/forms")
+}
+
+/// `(name, source)` of every registered `.rel` file, sorted by name.
+pub fn form_sources() -> Vec<(String, String)> {
+    let mut out: Vec<_> = std::fs::read_dir(forms_dir())
+        .expect("forms directory")
+        .map(|e| e.expect("directory entry").path())
+        .filter(|p| p.extension().is_some_and(|e| e == "rel"))
+        .map(|p| {
+            let name = p
+                .file_stem()
+                .expect("file name")
+                .to_string_lossy()
+                .into_owned();
+            (name, std::fs::read_to_string(&p).expect("readable form"))
+        })
+        .collect();
+    out.sort();
+    out
+}

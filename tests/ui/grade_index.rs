@@ -1,0 +1,4 @@
+#[relations::relation_form("grade_index.rel")]
+pub struct GradeIndex;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("missing_rank.rel")]
+pub struct MissingRank;
+
+fn main() {}

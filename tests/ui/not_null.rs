@@ -1,0 +1,4 @@
+#[relations::relation_form("not_null.rel")]
+pub struct NotNull;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("param_unit.rel")]
+pub struct ParamUnit;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("predicate_range.rel")]
+pub struct PredicateRange;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("undefined_name.rel")]
+pub struct UndefinedName;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("unknown_blade.rel")]
+pub struct UnknownBlade;
+
+fn main() {}

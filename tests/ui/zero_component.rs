@@ -1,0 +1,4 @@
+#[relations::relation_form("zero_component.rel")]
+pub struct ZeroComponent;
+
+fn main() {}

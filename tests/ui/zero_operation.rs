@@ -1,0 +1,4 @@
+#[relations::relation_form("zero_operation.rel")]
+pub struct ZeroOperation;
+
+fn main() {}
