@@ -203,7 +203,7 @@ pub fn table(product: Product) -> &'static Table {
 /// Sign that reversion gives a blade of this grade.
 pub fn reverse_sign(blade: u8) -> f64 {
     let g = grade(blade);
-    if (g * g.saturating_sub(1) / 2) % 2 == 0 {
+    if (g * g.saturating_sub(1) / 2).is_multiple_of(2) {
         1.0
     } else {
         -1.0

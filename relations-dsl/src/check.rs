@@ -266,8 +266,11 @@ impl Checker<'_> {
             Some(u) => units::unit(&u.name).expect("lexer only accepts known units"),
             None => (Dimension::None, 1.0),
         };
-        if let Some(expected) = expected {
-            if dim != expected && !(dim == Dimension::None && q.value == 0.0) {
+        if let Some(expected) = expected
+            && dim != expected
+            && !(dim == Dimension::None && q.value == 0.0)
+        {
+            {
                 self.err(
                     q.span,
                     format!(

@@ -214,10 +214,10 @@ impl Cas {
         let mut residual = Vec::new();
         let mut expand = Vec::new();
         for (base, mut e) in factors {
-            if let Base::Sym(s) = base {
-                if self.signs[s as usize] {
-                    e = e.rem_euclid(4);
-                }
+            if let Base::Sym(s) = base
+                && self.signs[s as usize]
+            {
+                e = e.rem_euclid(4);
             }
             if e == 0 {
                 continue;

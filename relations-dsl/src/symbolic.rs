@@ -410,11 +410,11 @@ pub fn coefficient_tangents(
             }
             Role::Direction => {
                 let d: Vec<Poly> = s.iter().map(|&x| Poly::symbol(x)).collect();
-                for i in 0..3 {
+                for (i, &sym) in s.iter().enumerate().take(3) {
                     let (j, k) = ((i + 1) % 3, (i + 2) % 3);
                     let a = cas.mul(w[j], &d[k]);
                     let b = cas.mul(w[k], &d[j]);
-                    out.insert(s[i], a.minus(&b));
+                    out.insert(sym, a.minus(&b));
                 }
             }
             Role::Scalar => {}

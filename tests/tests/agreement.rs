@@ -28,7 +28,9 @@ struct Agreement;
 
 impl FormVisitor for Agreement {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
-        let ir = relations_dsl::compile(F::SOURCE).expect("registered forms compile").ir;
+        let ir = relations_dsl::compile(F::SOURCE)
+            .expect("registered forms compile")
+            .ir;
         let strategy = (
             coefficients(F::SUBJECT_KIND),
             coefficients(F::REFERENCE_KIND),
@@ -36,13 +38,23 @@ impl FormVisitor for Agreement {
             any::<bool>(),
             prop::collection::vec(-0.1..0.1f64, F::PARAMS.len()),
         );
-        let mut runner = TestRunner::new(Config { cases: 256, failure_persistence: None, ..Config::default() });
+        let mut runner = TestRunner::new(Config {
+            cases: 256,
+            failure_persistence: None,
+            ..Config::default()
+        });
         runner
             .run(&strategy, |(sc, rc, twists, plus, params)| {
-                let (Ok(s), Ok(r)) = (AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc), AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc)) else {
+                let (Ok(s), Ok(r)) = (
+                    AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc),
+                    AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc),
+                ) else {
                     return Err(TestCaseError::reject("degenerate primitive"));
                 };
-                let (ts, tr): (&F::Subject, &F::Reference) = (F::Subject::from_any(&s).unwrap(), F::Reference::from_any(&r).unwrap());
+                let (ts, tr): (&F::Subject, &F::Reference) = (
+                    F::Subject::from_any(&s).unwrap(),
+                    F::Reference::from_any(&r).unwrap(),
+                );
                 let p = F::Params::try_from(&params[..]).ok().unwrap();
                 let z = if plus { Sign::Plus } else { Sign::Minus };
                 let vs = Twist::from_column_slice(&twists[..6]);
@@ -58,11 +70,31 @@ impl FormVisitor for Agreement {
                     &twists[6..].try_into().unwrap(),
                 );
                 for i in 0..M {
-                    prop_assert!(close(got.value[i], want.value[i]), "{} x[{i}] {} vs {}", F::NAME, got.value[i], want.value[i]);
-                    prop_assert!(close(got.curvature[i], want.curvature[i]), "{} h[{i}] {} vs {}", F::NAME, got.curvature[i], want.curvature[i]);
+                    prop_assert!(
+                        close(got.value[i], want.value[i]),
+                        "{} x[{i}] {} vs {}",
+                        F::NAME,
+                        got.value[i],
+                        want.value[i]
+                    );
+                    prop_assert!(
+                        close(got.curvature[i], want.curvature[i]),
+                        "{} h[{i}] {} vs {}",
+                        F::NAME,
+                        got.curvature[i],
+                        want.curvature[i]
+                    );
                     for k in 0..6 {
-                        prop_assert!(close(got.jac_subject[(i, k)], want.jac_subject[i][k]), "{} Js[{i},{k}]", F::NAME);
-                        prop_assert!(close(got.jac_reference[(i, k)], want.jac_reference[i][k]), "{} Jr[{i},{k}]", F::NAME);
+                        prop_assert!(
+                            close(got.jac_subject[(i, k)], want.jac_subject[i][k]),
+                            "{} Js[{i},{k}]",
+                            F::NAME
+                        );
+                        prop_assert!(
+                            close(got.jac_reference[(i, k)], want.jac_reference[i][k]),
+                            "{} Jr[{i},{k}]",
+                            F::NAME
+                        );
                     }
                 }
                 prop_assert_eq!(F::eval(ts, tr, z, &p), got.value);

@@ -7,7 +7,10 @@ use relations::{Kind, Sense};
 
 #[test]
 fn eleven_forms_with_their_registered_ranks() {
-    let ranks: Vec<(&str, usize)> = forms().iter().map(|f| (f.info().name, f.info().rank)).collect();
+    let ranks: Vec<(&str, usize)> = forms()
+        .iter()
+        .map(|f| (f.info().name, f.info().rank))
+        .collect();
     assert_eq!(
         ranks,
         vec![
@@ -29,23 +32,79 @@ fn eleven_forms_with_their_registered_ranks() {
 #[test]
 fn the_stacking_topology_resolves() {
     let row = |t, s, r, m| lookup(t, s, r, m).map(|r| (r.form.info().name, r.sense));
-    assert_eq!(row(RelationType::ReachAffordance, Kind::Frame, Kind::Frame, None), Ok(("frame_coincidence", Sense::Equality)));
-    assert_eq!(row(RelationType::MaintainRelativePose, Kind::Frame, Kind::Frame, None), Ok(("frame_coincidence", Sense::Equality)));
-    assert_eq!(row(RelationType::ClearSupport, Kind::Point, Kind::Plane, None), Ok(("point_plane_gap", Sense::Inequality)));
-    assert_eq!(row(RelationType::AlignAffordances, Kind::Plane, Kind::Plane, Some("plane_coincidence")), Ok(("plane_coincidence", Sense::Equality)));
-    assert_eq!(row(RelationType::EstablishContact, Kind::Point, Kind::Plane, None), Ok(("point_plane_gap", Sense::Equality)));
+    assert_eq!(
+        row(
+            RelationType::ReachAffordance,
+            Kind::Frame,
+            Kind::Frame,
+            None
+        ),
+        Ok(("frame_coincidence", Sense::Equality))
+    );
+    assert_eq!(
+        row(
+            RelationType::MaintainRelativePose,
+            Kind::Frame,
+            Kind::Frame,
+            None
+        ),
+        Ok(("frame_coincidence", Sense::Equality))
+    );
+    assert_eq!(
+        row(RelationType::ClearSupport, Kind::Point, Kind::Plane, None),
+        Ok(("point_plane_gap", Sense::Inequality))
+    );
+    assert_eq!(
+        row(
+            RelationType::AlignAffordances,
+            Kind::Plane,
+            Kind::Plane,
+            Some("plane_coincidence")
+        ),
+        Ok(("plane_coincidence", Sense::Equality))
+    );
+    assert_eq!(
+        row(
+            RelationType::EstablishContact,
+            Kind::Point,
+            Kind::Plane,
+            None
+        ),
+        Ok(("point_plane_gap", Sense::Equality))
+    );
 }
 
 #[test]
 fn unregistered_signatures_are_diagnostics() {
-    let err = lookup(RelationType::AlignAffordances, Kind::Sphere, Kind::Frame, None).unwrap_err();
+    let err = lookup(
+        RelationType::AlignAffordances,
+        Kind::Sphere,
+        Kind::Frame,
+        None,
+    )
+    .unwrap_err();
     assert!(matches!(err, LookupError::Unregistered { .. }));
     assert!(err.to_string().contains("Line–Line"), "{err}");
-    let err = lookup(RelationType::AlignAffordances, Kind::Plane, Kind::Plane, None).unwrap_err();
+    let err = lookup(
+        RelationType::AlignAffordances,
+        Kind::Plane,
+        Kind::Plane,
+        None,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("plane_coincidence"), "{err}");
-    let err = lookup(RelationType::AlignAffordances, Kind::Plane, Kind::Plane, Some("coplanar")).unwrap_err();
+    let err = lookup(
+        RelationType::AlignAffordances,
+        Kind::Plane,
+        Kind::Plane,
+        Some("coplanar"),
+    )
+    .unwrap_err();
     assert!(matches!(err, LookupError::UnknownMode { .. }), "{err}");
-    assert!(matches!(lookup(RelationType::GripperCommand, Kind::Frame, Kind::Frame, None), Err(LookupError::NotGeometric(..))));
+    assert!(matches!(
+        lookup(RelationType::GripperCommand, Kind::Frame, Kind::Frame, None),
+        Err(LookupError::NotGeometric(..))
+    ));
     for t in RelationType::ALL {
         assert_eq!(RelationType::parse(t.name()), Some(t));
         assert_eq!(RelationType::parse(t.abbreviation()), Some(t));

@@ -164,11 +164,14 @@ fn projector(b: &DMatrix<f64>) -> DMatrix<f64> {
     }
 }
 
+/// A scenario builds the stacked equality relations, the body anchor and the progress twist.
+type Build = fn(&mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist);
+
 struct Scenario {
     name: &'static str,
     expected: (usize, usize),
     /// Stacked equality relations and the body anchor; the progress twist.
-    build: fn(&mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist),
+    build: Build,
 }
 
 fn tilt(rng: &mut Sampler, max_rad: f64) -> UnitQuaternion<f64> {

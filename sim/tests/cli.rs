@@ -1,0 +1,200 @@
+//! The `taskmap` binary: forms, E2 and bad input (one-line error, exit code 2, no panic).
+
+use std::process::{Command, Output};
+
+fn taskmap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_taskmap"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const LINE_Z: &str = r#"{"line":{"point":[0,0,0],"direction":[0,0,1]}}"#;
+const LINE_OFF: &str = r#"{"line":{"point":[0.01,0,0.3],"direction":[0,0,-2]}}"#;
+
+#[test]
+fn forms_list_shows_eleven_forms_with_their_ranks() {
+    let o = taskmap(&["forms", "list", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let list: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let ranks: Vec<u64> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["rank"].as_u64().unwrap())
+        .collect();
+    assert_eq!(ranks, vec![2, 4, 2, 3, 2, 1, 2, 3, 3, 6, 3]);
+    let table = stdout(&taskmap(&["forms", "list"]));
+    assert!(
+        table.contains("line_coincidence") && table.contains("translate(axis(S)), rotate(axis(S))"),
+        "{table}"
+    );
+}
+
+#[test]
+fn forms_show_prints_source_and_op_counts() {
+    let o = taskmap(&["forms", "show", "plane_coincidence"]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    assert!(
+        text.contains("form plane_coincidence(S: Plane, R: Plane)") && text.contains("ops"),
+        "{text}"
+    );
+}
+
+#[test]
+fn forms_eval_picks_the_branch_and_reports_rank() {
+    let o = taskmap(&[
+        "forms",
+        "eval",
+        "line_coincidence",
+        "--subject",
+        LINE_OFF,
+        "--reference",
+        LINE_Z,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    // The subject points down, so the branch with the smaller residual is z = −1.
+    assert_eq!(v["branch"], -1.0);
+    assert_eq!(v["rank"], 4);
+    assert_eq!(v["jac_subject"].as_array().unwrap().len(), 6);
+    assert_eq!(v["jac_subject"][0].as_array().unwrap().len(), 6);
+    assert_eq!(v["complete"]["equality"], false);
+    let x: Vec<f64> = v["x"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(x[..3].iter().all(|d| d.abs() < 1e-15));
+    assert!(
+        ((x[3] * x[3] + x[4] * x[4] + x[5] * x[5]).sqrt() - 0.01).abs() < 1e-12,
+        "{x:?}"
+    );
+}
+
+#[test]
+fn forms_eval_applies_units_to_parameters() {
+    let point = r#"{"point":[0,0,0.005]}"#;
+    let plane = r#"{"plane":{"point":[0,0,0],"normal":[0,0,1]}}"#;
+    let o = taskmap(&[
+        "forms",
+        "eval",
+        "point_plane_gap",
+        "--subject",
+        point,
+        "--reference",
+        plane,
+        "--param",
+        "gap=5mm",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert!(v["x"][0].as_f64().unwrap().abs() < 1e-15);
+    assert_eq!(v["complete"]["equality"], true);
+    assert_eq!(v["complete"]["inequality"], true);
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_with_exit_code_2() {
+    let cases: [&[&str]; 8] = [
+        &[
+            "forms",
+            "eval",
+            "line_coincidence",
+            "--subject",
+            "{not json",
+            "--reference",
+            LINE_Z,
+        ],
+        &[
+            "forms",
+            "eval",
+            "line_coincidence",
+            "--subject",
+            r#"{"point":[0,0,0]}"#,
+            "--reference",
+            LINE_Z,
+        ],
+        &[
+            "forms",
+            "eval",
+            "line_coincidence",
+            "--subject",
+            r#"{"line":{"point":[0,0,0],"direction":[0,0,0]}}"#,
+            "--reference",
+            LINE_Z,
+        ],
+        &[
+            "forms",
+            "eval",
+            "no_such_form",
+            "--subject",
+            LINE_Z,
+            "--reference",
+            LINE_Z,
+        ],
+        &[
+            "forms",
+            "eval",
+            "line_coincidence",
+            "--subject",
+            LINE_Z,
+            "--reference",
+            LINE_Z,
+            "--branch",
+            "2",
+        ],
+        &[
+            "forms",
+            "eval",
+            "line_coincidence",
+            "--subject",
+            LINE_Z,
+            "--reference",
+            LINE_Z,
+            "--param",
+            "gap=1mm",
+        ],
+        &[
+            "forms",
+            "eval",
+            "plane_coincidence",
+            "--subject",
+            r#"{"plane":{"point":[0,0,0],"normal":[0,0,1]}}"#,
+            "--reference",
+            r#"{"plane":{"point":[0,0,0],"normal":[0,0,1]}}"#,
+            "--param",
+            "gap=3deg",
+        ],
+        &["forms", "show", "nope"],
+    ];
+    for args in cases {
+        let o = taskmap(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(
+            err.starts_with("error: ") && !err.contains("panicked"),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn e2_tables_pass_and_print_json() {
+    for which in ["invariance", "composition"] {
+        let o = taskmap(&["e2", which, "--format", "json"]);
+        assert!(o.status.success(), "{which}: {}", stdout(&o));
+        let rows: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+        assert!(rows.as_array().unwrap().iter().all(|r| r["pass"] == true));
+    }
+}
