@@ -8,12 +8,15 @@
 //! with a rendered `file:line:col` snippet, attached to the path literal. On error the struct
 //! is still emitted, so one mistake in a `.rel` file gives one error.
 //!
-//! ```ignore
-//! use relations::relation_form;
+//! ```
+//! use relations::{RelationForm, relation_form};
 //!
-//! /// Signed distance of a point from a plane.
-//! #[relation_form("forms/point_plane_gap.rel")]
-//! pub struct PointPlaneGap;
+//! // The path is relative to the invoking crate's manifest (here this crate's).
+//! #[relation_form("../relations/forms/point_plane_gap.rel")]
+//! pub struct Gap;
+//!
+//! assert_eq!(Gap::RANK, 1);
+//! assert_eq!(Gap::NAME, "point_plane_gap");
 //! ```
 
 use proc_macro::TokenStream;
