@@ -4,7 +4,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use relations::primitive::{AnyPrimitive, Primitive};
+use relations::configuration::Configuration;
 use relations::registry::{FormVisitor, visit_forms};
 use relations::{RelationForm, Sign, Twist};
 use relations_dsl::sample::Sampler;
@@ -17,21 +17,15 @@ impl FormVisitor for Benches<'_> {
             .expect("registered forms compile")
             .ir;
         let mut rng = Sampler::new(0xbe4c);
-        let (sc, rc) = (
-            rng.primitive(F::SUBJECT_KIND),
-            rng.primitive(F::REFERENCE_KIND),
-        );
-        let s_any = AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc).expect("valid sample");
-        let r_any = AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc).expect("valid sample");
-        let s = F::Subject::from_any(&s_any).expect("kind").clone();
-        let r = F::Reference::from_any(&r_any).expect("kind").clone();
-        let params: Vec<f64> = F::PARAMS
-            .iter()
-            .map(|p| p.default.unwrap_or(0.05))
-            .collect();
-        let p = F::Params::try_from(&params[..])
-            .ok()
-            .expect("parameter count");
+        let Configuration {
+            subject: s,
+            reference: r,
+            subject_any,
+            reference_any,
+            params,
+            typed_params: p,
+        } = Configuration::<F, M>::sample(&mut rng);
+        let (sc, rc) = (subject_any.coefficients(), reference_any.coefficients());
         let (vs, vr) = (rng.twist(), rng.twist());
         let (tvs, tvr) = (Twist::from(vs), Twist::from(vr));
         let mut group = self.0.benchmark_group(F::NAME);
@@ -51,8 +45,8 @@ impl FormVisitor for Benches<'_> {
             b.iter(|| {
                 relations_dsl::reference::reference(
                     &ir,
-                    black_box(&sc),
-                    black_box(&rc),
+                    black_box(sc),
+                    black_box(rc),
                     &params,
                     1.0,
                     &vs,

@@ -23,6 +23,7 @@
 
 extern crate self as relations;
 
+pub mod configuration;
 pub mod dynamic;
 pub mod form;
 pub mod forms;

@@ -16,6 +16,11 @@ macro_rules! registered {
         pub fn forms() -> [&'static dyn DynForm; 11] {
             [$(&$stat),*]
         }
+
+        /// Calls `visitor.visit::<F, M>()` for every registered form, in `forms()` order.
+        pub fn visit_forms(visitor: &mut impl FormVisitor) {
+            $(visitor.visit::<$ty, $m>();)*
+        }
     };
 }
 
@@ -412,19 +417,4 @@ pub fn lookup(
 pub trait FormVisitor {
     /// Called once per form.
     fn visit<F: crate::RelationForm<M>, const M: usize>(&mut self);
-}
-
-/// Calls `visitor.visit::<F, M>()` for every registered form, in `forms()` order.
-pub fn visit_forms(visitor: &mut impl FormVisitor) {
-    visitor.visit::<LineParallelism, 3>();
-    visitor.visit::<LineCoincidence, 6>();
-    visitor.visit::<PlaneNormalAlignment, 3>();
-    visitor.visit::<PlaneCoincidence, 4>();
-    visitor.visit::<DirectionalAlignment, 3>();
-    visitor.visit::<PointPlaneGap, 1>();
-    visitor.visit::<CircleIncidence, 2>();
-    visitor.visit::<CircleTraversal, 3>();
-    visitor.visit::<PointCoincidence, 3>();
-    visitor.visit::<FrameCoincidence, 6>();
-    visitor.visit::<LineTraversal, 4>();
 }

@@ -4,8 +4,9 @@
 use std::hint::black_box;
 use std::time::Instant;
 
+use relations::configuration::Configuration;
 use relations::motion::local_motion;
-use relations::primitive::{AnyPrimitive, Primitive};
+use relations::primitive::Primitive;
 use relations::registry::{FormVisitor, visit_forms};
 use relations::{RelationForm, Sign, Twist};
 use relations_dsl::sample::Sampler;
@@ -66,28 +67,19 @@ struct Bench {
     rows: Vec<BenchRow>,
 }
 
-fn typed<P: Primitive>(any: &AnyPrimitive) -> P {
-    P::from_any(any).expect("sampled kind").clone()
-}
-
 impl FormVisitor for Bench {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
         let compiled = relations_dsl::compile(F::SOURCE).expect("a registered form compiles");
         let mut rng = Sampler::new(0xbe4c);
-        let sc = rng.primitive(F::SUBJECT_KIND);
-        let rc = rng.primitive(F::REFERENCE_KIND);
-        let (s_any, r_any) = (
-            AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc).expect("valid sample"),
-            AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc).expect("valid sample"),
-        );
-        let (s, r): (F::Subject, F::Reference) = (typed(&s_any), typed(&r_any));
-        let params: Vec<f64> = F::PARAMS
-            .iter()
-            .map(|p| p.default.unwrap_or(0.05))
-            .collect();
-        let p = F::Params::try_from(&params[..])
-            .ok()
-            .expect("parameter count matches");
+        let Configuration {
+            subject: s,
+            reference: r,
+            subject_any: s_any,
+            reference_any: r_any,
+            params,
+            typed_params: p,
+        } = Configuration::<F, M>::sample(&mut rng);
+        let (sc, rc) = (s_any.coefficients().to_vec(), r_any.coefficients().to_vec());
         let (vs, vr) = (Twist::from(rng.twist()), Twist::from(rng.twist()));
         let z = Sign::Plus;
 

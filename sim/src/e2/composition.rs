@@ -103,22 +103,6 @@ pub struct CompositionRow {
     pub pass: bool,
 }
 
-fn kernel(j: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
-    let rows = j.nrows().max(6);
-    let padded = DMatrix::from_fn(rows, 6, |i, k| if i < j.nrows() { j[(i, k)] } else { 0.0 });
-    let svd = padded.svd(false, true);
-    let vt = svd.v_t.expect("requested");
-    let cols: Vec<_> = (0..6)
-        .filter(|&i| svd.singular_values[i] <= tol)
-        .map(|i| vt.row(i).transpose())
-        .collect();
-    if cols.is_empty() {
-        DMatrix::zeros(6, 0)
-    } else {
-        DMatrix::from_columns(&cols)
-    }
-}
-
 fn intersection(parts: &[DMatrix<f64>], tol: f64) -> DMatrix<f64> {
     let mut basis = DMatrix::<f64>::identity(6, 6);
     for j in parts {
@@ -126,7 +110,7 @@ fn intersection(parts: &[DMatrix<f64>], tol: f64) -> DMatrix<f64> {
             break;
         }
         let restricted = j * &basis;
-        let c = kernel_general(&restricted, tol);
+        let c = kernel(&restricted, tol);
         basis = &basis * c;
         // Re-orthonormalise.
         if basis.ncols() > 0 {
@@ -136,7 +120,9 @@ fn intersection(parts: &[DMatrix<f64>], tol: f64) -> DMatrix<f64> {
     basis
 }
 
-fn kernel_general(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
+/// Orthonormal basis of the directions `a` maps to (numerically) zero: right singular vectors
+/// with singular value at most `tol`, the rows padded so that every column has one.
+fn kernel(a: &DMatrix<f64>, tol: f64) -> DMatrix<f64> {
     let n = a.ncols();
     if n == 0 {
         return DMatrix::zeros(0, 0);
