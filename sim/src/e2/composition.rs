@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, Matrix6, UnitQuaternion, Vector3};
 use relations::Twist;
-use relations::dynamic::DynForm;
+use relations::dynamic::{DynEvaluation, DynForm};
 use relations::primitive::{AnyPrimitive, Direction, Line, Plane, Point};
 use relations::registry;
 use relations_dsl::sample::Sampler;
@@ -41,41 +41,33 @@ impl Term {
         }
     }
 
-    /// The subject Jacobian moved to the common body anchor.
-    fn jacobian_at(&self, body: Vector3<f64>) -> DMatrix<f64> {
+    /// The form evaluated at its grounded branch, at rest.
+    fn evaluate(&self) -> DynEvaluation {
         let z = ground_branch(self.form, &self.subject, &self.reference, &self.params);
-        let e = self
-            .form
+        let rest = Twist::zeros();
+        self.form
             .evaluate(
                 &self.subject,
                 &self.reference,
                 z,
                 &self.params,
-                &Twist::zeros(),
-                &Twist::zeros(),
+                &rest,
+                &rest,
             )
-            .expect("kinds match");
-        let m = e.dim;
-        let j = DMatrix::from_fn(m, 6, |i, k| e.jac_subject[i][k]);
+            .expect("kinds match")
+    }
+
+    /// The subject Jacobian moved to the common body anchor.
+    fn jacobian_at(&self, body: Vector3<f64>) -> DMatrix<f64> {
+        let e = self.evaluate();
+        let j = DMatrix::from_fn(e.dim, 6, |i, k| e.jac_subject[i][k]);
         let anchor = self.subject.anchor().unwrap_or(body);
         let transfer: Matrix6<f64> = twist_transfer(anchor, body);
         j * DMatrix::from_fn(6, 6, |i, k| transfer[(i, k)])
     }
 
     fn value(&self) -> f64 {
-        let z = ground_branch(self.form, &self.subject, &self.reference, &self.params);
-        let e = self
-            .form
-            .evaluate(
-                &self.subject,
-                &self.reference,
-                z,
-                &self.params,
-                &Twist::zeros(),
-                &Twist::zeros(),
-            )
-            .expect("kinds match");
-        e.value()[0]
+        self.evaluate().value()[0]
     }
 }
 
