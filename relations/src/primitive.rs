@@ -468,7 +468,7 @@ impl AnyPrimitive {
 }
 
 /// The JSON description of a primitive.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, serde::Serialize, PartialEq, schemars::JsonSchema)]
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum PrimitiveJson {
     /// `{"point": [x, y, z]}`.

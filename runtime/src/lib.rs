@@ -1,12 +1,35 @@
-//! The taskmap runtime: Semantic Topology types and validation, C_type/C_ground, RMP leaves,
-//! RMPflow composition, the phase and event executor and the safety layer.
-//!
-//! This crate is a skeleton until the topology and runtime issues land; today it re-exports
-//! the relation registry that C_type will use.
+//! The taskmap runtime: Semantic Topology types and validation, C_type/C_ground, and (with
+//! the runtime issue) RMP leaves, RMPflow composition, the phase and event executor and the
+//! safety layer.
 //!
 //! ```
-//! let form = runtime::relations::registry::form("plane_coincidence").unwrap();
-//! assert_eq!(form.info().rank, 3);
+//! let catalog = runtime::catalog::Catalog::parse("inline", r#"{
+//!   "scene": "demo", "description": "a block on a table",
+//!   "entities": {
+//!     "block": {"kind": "object", "body": "block", "meaning": "a cube",
+//!               "capabilities": ["graspable"],
+//!               "features": {"bottom_center": {"primitive": {"point": [0, 0, -0.025]}, "meaning": "centre of the bottom face"}}},
+//!     "table": {"kind": "fixture", "body": "table", "meaning": "the table", "capabilities": ["support"],
+//!               "features": {"top": {"primitive": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}, "meaning": "its top surface"}}}
+//!   }}"#).unwrap();
+//! let topology = serde_json::json!({
+//!   "entities": [{"id": "b", "ref": "block"}, {"id": "t", "ref": "table"}],
+//!   "relations": [{"id": "lift", "type": "CLEAR_SUPPORT",
+//!                  "subject": {"entity": "b", "feature": "bottom_center"},
+//!                  "reference": {"entity": "t", "feature": "tpo"}}],
+//!   "phases": [{"name": "lift", "active": ["lift"]}]});
+//! let v = runtime::validate::validate(&topology, &catalog);
+//! assert!(!v.is_valid());
+//! assert_eq!(v.diagnostics[0].code, "unknown-feature");
+//! assert_eq!(v.diagnostics[0].pointer, "/relations/0/reference/feature");
+//! assert_eq!(v.diagnostics[0].hint.as_deref(), Some("did you mean `top`?"));
 //! ```
+
+pub mod catalog;
+pub mod diagnostic;
+pub mod ground;
+pub mod topology;
+pub mod validate;
+pub mod world;
 
 pub use relations;

@@ -1,0 +1,294 @@
+//! The scene catalog K: objects, robot links and fixtures with their features as primitives
+//! in each entity's local frame, articulations with named states, and capabilities.
+//!
+//! Catalogs are JSON files (schema: `taskmap schema catalog`). Loading checks every feature
+//! and reports problems with JSON pointers; nothing is defaulted silently.
+
+use std::collections::BTreeMap;
+
+use relations::Kind;
+use relations::primitive::{AnyPrimitive, Frame, PrimitiveJson};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::diagnostic::{Diagnostic, segment};
+use crate::topology::Quantity;
+
+/// A scene catalog.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Catalog {
+    /// Scene name (`stacking`).
+    pub scene: String,
+    /// One-line description for the world description.
+    pub description: String,
+    /// Entities by catalog name.
+    pub entities: BTreeMap<String, CatalogEntity>,
+}
+
+/// What an entity is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum EntityKind {
+    /// A movable object.
+    Object,
+    /// A link of the robot (its pose comes from the robot's kinematics).
+    RobotLink,
+    /// A fixed part of the scene.
+    Fixture,
+    /// A reference frame with no body (e.g. `world`).
+    Frame,
+}
+
+/// What an entity can take part in.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize, JsonSchema, PartialOrd, Ord,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Capability {
+    /// Can be grasped by the gripper.
+    Graspable,
+    /// Can support other objects (tables, bases, boards).
+    Support,
+    /// Carries a path that features can traverse.
+    Path,
+    /// Has articulations with named states.
+    Articulated,
+    /// Is a gripper that opens and closes.
+    Gripper,
+    /// Is a tool whose features act on other objects.
+    Tool,
+}
+
+impl Capability {
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Capability::Graspable => "graspable",
+            Capability::Support => "support",
+            Capability::Path => "path",
+            Capability::Articulated => "articulated",
+            Capability::Gripper => "gripper",
+            Capability::Tool => "tool",
+        }
+    }
+}
+
+/// A feature: a primitive in the entity's local frame and what it means.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Feature {
+    /// The primitive, in the entity's frame (metres).
+    pub primitive: PrimitiveJson,
+    /// One line for the world description (no numbers).
+    pub meaning: String,
+}
+
+/// An articulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Articulation {
+    /// Simulator joint name.
+    pub joint: String,
+    /// The joint's axis as a line in the entity's frame.
+    pub axis: PrimitiveJson,
+    /// The feature that moves with the joint (e.g. a handle).
+    pub handle: String,
+    /// Named target states (e.g. `open`, `closed`) as joint angles or positions.
+    pub states: BTreeMap<String, Quantity>,
+    /// One line for the world description.
+    pub meaning: String,
+}
+
+/// One catalog entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CatalogEntity {
+    /// What it is.
+    pub kind: EntityKind,
+    /// The simulator body carrying it (absent for pure frames).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub body: Option<String>,
+    /// One line for the world description.
+    pub meaning: String,
+    /// Capabilities.
+    #[serde(default)]
+    pub capabilities: Vec<Capability>,
+    /// Features by name.
+    #[serde(default)]
+    pub features: BTreeMap<String, Feature>,
+    /// Articulations by name.
+    #[serde(default)]
+    pub articulations: BTreeMap<String, Articulation>,
+}
+
+impl CatalogEntity {
+    /// Whether it has a capability.
+    pub fn can(&self, c: Capability) -> bool {
+        self.capabilities.contains(&c)
+    }
+
+    /// The primitive of a feature in the entity's frame; `None` for the entity's own frame.
+    pub fn feature_primitive(&self, feature: Option<&str>) -> Option<AnyPrimitive> {
+        match feature {
+            None => Some(AnyPrimitive::Frame(Frame::from_isometry(
+                &nalgebra::Isometry3::identity(),
+            ))),
+            Some(name) => self
+                .features
+                .get(name)
+                .and_then(|f| f.primitive.build().ok()),
+        }
+    }
+
+    /// The kind of a feature (the entity's own frame is a Frame).
+    pub fn feature_kind(&self, feature: Option<&str>) -> Option<Kind> {
+        self.feature_primitive(feature).map(|p| p.kind())
+    }
+}
+
+/// Why a catalog was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum CatalogError {
+    /// The file could not be read.
+    #[error("cannot read catalog {path}: {source}")]
+    Io {
+        /// Path.
+        path: String,
+        /// Cause.
+        source: std::io::Error,
+    },
+    /// Not valid catalog JSON.
+    #[error("catalog {path} line {line}, column {column}: {message}")]
+    Syntax {
+        /// Path.
+        path: String,
+        /// Line (1-based).
+        line: usize,
+        /// Column (1-based).
+        column: usize,
+        /// What serde said.
+        message: String,
+    },
+    /// Valid JSON with invalid content.
+    #[error("catalog {path} is invalid:\n{}", .diagnostics.iter().map(|d| format!("  {d}")).collect::<Vec<_>>().join("\n"))]
+    Invalid {
+        /// Path.
+        path: String,
+        /// Every problem.
+        diagnostics: Vec<Diagnostic>,
+    },
+}
+
+impl Catalog {
+    /// Parses and checks a catalog from text; `path` names it in messages.
+    pub fn parse(path: &str, text: &str) -> Result<Catalog, CatalogError> {
+        let catalog: Catalog = serde_json::from_str(text).map_err(|e| CatalogError::Syntax {
+            path: path.into(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })?;
+        let diagnostics = catalog.check();
+        if diagnostics.is_empty() {
+            Ok(catalog)
+        } else {
+            Err(CatalogError::Invalid {
+                path: path.into(),
+                diagnostics,
+            })
+        }
+    }
+
+    /// Reads and checks a catalog file.
+    pub fn load(path: &std::path::Path) -> Result<Catalog, CatalogError> {
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| CatalogError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        Self::parse(&name, &text)
+    }
+
+    /// Semantic checks: primitives build, articulations refer to real features, capabilities agree.
+    pub fn check(&self) -> Vec<Diagnostic> {
+        let mut out = Vec::new();
+        for (name, e) in &self.entities {
+            let at = format!("/entities/{}", segment(name));
+            if e.kind != EntityKind::Frame && e.body.is_none() {
+                out.push(Diagnostic::error(
+                    "missing-body",
+                    &at,
+                    format!("`{name}` is a {:?} but names no simulator body", e.kind),
+                ));
+            }
+            for (fname, f) in &e.features {
+                if let Err(err) = f.primitive.build() {
+                    out.push(Diagnostic::error(
+                        "degenerate-feature",
+                        format!("{at}/features/{}/primitive", segment(fname)),
+                        format!("feature `{fname}`: {err}"),
+                    ));
+                }
+                if f.meaning.trim().is_empty() {
+                    out.push(Diagnostic::error(
+                        "missing-meaning",
+                        format!("{at}/features/{}/meaning", segment(fname)),
+                        "every feature needs a one-line meaning",
+                    ));
+                }
+            }
+            if e.can(Capability::Articulated) != !e.articulations.is_empty() {
+                out.push(Diagnostic::error(
+                    "capability",
+                    format!("{at}/capabilities"),
+                    "an entity is `articulated` exactly when it lists articulations",
+                ));
+            }
+            for (aname, a) in &e.articulations {
+                let aat = format!("{at}/articulations/{}", segment(aname));
+                if !e.features.contains_key(&a.handle) {
+                    out.push(Diagnostic::error(
+                        "unknown-feature",
+                        format!("{aat}/handle"),
+                        format!(
+                            "articulation `{aname}` names handle `{}`, which is not a feature",
+                            a.handle
+                        ),
+                    ));
+                }
+                match a.axis.build() {
+                    Ok(p) if p.kind() == Kind::Line => {}
+                    Ok(p) => out.push(Diagnostic::error(
+                        "feature-kind",
+                        format!("{aat}/axis"),
+                        format!("an articulation axis is a line, not a {}", p.kind()),
+                    )),
+                    Err(err) => out.push(Diagnostic::error(
+                        "degenerate-feature",
+                        format!("{aat}/axis"),
+                        err.to_string(),
+                    )),
+                }
+                if a.states.is_empty() {
+                    out.push(Diagnostic::error(
+                        "missing-field",
+                        format!("{aat}/states"),
+                        "an articulation needs at least one named state",
+                    ));
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether any entity is a gripper.
+    pub fn has_gripper(&self) -> bool {
+        self.entities.values().any(|e| e.can(Capability::Gripper))
+    }
+}
+
+/// The JSON Schema of a catalog.
+pub fn schema() -> String {
+    serde_json::to_string_pretty(&schemars::schema_for!(Catalog)).expect("a schema serialises")
+}
