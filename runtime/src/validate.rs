@@ -692,10 +692,21 @@ impl Validator<'_> {
             }
         };
         self.capabilities(relation, &subject, &reference, mode_str("state"), at);
+        // ACTUATE_AFFORDANCE: the named state gives the progress target, unless U states one.
+        let state_target = match (relation, mode_str("state")) {
+            (RelationType::ActuateAffordance, Some(Value::String(s))) => self
+                .catalog
+                .entities
+                .get(&reference.catalog)
+                .and_then(|e| e.articulations.values().find_map(|a| a.states.get(s)))
+                .map(|q| q.value * q.unit.to_si()),
+            _ => None,
+        };
         let params = self.constraints(
             m.get("constraints"),
             &format!("{at}/constraints"),
             registration.form.info().params,
+            state_target,
         )?;
         Some(TypedRelation {
             id: id?,
@@ -811,6 +822,7 @@ impl Validator<'_> {
         value: Option<&Value>,
         at: &str,
         params: &[ParamSpec],
+        state_target: Option<f64>,
     ) -> Option<Vec<f64>> {
         let mut values: BTreeMap<&str, f64> = BTreeMap::new();
         let mut ok = true;
@@ -942,6 +954,9 @@ impl Validator<'_> {
                 }
                 values.insert(spec.name, si);
             }
+        }
+        if let Some(t) = state_target {
+            values.entry("target").or_insert(t);
         }
         let mut out = Vec::new();
         for p in params {

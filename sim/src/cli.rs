@@ -37,6 +37,34 @@ enum Command {
         #[command(subcommand)]
         command: BenchCommand,
     },
+    /// Prints a JSON Schema: `topology` or `catalog`.
+    Schema {
+        #[arg(value_enum)]
+        which: SchemaKind,
+    },
+    /// Prints the semantic world description of a scene for a language model.
+    World {
+        /// Scene name (`stacking`) or path to a catalog file.
+        scene: String,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+    /// Validates a topology against a scene: exit 0 valid, 1 with diagnostics, 2 unreadable.
+    Validate {
+        /// Topology JSON file.
+        file: std::path::PathBuf,
+        /// Scene name or catalog path.
+        #[arg(long)]
+        scene: String,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
+enum SchemaKind {
+    Topology,
+    Catalog,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
@@ -109,7 +137,7 @@ enum BenchCommand {
 }
 
 /// A refusal of user input: one line on stderr, exit code 2.
-struct UsageError(String);
+pub struct UsageError(pub String);
 
 fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
     Err(UsageError(msg.into()))
@@ -131,8 +159,105 @@ fn print_json(v: &impl serde::Serialize) {
     println!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
 }
 
+/// Resolves a scene name to its catalog (`sim/scenes/NAME.catalog.json`) or reads a path.
+pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> {
+    let path = if scene.ends_with(".json") || scene.contains('/') {
+        std::path::PathBuf::from(scene)
+    } else {
+        crate::scenes_dir().join(format!("{scene}.catalog.json"))
+    };
+    if !path.exists() && !scene.contains('/') && !scene.ends_with(".json") {
+        let known: Vec<String> = std::fs::read_dir(crate::scenes_dir())
+            .map(|d| {
+                d.filter_map(|e| {
+                    e.ok()?
+                        .file_name()
+                        .to_str()?
+                        .strip_suffix(".catalog.json")
+                        .map(str::to_string)
+                })
+                .collect()
+            })
+            .unwrap_or_default();
+        return usage(format!("no scene `{scene}` (scenes: {})", known.join(", ")));
+    }
+    runtime::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
+}
+
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
+        Command::Schema { which } => {
+            println!(
+                "{}",
+                match which {
+                    SchemaKind::Topology => runtime::topology::schema(),
+                    SchemaKind::Catalog => runtime::catalog::schema(),
+                }
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::World { scene, format } => {
+            let catalog = load_scene(&scene)?;
+            if format == Format::Json {
+                print_json(&runtime::world::describe(&catalog));
+            } else {
+                print!("{}", runtime::world::describe_text(&catalog));
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Validate {
+            file,
+            scene,
+            format,
+        } => {
+            let catalog = load_scene(&scene)?;
+            let bytes = std::fs::read(&file)
+                .or_else(|e| usage(format!("cannot read {}: {e}", file.display())))?;
+            let Ok(text) = String::from_utf8(bytes) else {
+                return usage(format!("{} is not UTF-8 text", file.display()));
+            };
+            let validation = runtime::validate::validate_str(&text, &catalog)
+                .or_else(|e| usage(format!("{}: {e}", file.display())))?;
+            if format == Format::Json {
+                print_json(
+                    &json!({"valid": validation.is_valid(), "diagnostics": validation.diagnostics}),
+                );
+            } else {
+                for d in &validation.diagnostics {
+                    println!("{d}");
+                }
+                if validation.is_valid() {
+                    let typed = validation.typed.as_ref().expect("valid");
+                    println!(
+                        "valid: {} relations in {} phases against scene `{}`",
+                        typed.relations.len(),
+                        typed.phases.len(),
+                        catalog.scene
+                    );
+                    for r in &typed.relations {
+                        let what = match &r.action {
+                            runtime::validate::TypedAction::Continuous { registration, .. } => {
+                                format!(
+                                    "{} [{}]",
+                                    registration.form.info().name,
+                                    registration.sense.name()
+                                )
+                            }
+                            runtime::validate::TypedAction::AvoidCollision => {
+                                "collision leaves".into()
+                            }
+                            runtime::validate::TypedAction::Gripper(c) => format!("gripper {c:?}"),
+                        };
+                        println!("  {:<12} {:<28} → {what}", r.id, r.relation.name());
+                    }
+                }
+            }
+            Ok(if validation.is_valid() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
         Command::Forms { command } => forms(command),
         Command::E2 {
             command:

@@ -16,3 +16,10 @@ pub mod cli;
 pub mod e2;
 pub mod geometry;
 pub mod table;
+
+/// Directory of the scene catalogs (`TASKMAP_SCENES` overrides the repository's `sim/scenes`).
+pub fn scenes_dir() -> std::path::PathBuf {
+    std::env::var_os("TASKMAP_SCENES")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"))
+}
