@@ -789,15 +789,14 @@ impl Validator<'_> {
                 let (Some(s), Some(r)) = (entry(subject), entry(reference)) else {
                     return;
                 };
-                if s.kind == EntityKind::Object
-                    && r.kind == EntityKind::RobotLink
-                    && !s.can(Capability::Graspable)
+                if r.kind == EntityKind::RobotLink
+                    && !(s.kind == EntityKind::Object && s.can(Capability::Graspable))
                 {
                     self.err(
                         "capability",
                         format!("{at}/subject/entity"),
                         format!(
-                            "`{}` is not graspable, so the hand cannot hold it",
+                            "`{}` is not a graspable object, so the hand cannot hold it",
                             subject.entity
                         ),
                     );
