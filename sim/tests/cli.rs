@@ -198,3 +198,124 @@ fn e2_tables_pass_and_print_json() {
         assert!(rows.as_array().unwrap().iter().all(|r| r["pass"] == true));
     }
 }
+
+fn repo(path: &str) -> String {
+    format!("{}/../{path}", env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn validate_accepts_the_task_families_and_explains_refusals() {
+    for scene in [
+        "stacking",
+        "nut_insertion",
+        "surface_wiping",
+        "cutting",
+        "circular_orbit",
+        "door_articulation",
+        "transfer",
+    ] {
+        let o = taskmap(&[
+            "validate",
+            &repo(&format!("examples/{scene}.topology.json")),
+            "--scene",
+            scene,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{scene}: {}", stdout(&o));
+    }
+    let dir = std::env::temp_dir().join(format!("taskmap-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.json");
+    let text = std::fs::read_to_string(repo("examples/stacking.topology.json"))
+        .unwrap()
+        .replace("\"feature\": \"top\"", "\"feature\": \"tpo\"");
+    std::fs::write(&bad, text).unwrap();
+    let o = taskmap(&[
+        "validate",
+        bad.to_str().unwrap(),
+        "--scene",
+        "stacking",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["valid"], false);
+    assert!(
+        v["diagnostics"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|d| d["code"] == "unknown-feature" && d["hint"] == "did you mean `top`?")
+    );
+    // Unreadable input: missing file, non-UTF-8 bytes, not JSON, unknown scene.
+    let garbage = dir.join("garbage.json");
+    std::fs::write(&garbage, [0xff, 0xfe, 0x00, 0x81]).unwrap();
+    let not_json = dir.join("not.json");
+    std::fs::write(&not_json, "{\"entities\": [").unwrap();
+    for args in [
+        vec!["validate", "/nonexistent/x.json", "--scene", "stacking"],
+        vec!["validate", garbage.to_str().unwrap(), "--scene", "stacking"],
+        vec![
+            "validate",
+            not_json.to_str().unwrap(),
+            "--scene",
+            "stacking",
+        ],
+        vec!["validate", bad.to_str().unwrap(), "--scene", "kitchen"],
+    ] {
+        let o = taskmap(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+fn has_number(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Number(_) => true,
+        serde_json::Value::Array(a) => a.iter().any(has_number),
+        serde_json::Value::Object(m) => m.values().any(has_number),
+        _ => false,
+    }
+}
+
+#[test]
+fn world_description_has_features_and_vocabulary_but_no_coordinates() {
+    let o = taskmap(&["world", "stacking", "--format", "json"]);
+    assert!(o.status.success());
+    let w: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(!has_number(&w), "W_sem must not contain numbers");
+    let red = w["entities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["name"] == "red_block")
+        .unwrap();
+    let bottom = red["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["name"] == "bottom")
+        .unwrap();
+    assert_eq!(bottom["kind"], "Plane");
+    assert_eq!(w["vocabulary"].as_array().unwrap().len(), 11);
+    let text = stdout(&taskmap(&["world", "door_articulation"]));
+    assert!(text.contains("states closed, open"), "{text}");
+}
+
+#[test]
+fn schemas_describe_every_relation_type() {
+    let o = taskmap(&["schema", "topology"]);
+    let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let text = s.to_string();
+    for t in [
+        "REACH_AFFORDANCE",
+        "ALIGN_AFFORDANCES",
+        "GRIPPER_COMMAND",
+        "Preserve the relative pose captured at activation",
+    ] {
+        assert!(text.contains(t), "{t}");
+    }
+    let o = taskmap(&["schema", "catalog"]);
+    assert!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).is_ok());
+}
