@@ -238,7 +238,7 @@ impl Catalog {
                     ));
                 }
             }
-            if e.can(Capability::Articulated) != !e.articulations.is_empty() {
+            if e.can(Capability::Articulated) == e.articulations.is_empty() {
                 out.push(Diagnostic::error(
                     "capability",
                     format!("{at}/capabilities"),

@@ -211,17 +211,15 @@ impl<'a> Validator<'a> {
                 let constraints = at.ends_with("/constraints") && at.starts_with("/relations/");
                 for (k, x) in m {
                     let child = format!("{at}/{}", segment(k));
-                    if constraints {
-                        if let Value::Object(q) = x {
-                            for (qk, qv) in q {
-                                self.numbers_outside_u(
-                                    qv,
-                                    &format!("{child}/{}", segment(qk)),
-                                    qk == "value",
-                                );
-                            }
-                            continue;
+                    if constraints && let Value::Object(q) = x {
+                        for (qk, qv) in q {
+                            self.numbers_outside_u(
+                                qv,
+                                &format!("{child}/{}", segment(qk)),
+                                qk == "value",
+                            );
                         }
+                        continue;
                     }
                     self.numbers_outside_u(x, &child, false);
                 }
@@ -329,32 +327,31 @@ impl Validator<'_> {
             let r = m
                 .get("ref")
                 .and_then(|v| self.string(v, &format!("{at}/ref"), "an entity's catalog name"));
-            if let Some(r) = r {
-                if !self.catalog.entities.contains_key(r) {
-                    let names: Vec<&str> =
-                        self.catalog.entities.keys().map(String::as_str).collect();
-                    let d = Diagnostic::error(
-                        "unknown-catalog-entry",
-                        format!("{at}/ref"),
-                        format!("`{r}` is not in the `{}` catalog", self.catalog.scene),
-                    )
-                    .suggest(r, names.iter().copied());
-                    let d = if d.hint.is_none() {
-                        d.hint(format!("catalog entries are {}", names.join(", ")))
-                    } else {
-                        d
-                    };
-                    self.out.push(d);
-                }
+            if let Some(r) = r
+                && !self.catalog.entities.contains_key(r)
+            {
+                let names: Vec<&str> = self.catalog.entities.keys().map(String::as_str).collect();
+                let d = Diagnostic::error(
+                    "unknown-catalog-entry",
+                    format!("{at}/ref"),
+                    format!("`{r}` is not in the `{}` catalog", self.catalog.scene),
+                )
+                .suggest(r, names.iter().copied());
+                let d = if d.hint.is_none() {
+                    d.hint(format!("catalog entries are {}", names.join(", ")))
+                } else {
+                    d
+                };
+                self.out.push(d);
             }
-            if let (Some(id), Some(r)) = (id, r) {
-                if out.insert(id.to_string(), r.to_string()).is_some() {
-                    self.err(
-                        "duplicate-id",
-                        format!("{at}/id"),
-                        format!("entity id `{id}` is used twice"),
-                    );
-                }
+            if let (Some(id), Some(r)) = (id, r)
+                && out.insert(id.to_string(), r.to_string()).is_some()
+            {
+                self.err(
+                    "duplicate-id",
+                    format!("{at}/id"),
+                    format!("entity id `{id}` is used twice"),
+                );
             }
         }
         out
@@ -390,43 +387,43 @@ impl Validator<'_> {
                     .to_string(),
             ),
         };
-        if let Some(f) = &feature {
-            if !entry.features.contains_key(f) {
-                let names: Vec<&str> = entry.features.keys().map(String::as_str).collect();
-                let listing: Vec<String> = entry
-                    .features
-                    .iter()
-                    .map(|(n, ft)| {
-                        format!(
-                            "{n} ({})",
-                            ft.primitive
-                                .build()
-                                .map(|p| p.kind().name())
-                                .unwrap_or("invalid")
-                        )
-                    })
-                    .collect();
-                let d = Diagnostic::error(
-                    "unknown-feature",
-                    format!("{at}/feature"),
-                    format!("`{catalog_name}` has no feature `{f}`"),
-                )
-                .suggest(f, names.iter().copied());
-                let d = if d.hint.is_none() {
-                    d.hint(format!(
-                        "features of `{entity}`: {}",
-                        if listing.is_empty() {
-                            "none".into()
-                        } else {
-                            listing.join(", ")
-                        }
-                    ))
-                } else {
-                    d
-                };
-                self.out.push(d);
-                return None;
-            }
+        if let Some(f) = &feature
+            && !entry.features.contains_key(f)
+        {
+            let names: Vec<&str> = entry.features.keys().map(String::as_str).collect();
+            let listing: Vec<String> = entry
+                .features
+                .iter()
+                .map(|(n, ft)| {
+                    format!(
+                        "{n} ({})",
+                        ft.primitive
+                            .build()
+                            .map(|p| p.kind().name())
+                            .unwrap_or("invalid")
+                    )
+                })
+                .collect();
+            let d = Diagnostic::error(
+                "unknown-feature",
+                format!("{at}/feature"),
+                format!("`{catalog_name}` has no feature `{f}`"),
+            )
+            .suggest(f, names.iter().copied());
+            let d = if d.hint.is_none() {
+                d.hint(format!(
+                    "features of `{entity}`: {}",
+                    if listing.is_empty() {
+                        "none".into()
+                    } else {
+                        listing.join(", ")
+                    }
+                ))
+            } else {
+                d
+            };
+            self.out.push(d);
+            return None;
         }
         let kind = entry.feature_kind(feature.as_deref())?;
         Some(ResolvedBinding {
@@ -458,14 +455,14 @@ impl Validator<'_> {
             .map(|(i, r)| {
                 let at = format!("/relations/{i}");
                 let typed = self.relation(r, &at, entities);
-                if let Some(id) = r.get("id").and_then(Value::as_str) {
-                    if !seen.insert(id.to_string()) {
-                        self.err(
-                            "duplicate-id",
-                            format!("{at}/id"),
-                            format!("relation id `{id}` is used twice"),
-                        );
-                    }
+                if let Some(id) = r.get("id").and_then(Value::as_str)
+                    && !seen.insert(id.to_string())
+                {
+                    self.err(
+                        "duplicate-id",
+                        format!("{at}/id"),
+                        format!("relation id `{id}` is used twice"),
+                    );
                 }
                 typed
             })
@@ -574,14 +571,14 @@ impl Validator<'_> {
                     );
                 }
             }
-            if let Some(c) = m.get("constraints") {
-                if !matches!(c, Value::Object(o) if o.is_empty()) {
-                    self.err(
-                        "event-misuse",
-                        format!("{at}/constraints"),
-                        "a gripper command takes no constraints",
-                    );
-                }
+            if let Some(c) = m.get("constraints")
+                && !matches!(c, Value::Object(o) if o.is_empty())
+            {
+                self.err(
+                    "event-misuse",
+                    format!("{at}/constraints"),
+                    "a gripper command takes no constraints",
+                );
             }
             if !self.catalog.has_gripper() {
                 self.err(
@@ -998,14 +995,14 @@ impl Validator<'_> {
                 .get("name")
                 .and_then(|v| self.string(v, &format!("{at}/name"), "a phase name"))
                 .map(str::to_string);
-            if let Some(n) = &name {
-                if !names.insert(n.clone()) {
-                    self.err(
-                        "duplicate-id",
-                        format!("{at}/name"),
-                        format!("phase name `{n}` is used twice"),
-                    );
-                }
+            if let Some(n) = &name
+                && !names.insert(n.clone())
+            {
+                self.err(
+                    "duplicate-id",
+                    format!("{at}/name"),
+                    format!("phase name `{n}` is used twice"),
+                );
             }
             let mut active = Vec::new();
             if let Some(a) = m

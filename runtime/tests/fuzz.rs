@@ -116,7 +116,7 @@ proptest! {
             let parent = if parent.is_empty() { Some(&mut t) } else { t.pointer_mut(parent) };
             match parent {
                 Some(Value::Object(m)) if remove => { m.remove(key); }
-                Some(Value::Array(a)) if remove => { if let Ok(i) = key.parse::<usize>() { if i < a.len() { a.remove(i); } } }
+                Some(Value::Array(a)) if remove => { if let Ok(i) = key.parse::<usize>() && i < a.len() { a.remove(i); } }
                 _ => { if let Some(slot) = t.pointer_mut(&at) { *slot = replacement; } }
             }
         }

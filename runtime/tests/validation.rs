@@ -21,7 +21,7 @@ fn catalog(scene: &str) -> Catalog {
     Catalog::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
 
-pub const FAMILIES: [&str; 7] = [
+const FAMILIES: [&str; 7] = [
     "stacking",
     "nut_insertion",
     "surface_wiping",
