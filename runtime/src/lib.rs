@@ -28,6 +28,8 @@
 pub mod catalog;
 pub mod diagnostic;
 pub mod ground;
+pub mod panda;
+pub mod robot;
 pub mod topology;
 pub mod validate;
 pub mod world;

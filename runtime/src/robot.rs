@@ -1,0 +1,49 @@
+//! What the runtime needs from a robot: limits, body poses, twist Jacobians at points and the
+//! bias Ȧq̇. The simulator implements it through MuJoCo; [`crate::panda`] is a pure-Rust
+//! Panda for tests and benchmarks.
+
+use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
+
+/// Degrees of freedom of the arm.
+pub const DOF: usize = 7;
+/// A joint-space vector.
+pub type Joints = SVector<f64, DOF>;
+/// A 6×DOF twist Jacobian (rows ω then v, world axes).
+pub type TwistJacobian = SMatrix<f64, 6, DOF>;
+/// A 6-vector (ω then v).
+pub type Spatial = SVector<f64, 6>;
+
+/// Index of a body of the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct BodyId(pub usize);
+
+/// Joint limits (SI units).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limits (rad).
+    pub position_min: Joints,
+    /// Upper position limits (rad).
+    pub position_max: Joints,
+    /// Velocity limits (rad/s).
+    pub velocity: Joints,
+    /// Acceleration limits (rad/s²).
+    pub acceleration: Joints,
+    /// Torque limits (Nm).
+    pub torque: Joints,
+}
+
+/// A robot the runtime can control.
+pub trait Robot {
+    /// Joint limits.
+    fn limits(&self) -> &JointLimits;
+    /// The id of a named body, resolved once (not on the hot path).
+    fn body(&self, name: &str) -> Option<BodyId>;
+    /// Recomputes kinematics for a joint state.
+    fn update(&mut self, q: &Joints, qd: &Joints);
+    /// World pose of a body after the last `update`.
+    fn pose(&self, body: BodyId) -> Isometry3<f64>;
+    /// Twist Jacobian of `body` at the world point `point` (rows ω, then v of the body point).
+    fn jacobian(&self, body: BodyId, point: &Vector3<f64>) -> TwistJacobian;
+    /// Ȧq̇ for `body` at the body-fixed point currently at `point`.
+    fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial;
+}

@@ -1,0 +1,61 @@
+//! The Rust Panda: home pose from Franka's table, and its twist Jacobian and bias Ȧq̇ against
+//! central finite differences of its forward kinematics.
+
+use nalgebra::{Point3, Vector3};
+use relations_dsl::sample::Sampler;
+use runtime::panda::{BODIES, HOME, Panda};
+use runtime::robot::{BodyId, Joints, Robot};
+
+#[test]
+fn home_flange_matches_the_published_pose() {
+    let panda = Panda::new();
+    let f = panda.flange().translation.vector;
+    assert!((f - Vector3::new(0.3069, 0.0, 0.5903)).norm() < 5e-4, "{f}");
+    // The flange points down at home.
+    assert!((panda.flange().rotation * Vector3::z() + Vector3::z()).norm() < 2e-3);
+}
+
+fn random_q(rng: &mut Sampler, panda: &Panda) -> Joints {
+    let l = panda.limits();
+    Joints::from_fn(|i, _| rng.uniform(l.position_min[i] + 0.1, l.position_max[i] - 0.1))
+}
+
+#[test]
+fn jacobian_and_bias_match_finite_differences() {
+    let mut rng = Sampler::new(3);
+    let mut panda = Panda::new();
+    let h = 1e-6;
+    for _ in 0..20 {
+        let q = random_q(&mut rng, &panda);
+        let qd = Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+        for b in 1..BODIES.len() {
+            let body = BodyId(b);
+            let local = Point3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            let at = |panda: &mut Panda, q: &Joints| {
+                panda.update(q, &qd);
+                (panda.pose(body), panda.pose(body).transform_point(&local).coords)
+            };
+            let (_, p) = at(&mut panda, &q);
+            let j = panda.jacobian(body, &p);
+            let bias = panda.bias(body, &p);
+            for i in 0..7 {
+                let mut e = Joints::zeros();
+                e[i] = h;
+                let (tp, pp) = at(&mut panda, &(q + e));
+                let (tm, pm) = at(&mut panda, &(q - e));
+                let v = (pp - pm) / (2.0 * h);
+                let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+                assert!((v - j.fixed_view::<3, 1>(3, i)).norm() < 1e-7, "{} joint {i} linear", BODIES[b]);
+                assert!((w - j.fixed_view::<3, 1>(0, i)).norm() < 1e-7, "{} joint {i} angular", BODIES[b]);
+            }
+            // Ȧq̇ = d/dt (J q̇) along q(t) = q + t q̇ with the point riding on the body.
+            let rate = |panda: &mut Panda, t: f64| {
+                let (_, p) = at(panda, &(q + qd * t));
+                panda.jacobian(body, &p) * qd
+            };
+            let fd = (rate(&mut panda, h) - rate(&mut panda, -h)) / (2.0 * h);
+            assert!((fd - bias).norm() < 1e-6, "{} bias: fd {fd} vs {bias}", BODIES[b]);
+        }
+    }
+    let _ = HOME;
+}
