@@ -27,9 +27,14 @@
 
 pub mod catalog;
 pub mod diagnostic;
+pub mod executor;
+pub mod flow;
 pub mod ground;
+pub mod leaf;
 pub mod panda;
+pub mod rmp;
 pub mod robot;
+pub mod safety;
 pub mod topology;
 pub mod validate;
 pub mod world;

@@ -1,0 +1,97 @@
+//! RMPflow composition: every active leaf pulled back to configuration space,
+//! q̈_nom = (M_q + λI)⁻¹ f_q by a Cholesky solve, then the safety layer. One step allocates
+//! nothing (checked by a counting allocator in `tests/no_alloc.rs`).
+
+use crate::leaf::{CollisionSphere, LeafError, PlaneObstacle, RelationLeaf, pull_collisions};
+use crate::rmp::{Barrier, Root, RobotLeaves};
+use crate::robot::{Joints, Robot};
+use crate::safety::{self, Interventions};
+
+/// The composed controller of one phase.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    /// Relation leaves of the active phase.
+    pub relations: Vec<RelationLeaf>,
+    /// Joint limits, damping, posture, velocity cap.
+    pub robot_leaves: RobotLeaves,
+    /// Collision spheres on the links.
+    pub spheres: Vec<CollisionSphere>,
+    /// Static planes they avoid.
+    pub planes: Vec<PlaneObstacle>,
+    /// Barrier used for collisions.
+    pub collision: Barrier,
+    /// λ added to M_q before the solve.
+    pub regularization: f64,
+    /// Largest accepted condition estimate of M_q + λI before holding.
+    pub condition_limit: f64,
+    /// Control period (s).
+    pub dt: f64,
+    root: Root,
+}
+
+/// One step's outcome.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    /// q̈ from composition.
+    pub nominal: Joints,
+    /// q̈ after the safety layer.
+    pub command: Joints,
+    /// What the safety layer changed.
+    pub interventions: Interventions,
+    /// Smallest collision margin (m).
+    pub clearance: f64,
+}
+
+impl Controller {
+    /// A controller with default robot leaves, no relations and a 1 kHz period.
+    pub fn new() -> Self {
+        Controller {
+            relations: Vec::new(),
+            robot_leaves: RobotLeaves::default(),
+            spheres: Vec::new(),
+            planes: Vec::new(),
+            collision: Barrier::default(),
+            regularization: 1e-6,
+            condition_limit: 1e12,
+            dt: 1e-3,
+            root: Root::default(),
+        }
+    }
+
+    /// The root of the last step.
+    pub fn root(&self) -> &Root {
+        &self.root
+    }
+
+    /// Updates the robot's kinematics, composes all leaves, solves and applies the safety layer.
+    pub fn step(&mut self, robot: &mut impl Robot, q: &Joints, qd: &Joints) -> Result<Step, LeafError> {
+        robot.update(q, qd);
+        self.root.clear();
+        for leaf in &mut self.relations {
+            leaf.pull(robot, qd, &mut self.root)?;
+        }
+        self.robot_leaves.pull(robot.limits(), q, qd, &mut self.root);
+        let clearance = pull_collisions(&self.spheres, &self.planes, &self.collision, robot, qd, &mut self.root);
+        let mut m = self.root.metric;
+        for i in 0..m.nrows() {
+            m[(i, i)] += self.regularization;
+        }
+        let (nominal, ill) = match m.cholesky() {
+            Some(chol) => {
+                let d = chol.l_dirty().diagonal();
+                let (lo, hi) = (d.min(), d.max());
+                let condition = (hi / lo) * (hi / lo);
+                (chol.solve(&self.root.force), !(condition.is_finite() && condition < self.condition_limit))
+            }
+            None => (Joints::from_element(f64::NAN), true),
+        };
+        let (command, interventions) = safety::limit(robot.limits(), self.dt, q, qd, &nominal, ill);
+        Ok(Step { nominal, command, interventions, clearance })
+    }
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self::new()
+    }
+}

@@ -1,0 +1,205 @@
+//! Relation leaves: a grounded relation pulled back through the robot.
+//!
+//! J_q = J_s A_s + J_r A_r and b = h(V_s, V_r) + J_s Ȧ_s q̇ + J_r Ȧ_r q̇, where A is the twist
+//! Jacobian of the body carrying each primitive at that primitive's anchor and V = A q̇.
+//! Primitives not carried by the robot have A = 0.
+
+use nalgebra::{Isometry3, SMatrix, Vector3};
+use relations::Sense;
+use relations::dynamic::DynEvaluation;
+use relations::primitive::AnyPrimitive;
+
+use crate::ground::{Carried, GroundedRelation};
+use crate::rmp::{Attractor, Barrier, Root, TaskMetric, TaskVector};
+use crate::robot::{BodyId, DOF, Joints, Robot, Spatial, TwistJacobian};
+
+/// What carries an operand at run time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Carrier {
+    /// A robot body: pose and Jacobians from the robot.
+    Robot(BodyId),
+    /// A body the robot does not move, at a fixed pose.
+    Static(Isometry3<f64>),
+}
+
+/// The policy a relation's output gets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Policy {
+    /// Drive x to zero.
+    Attractor(Attractor),
+    /// Keep x ≥ 0.
+    Barrier(Barrier),
+}
+
+/// What a leaf reported at its last step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LeafState {
+    /// The form's output x.
+    pub x: [f64; 6],
+    /// Output dimension.
+    pub dim: usize,
+    /// |x|.
+    pub norm: f64,
+    /// Whether its completion predicate holds.
+    pub complete: bool,
+    /// Trace of its metric (0 when inactive).
+    pub weight: f64,
+}
+
+/// Why a leaf could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum LeafError {
+    /// A body is neither a robot body nor observed.
+    #[error("relation `{0}`: body `{1}` is neither a robot body nor a static pose")]
+    Carrier(String, String),
+    /// The form refused the operands.
+    #[error("relation `{0}`: {1}")]
+    Form(String, String),
+}
+
+/// A relation RMP leaf.
+#[derive(Clone, Debug)]
+pub struct RelationLeaf {
+    /// The grounded relation.
+    pub grounded: GroundedRelation,
+    subject: Carrier,
+    reference: Carrier,
+    /// Its policy.
+    pub policy: Policy,
+    /// What it did at the last step.
+    pub state: LeafState,
+}
+
+fn carrier(c: &Carried, robot: &impl Robot, poses: &dyn Fn(&str) -> Option<Isometry3<f64>>, id: &str) -> Result<Carrier, LeafError> {
+    match &c.body {
+        None => Ok(Carrier::Static(Isometry3::identity())),
+        Some(b) => match robot.body(b) {
+            Some(id) => Ok(Carrier::Robot(id)),
+            None => poses(b).map(Carrier::Static).ok_or_else(|| LeafError::Carrier(id.into(), b.clone())),
+        },
+    }
+}
+
+struct Operand {
+    world: AnyPrimitive,
+    a: TwistJacobian,
+    bias: Spatial,
+}
+
+fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
+    match carrier {
+        Carrier::Static(pose) => Operand { world: local.transformed(pose), a: TwistJacobian::zeros(), bias: Spatial::zeros() },
+        Carrier::Robot(body) => {
+            let pose = robot.pose(*body);
+            let world = local.transformed(&pose);
+            let anchor = world.anchor().unwrap_or(pose.translation.vector);
+            Operand { a: robot.jacobian(*body, &anchor), bias: robot.bias(*body, &anchor), world }
+        }
+    }
+}
+
+impl RelationLeaf {
+    /// A leaf with the default policy for the relation's registered sense. `poses` gives the
+    /// poses of bodies the robot does not carry.
+    pub fn new(grounded: GroundedRelation, robot: &impl Robot, poses: &dyn Fn(&str) -> Option<Isometry3<f64>>) -> Result<Self, LeafError> {
+        let subject = carrier(&grounded.subject, robot, poses, &grounded.id)?;
+        let reference = carrier(&grounded.reference, robot, poses, &grounded.id)?;
+        let policy = match grounded.registration.sense {
+            Sense::Equality => Policy::Attractor(Attractor::default()),
+            Sense::Inequality => Policy::Barrier(Barrier::default()),
+        };
+        Ok(RelationLeaf { grounded, subject, reference, policy, state: LeafState::default() })
+    }
+
+    /// x, J_q (rows beyond m zero), b and the form's evaluation for the robot's current state.
+    pub fn task_map(&self, robot: &impl Robot, qd: &Joints) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
+        let g = &self.grounded;
+        let s = operand(&g.subject.local, &self.subject, robot);
+        let r = operand(&g.reference.local, &self.reference, robot);
+        let (vs, vr) = (s.a * qd, r.a * qd);
+        let e = g.registration.form.evaluate(&s.world, &r.world, g.branch, &g.params, &vs, &vr).map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
+        let js = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_subject[i][k]);
+        let jr = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_reference[i][k]);
+        let jq = js * s.a + jr * r.a;
+        let b = TaskVector::from_fn(|i, _| e.curvature[i]) + js * s.bias + jr * r.bias;
+        Ok((e, jq, b))
+    }
+
+    /// Evaluates the leaf and adds its pullback to the root.
+    pub fn pull(&mut self, robot: &impl Robot, qd: &Joints, root: &mut Root) -> Result<(), LeafError> {
+        let (e, jq, b) = self.task_map(robot, qd)?;
+        let m = e.dim;
+        let x = TaskVector::from_fn(|i, _| e.value[i]);
+        let xd = jq * qd;
+        let (f, metric) = match self.policy {
+            Policy::Attractor(a) => a.policy(m, &x, &xd),
+            Policy::Barrier(bar) => {
+                // One margin per component (forms used as inequalities have m = 1).
+                let mut f = TaskVector::zeros();
+                let mut metric = TaskMetric::zeros();
+                for i in 0..m {
+                    let (fi, wi) = bar.policy(x[i], xd[i]);
+                    f[i] = fi;
+                    metric[(i, i)] = wi;
+                }
+                (f, metric)
+            }
+        };
+        root.pull(&jq, &b, &f, &metric);
+        let g = &self.grounded;
+        self.state = LeafState {
+            x: e.value,
+            dim: m,
+            norm: x.norm(),
+            complete: g.registration.form.complete(e.value(), &g.params, g.registration.sense).ok().flatten().unwrap_or(false),
+            weight: metric.trace(),
+        };
+        Ok(())
+    }
+}
+
+/// A sphere on a robot link kept clear of static planes (collision avoidance).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CollisionSphere {
+    /// The link.
+    pub body: BodyId,
+    /// Centre in the link frame.
+    pub center: Vector3<f64>,
+    /// Radius (m).
+    pub radius: f64,
+}
+
+/// A static plane obstacle (e.g. the table top): point and unit normal toward free space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlaneObstacle {
+    /// A point on the plane.
+    pub point: Vector3<f64>,
+    /// Unit normal pointing to the free side.
+    pub normal: Vector3<f64>,
+}
+
+/// Adds barrier leaves for every sphere against every plane; returns the smallest margin.
+pub fn pull_collisions(spheres: &[CollisionSphere], planes: &[PlaneObstacle], barrier: &Barrier, robot: &impl Robot, qd: &Joints, root: &mut Root) -> f64 {
+    let mut closest = f64::INFINITY;
+    for s in spheres {
+        let pose = robot.pose(s.body);
+        let c = pose.transform_point(&s.center.into()).coords;
+        let jac = robot.jacobian(s.body, &c);
+        let bias = robot.bias(s.body, &c);
+        for p in planes {
+            let margin = p.normal.dot(&(c - p.point)) - s.radius;
+            closest = closest.min(margin);
+            let j = p.normal.transpose() * jac.fixed_rows::<3>(3);
+            let rate = (j * qd)[0];
+            let (f, w) = barrier.policy(margin, rate);
+            if w == 0.0 {
+                continue;
+            }
+            let b = p.normal.dot(&bias.fixed_rows::<3>(3));
+            root.metric += j.transpose() * j * w;
+            root.force += j.transpose() * (f - w * b);
+        }
+    }
+    closest
+}

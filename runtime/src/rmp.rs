@@ -1,0 +1,178 @@
+//! Riemannian Motion Policies in natural form (f, M) and the robot-side leaves.
+//!
+//! Task-space policies work on up to six coordinates in fixed-size buffers; joint-space
+//! leaves add straight into the root. Nothing here allocates.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::robot::{DOF, JointLimits, Joints};
+
+/// Task-space vector (rows beyond the leaf's dimension are zero).
+pub type TaskVector = SVector<f64, 6>;
+/// Task-space metric.
+pub type TaskMetric = SMatrix<f64, 6, 6>;
+/// Joint-space metric.
+pub type JointMetric = SMatrix<f64, DOF, DOF>;
+
+/// The accumulated root: M_q = Σ JᵀMJ and f_q = Σ Jᵀ(f − M b).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Root {
+    /// M_q.
+    pub metric: JointMetric,
+    /// f_q.
+    pub force: Joints,
+}
+
+impl Root {
+    /// Clears for the next step.
+    pub fn clear(&mut self) {
+        self.metric.fill(0.0);
+        self.force.fill(0.0);
+    }
+
+    /// Pulls a task-space RMP (f, M) with Jacobian `j` (m×7 padded to 6) and bias `b` back.
+    pub fn pull(&mut self, j: &SMatrix<f64, 6, DOF>, b: &TaskVector, f: &TaskVector, m: &TaskMetric) {
+        let mj = m * j;
+        self.metric += j.transpose() * mj;
+        self.force += j.transpose() * (f - m * b);
+    }
+}
+
+/// Attractor for an equality relation: ẍ_d = −k·x·min(1, r₀/|x|) − d·ẋ (a PD term whose gain
+/// saturates beyond `saturation`), metric w(x)·I with w rising from `w_min` far away to
+/// `w_max` near the target (Gaussian of width `sigma`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Attractor {
+    /// Stiffness k (1/s²).
+    pub gain: f64,
+    /// Damping d (1/s).
+    pub damping: f64,
+    /// r₀: residual norm beyond which the pull stops growing (m or rad).
+    pub saturation: f64,
+    /// Metric weight near the target.
+    pub w_max: f64,
+    /// Metric weight far from the target.
+    pub w_min: f64,
+    /// Width of the weight's rise (m or rad).
+    pub sigma: f64,
+}
+
+impl Default for Attractor {
+    fn default() -> Self {
+        Attractor { gain: 40.0, damping: 2.0 * 40f64.sqrt(), saturation: 0.05, w_max: 10.0, w_min: 1.0, sigma: 0.05 }
+    }
+}
+
+impl Attractor {
+    /// (f, M) for the first `dim` coordinates.
+    pub fn policy(&self, dim: usize, x: &TaskVector, xd: &TaskVector) -> (TaskVector, TaskMetric) {
+        let norm = x.norm();
+        let scale = if norm > self.saturation { self.saturation / norm } else { 1.0 };
+        let accel = -x * (self.gain * scale) - xd * self.damping;
+        let w = self.w_min + (self.w_max - self.w_min) * (-norm * norm / (2.0 * self.sigma * self.sigma)).exp();
+        let mut metric = TaskMetric::zeros();
+        for i in 0..dim {
+            metric[(i, i)] = w;
+        }
+        (metric * accel, metric)
+    }
+}
+
+/// Barrier for a margin x ≥ 0: active only within `activation` of the boundary (or beyond it)
+/// and while approaching; metric w·e^(−x/ℓ), pushing with k·e^(−x/ℓ).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Barrier {
+    /// Push gain k (m/s² or rad/s²).
+    pub gain: f64,
+    /// Damping while active (1/s).
+    pub damping: f64,
+    /// Length scale ℓ (m or rad).
+    pub length: f64,
+    /// Margin below which it activates.
+    pub activation: f64,
+    /// Metric scale w.
+    pub weight: f64,
+}
+
+impl Default for Barrier {
+    fn default() -> Self {
+        Barrier { gain: 20.0, damping: 10.0, length: 0.02, activation: 0.05, weight: 20.0 }
+    }
+}
+
+impl Barrier {
+    /// (f, M) on one margin coordinate; zero when inactive.
+    pub fn policy(&self, x: f64, xd: f64) -> (f64, f64) {
+        if x > self.activation || (x >= 0.0 && xd >= 0.0) {
+            return (0.0, 0.0);
+        }
+        let s = (-x.max(-self.activation) / self.length).exp();
+        let w = self.weight * s;
+        let accel = self.gain * s - self.damping * xd.min(0.0);
+        (w * accel, w)
+    }
+}
+
+/// Robot-side leaves with their documented defaults.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotLeaves {
+    /// Joint-limit barrier on q − q_min and q_max − q (rad).
+    pub joint_limits: Barrier,
+    /// Joint damping: metric `damping_weight`, ẍ = −`damping`·q̇.
+    pub damping: f64,
+    /// Weight of the damping leaf.
+    pub damping_weight: f64,
+    /// Posture target (rad); `None` disables the leaf.
+    pub posture: Option<Joints>,
+    /// Posture stiffness (1/s²); damped critically.
+    pub posture_gain: f64,
+    /// Posture weight (small: it only uses what relations leave free).
+    pub posture_weight: f64,
+    /// Fraction of the velocity limit where the velocity cap starts braking.
+    pub velocity_cap: f64,
+    /// Weight of the velocity cap at the limit.
+    pub velocity_weight: f64,
+}
+
+impl Default for RobotLeaves {
+    fn default() -> Self {
+        RobotLeaves {
+            joint_limits: Barrier { gain: 20.0, damping: 10.0, length: 0.05, activation: 0.2, weight: 10.0 },
+            damping: 2.0,
+            damping_weight: 0.05,
+            posture: None,
+            posture_gain: 4.0,
+            posture_weight: 0.02,
+            velocity_cap: 0.8,
+            velocity_weight: 10.0,
+        }
+    }
+}
+
+impl RobotLeaves {
+    /// Adds the joint-space leaves to the root.
+    pub fn pull(&self, limits: &JointLimits, q: &Joints, qd: &Joints, root: &mut Root) {
+        for i in 0..DOF {
+            let (lo, hi) = (q[i] - limits.position_min[i], limits.position_max[i] - q[i]);
+            let (f_lo, w_lo) = self.joint_limits.policy(lo, qd[i]);
+            let (f_hi, w_hi) = self.joint_limits.policy(hi, -qd[i]);
+            let (f_damp, w_damp) = (-self.damping_weight * self.damping * qd[i], self.damping_weight);
+            let ratio = qd[i].abs() / limits.velocity[i];
+            let (f_cap, w_cap) = if ratio > self.velocity_cap {
+                let w = self.velocity_weight * (ratio - self.velocity_cap) / (1.0 - self.velocity_cap);
+                (-w * self.damping * 5.0 * qd[i], w)
+            } else {
+                (0.0, 0.0)
+            };
+            root.metric[(i, i)] += w_lo + w_hi + w_damp + w_cap;
+            root.force[i] += f_lo - f_hi + f_damp + f_cap;
+        }
+        if let Some(target) = &self.posture {
+            let d = 2.0 * self.posture_gain.sqrt();
+            for i in 0..DOF {
+                root.metric[(i, i)] += self.posture_weight;
+                root.force[i] += self.posture_weight * (-self.posture_gain * (q[i] - target[i]) - d * qd[i]);
+            }
+        }
+    }
+}
