@@ -29,7 +29,11 @@ pub struct ExecutorConfig {
 
 impl Default for ExecutorConfig {
     fn default() -> Self {
-        ExecutorConfig { timeout: 30.0, stall_time: 3.0, progress: 0.01 }
+        ExecutorConfig {
+            timeout: 30.0,
+            stall_time: 3.0,
+            progress: 0.01,
+        }
     }
 }
 
@@ -91,7 +95,14 @@ pub struct PhaseExecutor {
 impl PhaseExecutor {
     /// An executor at phase 0, time 0; `relations` is the number of relations in the topology.
     pub fn new(phases: Vec<PhaseSpec>, relations: usize, config: ExecutorConfig) -> Self {
-        PhaseExecutor { phases, config, current: 0, started: 0.0, last_progress: 0.0, best: vec![f64::INFINITY; relations] }
+        PhaseExecutor {
+            phases,
+            config,
+            current: 0,
+            started: 0.0,
+            last_progress: 0.0,
+            best: vec![f64::INFINITY; relations],
+        }
     }
 
     /// The current phase index.
@@ -112,14 +123,29 @@ impl PhaseExecutor {
 
     /// Evaluates the guard at time `t`.
     pub fn step(&mut self, t: f64, status: &[RelationStatus]) -> Outcome {
-        let Some(phase) = self.phases.get(self.current) else { return Outcome::Finished };
-        let geometric = phase.relations.iter().all(|&r| status.get(r).is_some_and(|s| s.complete));
-        let events = phase.events.iter().all(|&e| status.get(e).is_some_and(|s| s.acknowledged));
+        let Some(phase) = self.phases.get(self.current) else {
+            return Outcome::Finished;
+        };
+        let geometric = phase
+            .relations
+            .iter()
+            .all(|&r| status.get(r).is_some_and(|s| s.complete));
+        let events = phase
+            .events
+            .iter()
+            .all(|&e| status.get(e).is_some_and(|s| s.acknowledged));
         if geometric && events {
             let from = self.current;
             self.current += 1;
             self.enter(t);
-            return if self.current == self.phases.len() { Outcome::Finished } else { Outcome::Advanced { from, to: self.current } };
+            return if self.current == self.phases.len() {
+                Outcome::Finished
+            } else {
+                Outcome::Advanced {
+                    from,
+                    to: self.current,
+                }
+            };
         }
         for &r in &phase.relations {
             let Some(s) = status.get(r) else { continue };
@@ -142,8 +168,18 @@ impl PhaseExecutor {
                 phase: phase.name.clone(),
                 reason,
                 time: t,
-                residuals: phase.relations.iter().filter(|&&r| !status.get(r).is_some_and(|s| s.complete)).map(|&r| (r, status.get(r).map_or(f64::NAN, |s| s.norm))).collect(),
-                pending_events: phase.events.iter().copied().filter(|&e| !status.get(e).is_some_and(|s| s.acknowledged)).collect(),
+                residuals: phase
+                    .relations
+                    .iter()
+                    .filter(|&&r| !status.get(r).is_some_and(|s| s.complete))
+                    .map(|&r| (r, status.get(r).map_or(f64::NAN, |s| s.norm)))
+                    .collect(),
+                pending_events: phase
+                    .events
+                    .iter()
+                    .copied()
+                    .filter(|&e| !status.get(e).is_some_and(|s| s.acknowledged))
+                    .collect(),
             }),
         }
     }

@@ -3,7 +3,7 @@
 //! nothing (checked by a counting allocator in `tests/no_alloc.rs`).
 
 use crate::leaf::{CollisionSphere, LeafError, PlaneObstacle, RelationLeaf, pull_collisions};
-use crate::rmp::{Barrier, Root, RobotLeaves};
+use crate::rmp::{Barrier, RobotLeaves, Root};
 use crate::robot::{Joints, Robot};
 use crate::safety::{self, Interventions};
 
@@ -64,14 +64,27 @@ impl Controller {
     }
 
     /// Updates the robot's kinematics, composes all leaves, solves and applies the safety layer.
-    pub fn step(&mut self, robot: &mut impl Robot, q: &Joints, qd: &Joints) -> Result<Step, LeafError> {
+    pub fn step(
+        &mut self,
+        robot: &mut impl Robot,
+        q: &Joints,
+        qd: &Joints,
+    ) -> Result<Step, LeafError> {
         robot.update(q, qd);
         self.root.clear();
         for leaf in &mut self.relations {
             leaf.pull(robot, qd, &mut self.root)?;
         }
-        self.robot_leaves.pull(robot.limits(), q, qd, &mut self.root);
-        let clearance = pull_collisions(&self.spheres, &self.planes, &self.collision, robot, qd, &mut self.root);
+        self.robot_leaves
+            .pull(robot.limits(), q, qd, &mut self.root);
+        let clearance = pull_collisions(
+            &self.spheres,
+            &self.planes,
+            &self.collision,
+            robot,
+            qd,
+            &mut self.root,
+        );
         let mut m = self.root.metric;
         for i in 0..m.nrows() {
             m[(i, i)] += self.regularization;
@@ -81,12 +94,20 @@ impl Controller {
                 let d = chol.l_dirty().diagonal();
                 let (lo, hi) = (d.min(), d.max());
                 let condition = (hi / lo) * (hi / lo);
-                (chol.solve(&self.root.force), !(condition.is_finite() && condition < self.condition_limit))
+                (
+                    chol.solve(&self.root.force),
+                    !(condition.is_finite() && condition < self.condition_limit),
+                )
             }
             None => (Joints::from_element(f64::NAN), true),
         };
         let (command, interventions) = safety::limit(robot.limits(), self.dt, q, qd, &nominal, ill);
-        Ok(Step { nominal, command, interventions, clearance })
+        Ok(Step {
+            nominal,
+            command,
+            interventions,
+            clearance,
+        })
     }
 }
 

@@ -71,12 +71,19 @@ pub struct RelationLeaf {
     pub state: LeafState,
 }
 
-fn carrier(c: &Carried, robot: &impl Robot, poses: &dyn Fn(&str) -> Option<Isometry3<f64>>, id: &str) -> Result<Carrier, LeafError> {
+fn carrier(
+    c: &Carried,
+    robot: &impl Robot,
+    poses: &dyn Fn(&str) -> Option<Isometry3<f64>>,
+    id: &str,
+) -> Result<Carrier, LeafError> {
     match &c.body {
         None => Ok(Carrier::Static(Isometry3::identity())),
         Some(b) => match robot.body(b) {
             Some(id) => Ok(Carrier::Robot(id)),
-            None => poses(b).map(Carrier::Static).ok_or_else(|| LeafError::Carrier(id.into(), b.clone())),
+            None => poses(b)
+                .map(Carrier::Static)
+                .ok_or_else(|| LeafError::Carrier(id.into(), b.clone())),
         },
     }
 }
@@ -89,12 +96,20 @@ struct Operand {
 
 fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
     match carrier {
-        Carrier::Static(pose) => Operand { world: local.transformed(pose), a: TwistJacobian::zeros(), bias: Spatial::zeros() },
+        Carrier::Static(pose) => Operand {
+            world: local.transformed(pose),
+            a: TwistJacobian::zeros(),
+            bias: Spatial::zeros(),
+        },
         Carrier::Robot(body) => {
             let pose = robot.pose(*body);
             let world = local.transformed(&pose);
             let anchor = world.anchor().unwrap_or(pose.translation.vector);
-            Operand { a: robot.jacobian(*body, &anchor), bias: robot.bias(*body, &anchor), world }
+            Operand {
+                a: robot.jacobian(*body, &anchor),
+                bias: robot.bias(*body, &anchor),
+                world,
+            }
         }
     }
 }
@@ -102,23 +117,41 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
 impl RelationLeaf {
     /// A leaf with the default policy for the relation's registered sense. `poses` gives the
     /// poses of bodies the robot does not carry.
-    pub fn new(grounded: GroundedRelation, robot: &impl Robot, poses: &dyn Fn(&str) -> Option<Isometry3<f64>>) -> Result<Self, LeafError> {
+    pub fn new(
+        grounded: GroundedRelation,
+        robot: &impl Robot,
+        poses: &dyn Fn(&str) -> Option<Isometry3<f64>>,
+    ) -> Result<Self, LeafError> {
         let subject = carrier(&grounded.subject, robot, poses, &grounded.id)?;
         let reference = carrier(&grounded.reference, robot, poses, &grounded.id)?;
         let policy = match grounded.registration.sense {
             Sense::Equality => Policy::Attractor(Attractor::default()),
             Sense::Inequality => Policy::Barrier(Barrier::default()),
         };
-        Ok(RelationLeaf { grounded, subject, reference, policy, state: LeafState::default() })
+        Ok(RelationLeaf {
+            grounded,
+            subject,
+            reference,
+            policy,
+            state: LeafState::default(),
+        })
     }
 
     /// x, J_q (rows beyond m zero), b and the form's evaluation for the robot's current state.
-    pub fn task_map(&self, robot: &impl Robot, qd: &Joints) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
+    pub fn task_map(
+        &self,
+        robot: &impl Robot,
+        qd: &Joints,
+    ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
         let g = &self.grounded;
         let s = operand(&g.subject.local, &self.subject, robot);
         let r = operand(&g.reference.local, &self.reference, robot);
         let (vs, vr) = (s.a * qd, r.a * qd);
-        let e = g.registration.form.evaluate(&s.world, &r.world, g.branch, &g.params, &vs, &vr).map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
+        let e = g
+            .registration
+            .form
+            .evaluate(&s.world, &r.world, g.branch, &g.params, &vs, &vr)
+            .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
         let js = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_subject[i][k]);
         let jr = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_reference[i][k]);
         let jq = js * s.a + jr * r.a;
@@ -127,7 +160,12 @@ impl RelationLeaf {
     }
 
     /// Evaluates the leaf and adds its pullback to the root.
-    pub fn pull(&mut self, robot: &impl Robot, qd: &Joints, root: &mut Root) -> Result<(), LeafError> {
+    pub fn pull(
+        &mut self,
+        robot: &impl Robot,
+        qd: &Joints,
+        root: &mut Root,
+    ) -> Result<(), LeafError> {
         let (e, jq, b) = self.task_map(robot, qd)?;
         let m = e.dim;
         let x = TaskVector::from_fn(|i, _| e.value[i]);
@@ -152,7 +190,13 @@ impl RelationLeaf {
             x: e.value,
             dim: m,
             norm: x.norm(),
-            complete: g.registration.form.complete(e.value(), &g.params, g.registration.sense).ok().flatten().unwrap_or(false),
+            complete: g
+                .registration
+                .form
+                .complete(e.value(), &g.params, g.registration.sense)
+                .ok()
+                .flatten()
+                .unwrap_or(false),
             weight: metric.trace(),
         };
         Ok(())
@@ -180,7 +224,14 @@ pub struct PlaneObstacle {
 }
 
 /// Adds barrier leaves for every sphere against every plane; returns the smallest margin.
-pub fn pull_collisions(spheres: &[CollisionSphere], planes: &[PlaneObstacle], barrier: &Barrier, robot: &impl Robot, qd: &Joints, root: &mut Root) -> f64 {
+pub fn pull_collisions(
+    spheres: &[CollisionSphere],
+    planes: &[PlaneObstacle],
+    barrier: &Barrier,
+    robot: &impl Robot,
+    qd: &Joints,
+    root: &mut Root,
+) -> f64 {
     let mut closest = f64::INFINITY;
     for s in spheres {
         let pose = robot.pose(s.body);

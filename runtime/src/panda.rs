@@ -42,7 +42,9 @@ pub const BODIES: [&str; 9] = [
 /// Franka's published limits.
 pub fn limits() -> JointLimits {
     JointLimits {
-        position_min: Joints::from([-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973]),
+        position_min: Joints::from([
+            -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973,
+        ]),
         position_max: Joints::from([2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973]),
         velocity: Joints::from([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]),
         acceleration: Joints::from([15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]),
@@ -87,7 +89,9 @@ impl Panda {
 
     /// The tool centre point in the world after the last update.
     pub fn tcp(&self) -> Vector3<f64> {
-        self.poses[8].transform_point(&nalgebra::Point3::new(0.0, 0.0, TCP_OFFSET)).coords
+        self.poses[8]
+            .transform_point(&nalgebra::Point3::new(0.0, 0.0, TCP_OFFSET))
+            .coords
     }
 
     /// The flange pose (frame 8 before the hand's −45° turn).
@@ -130,7 +134,8 @@ impl Robot for Panda {
         }
         let (a, d, alpha) = DH[7];
         let flange = t * dh(a, d, alpha, 0.0);
-        self.poses[8] = flange * UnitQuaternion::from_scaled_axis(Vector3::z() * -std::f64::consts::FRAC_PI_4);
+        self.poses[8] =
+            flange * UnitQuaternion::from_scaled_axis(Vector3::z() * -std::f64::consts::FRAC_PI_4);
         self.qd = *qd;
     }
 
@@ -164,10 +169,12 @@ impl Robot for Panda {
             // ȯ_i: velocity of joint i's origin from the joints before it.
             origin_velocity.fill(0.0);
             for k in 0..i {
-                origin_velocity += self.axes[k].cross(&(self.origins[i] - self.origins[k])) * self.qd[k];
+                origin_velocity +=
+                    self.axes[k].cross(&(self.origins[i] - self.origins[k])) * self.qd[k];
             }
             let z_dot = omega.cross(&z);
-            let v_dot = z_dot.cross(&(point - self.origins[i])) + z.cross(&(point_velocity - origin_velocity));
+            let v_dot = z_dot.cross(&(point - self.origins[i]))
+                + z.cross(&(point_velocity - origin_velocity));
             out.fixed_rows_mut::<3>(0).axpy(self.qd[i], &z_dot, 1.0);
             out.fixed_rows_mut::<3>(3).axpy(self.qd[i], &v_dot, 1.0);
             omega += z * self.qd[i];

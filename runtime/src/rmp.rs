@@ -31,7 +31,13 @@ impl Root {
     }
 
     /// Pulls a task-space RMP (f, M) with Jacobian `j` (m×7 padded to 6) and bias `b` back.
-    pub fn pull(&mut self, j: &SMatrix<f64, 6, DOF>, b: &TaskVector, f: &TaskVector, m: &TaskMetric) {
+    pub fn pull(
+        &mut self,
+        j: &SMatrix<f64, 6, DOF>,
+        b: &TaskVector,
+        f: &TaskVector,
+        m: &TaskMetric,
+    ) {
         let mj = m * j;
         self.metric += j.transpose() * mj;
         self.force += j.transpose() * (f - m * b);
@@ -59,7 +65,14 @@ pub struct Attractor {
 
 impl Default for Attractor {
     fn default() -> Self {
-        Attractor { gain: 40.0, damping: 2.0 * 40f64.sqrt(), saturation: 0.05, w_max: 10.0, w_min: 1.0, sigma: 0.05 }
+        Attractor {
+            gain: 40.0,
+            damping: 2.0 * 40f64.sqrt(),
+            saturation: 0.05,
+            w_max: 10.0,
+            w_min: 1.0,
+            sigma: 0.05,
+        }
     }
 }
 
@@ -67,9 +80,14 @@ impl Attractor {
     /// (f, M) for the first `dim` coordinates.
     pub fn policy(&self, dim: usize, x: &TaskVector, xd: &TaskVector) -> (TaskVector, TaskMetric) {
         let norm = x.norm();
-        let scale = if norm > self.saturation { self.saturation / norm } else { 1.0 };
+        let scale = if norm > self.saturation {
+            self.saturation / norm
+        } else {
+            1.0
+        };
         let accel = -x * (self.gain * scale) - xd * self.damping;
-        let w = self.w_min + (self.w_max - self.w_min) * (-norm * norm / (2.0 * self.sigma * self.sigma)).exp();
+        let w = self.w_min
+            + (self.w_max - self.w_min) * (-norm * norm / (2.0 * self.sigma * self.sigma)).exp();
         let mut metric = TaskMetric::zeros();
         for i in 0..dim {
             metric[(i, i)] = w;
@@ -96,7 +114,13 @@ pub struct Barrier {
 
 impl Default for Barrier {
     fn default() -> Self {
-        Barrier { gain: 20.0, damping: 10.0, length: 0.02, activation: 0.05, weight: 20.0 }
+        Barrier {
+            gain: 20.0,
+            damping: 10.0,
+            length: 0.02,
+            activation: 0.05,
+            weight: 20.0,
+        }
     }
 }
 
@@ -137,7 +161,13 @@ pub struct RobotLeaves {
 impl Default for RobotLeaves {
     fn default() -> Self {
         RobotLeaves {
-            joint_limits: Barrier { gain: 20.0, damping: 10.0, length: 0.05, activation: 0.2, weight: 10.0 },
+            joint_limits: Barrier {
+                gain: 20.0,
+                damping: 10.0,
+                length: 0.05,
+                activation: 0.2,
+                weight: 10.0,
+            },
             damping: 2.0,
             damping_weight: 0.05,
             posture: None,
@@ -156,10 +186,14 @@ impl RobotLeaves {
             let (lo, hi) = (q[i] - limits.position_min[i], limits.position_max[i] - q[i]);
             let (f_lo, w_lo) = self.joint_limits.policy(lo, qd[i]);
             let (f_hi, w_hi) = self.joint_limits.policy(hi, -qd[i]);
-            let (f_damp, w_damp) = (-self.damping_weight * self.damping * qd[i], self.damping_weight);
+            let (f_damp, w_damp) = (
+                -self.damping_weight * self.damping * qd[i],
+                self.damping_weight,
+            );
             let ratio = qd[i].abs() / limits.velocity[i];
             let (f_cap, w_cap) = if ratio > self.velocity_cap {
-                let w = self.velocity_weight * (ratio - self.velocity_cap) / (1.0 - self.velocity_cap);
+                let w =
+                    self.velocity_weight * (ratio - self.velocity_cap) / (1.0 - self.velocity_cap);
                 (-w * self.damping * 5.0 * qd[i], w)
             } else {
                 (0.0, 0.0)
@@ -171,7 +205,8 @@ impl RobotLeaves {
             let d = 2.0 * self.posture_gain.sqrt();
             for i in 0..DOF {
                 root.metric[(i, i)] += self.posture_weight;
-                root.force[i] += self.posture_weight * (-self.posture_gain * (q[i] - target[i]) - d * qd[i]);
+                root.force[i] +=
+                    self.posture_weight * (-self.posture_gain * (q[i] - target[i]) - d * qd[i]);
             }
         }
     }

@@ -39,7 +39,14 @@ impl Interventions {
 
 /// Limits q̈ so the next step respects acceleration, velocity and position limits; a nominal
 /// acceleration that is non-finite or marked ill-conditioned becomes a brake.
-pub fn limit(limits: &JointLimits, dt: f64, q: &Joints, qd: &Joints, nominal: &Joints, ill_conditioned: bool) -> (Joints, Interventions) {
+pub fn limit(
+    limits: &JointLimits,
+    dt: f64,
+    q: &Joints,
+    qd: &Joints,
+    nominal: &Joints,
+    ill_conditioned: bool,
+) -> (Joints, Interventions) {
     let mut out = Interventions::default();
     let brake = |i: usize| (-qd[i] / dt).clamp(-limits.acceleration[i], limits.acceleration[i]);
     if !nominal.iter().all(|a| a.is_finite()) || ill_conditioned {

@@ -3,10 +3,10 @@
 //! the point. Every residual ends below its completion tolerance.
 
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use relations::Sign;
 use relations::primitive::{AnyPrimitive, Plane, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
-use relations::Sign;
 use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, PhaseSpec, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation};
@@ -15,7 +15,10 @@ use runtime::panda::{HOME, Panda, TCP_OFFSET};
 use runtime::robot::{Joints, Robot};
 
 fn hand(local: AnyPrimitive) -> Carried {
-    Carried { body: Some("panda_hand".into()), local }
+    Carried {
+        body: Some("panda_hand".into()),
+        local,
+    }
 }
 
 fn world(local: AnyPrimitive) -> Carried {
@@ -23,15 +26,46 @@ fn world(local: AnyPrimitive) -> Carried {
 }
 
 /// A grounded relation whose branch is the one with the smaller residual at `robot`'s pose.
-fn grounded(id: &str, t: RelationType, mode: Option<&str>, subject: Carried, reference: Carried, robot: &Panda) -> GroundedRelation {
+fn grounded(
+    id: &str,
+    t: RelationType,
+    mode: Option<&str>,
+    subject: Carried,
+    reference: Carried,
+    robot: &Panda,
+) -> GroundedRelation {
     let registration = lookup(t, subject.local.kind(), reference.local.kind(), mode).unwrap();
-    let params: Vec<f64> = registration.form.info().params.iter().map(|p| p.default.unwrap()).collect();
-    let mut g = GroundedRelation { id: id.into(), registration, subject, reference, branch: Sign::Plus, params };
+    let params: Vec<f64> = registration
+        .form
+        .info()
+        .params
+        .iter()
+        .map(|p| p.default.unwrap())
+        .collect();
+    let mut g = GroundedRelation {
+        id: id.into(),
+        registration,
+        subject,
+        reference,
+        branch: Sign::Plus,
+        params,
+    };
     let obs = |g: &GroundedRelation| {
         let pose = robot.pose(runtime::panda::Panda::HAND);
         let s = g.subject.local.transformed(&pose);
         let r = g.reference.local.clone();
-        let e = g.registration.form.evaluate(&s, &r, g.branch, &g.params, &Default::default(), &Default::default()).unwrap();
+        let e = g
+            .registration
+            .form
+            .evaluate(
+                &s,
+                &r,
+                g.branch,
+                &g.params,
+                &Default::default(),
+                &Default::default(),
+            )
+            .unwrap();
         e.value().iter().map(|x| x * x).sum::<f64>()
     };
     let plus = obs(&g);
@@ -46,25 +80,63 @@ fn grounded(id: &str, t: RelationType, mode: Option<&str>, subject: Carried, ref
 fn reach_then_align_while_keeping_the_point() {
     let mut robot = Panda::new();
     let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).unwrap());
-    let palm = AnyPrimitive::Plane(Plane::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
+    let palm =
+        AnyPrimitive::Plane(Plane::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
     let target = Vector3::new(0.45, 0.12, 0.32);
     let goal = AnyPrimitive::Point(Point::new(target).unwrap());
-    let tilt = UnitQuaternion::from_scaled_axis(Vector3::new(1.0, 0.5, 0.0).normalize() * 25f64.to_radians());
+    let tilt = UnitQuaternion::from_scaled_axis(
+        Vector3::new(1.0, 0.5, 0.0).normalize() * 25f64.to_radians(),
+    );
     let tilted = AnyPrimitive::Plane(Plane::new(target, tilt * -Vector3::z()).unwrap());
-    let reach = grounded("reach", RelationType::ReachAffordance, None, hand(tcp.clone()), world(goal.clone()), &robot);
-    let align = grounded("align", RelationType::AlignAffordances, Some("plane_normal_alignment"), hand(palm), world(tilted), &robot);
-    assert_eq!(align.registration.form.info().name, "plane_normal_alignment");
+    let reach = grounded(
+        "reach",
+        RelationType::ReachAffordance,
+        None,
+        hand(tcp.clone()),
+        world(goal.clone()),
+        &robot,
+    );
+    let align = grounded(
+        "align",
+        RelationType::AlignAffordances,
+        Some("plane_normal_alignment"),
+        hand(palm),
+        world(tilted),
+        &robot,
+    );
+    assert_eq!(
+        align.registration.form.info().name,
+        "plane_normal_alignment"
+    );
     let none = |_: &str| -> Option<Isometry3<f64>> { None };
-    let leaves = [RelationLeaf::new(reach.clone(), &robot, &none).unwrap(), RelationLeaf::new(align, &robot, &none).unwrap()];
+    let leaves = [
+        RelationLeaf::new(reach.clone(), &robot, &none).unwrap(),
+        RelationLeaf::new(align, &robot, &none).unwrap(),
+    ];
     let phases = vec![
-        PhaseSpec { name: "reach".into(), relations: vec![0], events: vec![] },
-        PhaseSpec { name: "align".into(), relations: vec![0, 1], events: vec![] },
+        PhaseSpec {
+            name: "reach".into(),
+            relations: vec![0],
+            events: vec![],
+        },
+        PhaseSpec {
+            name: "align".into(),
+            relations: vec![0, 1],
+            events: vec![],
+        },
     ];
     let mut executor = PhaseExecutor::new(phases, 2, ExecutorConfig::default());
     let mut controller = Controller::new();
     controller.robot_leaves.posture = Some(Joints::from(HOME));
-    controller.planes.push(PlaneObstacle { point: Vector3::zeros(), normal: Vector3::z() });
-    controller.spheres.push(CollisionSphere { body: Panda::HAND, center: Vector3::new(0.0, 0.0, 0.05), radius: 0.06 });
+    controller.planes.push(PlaneObstacle {
+        point: Vector3::zeros(),
+        normal: Vector3::z(),
+    });
+    controller.spheres.push(CollisionSphere {
+        body: Panda::HAND,
+        center: Vector3::new(0.0, 0.0, 0.05),
+        radius: 0.06,
+    });
     controller.relations.push(leaves[0].clone());
     let (mut q, mut qd) = (Joints::from(HOME), Joints::zeros());
     let dt = controller.dt;
@@ -75,7 +147,11 @@ fn reach_then_align_while_keeping_the_point() {
         let mut status = [RelationStatus::default(); 2];
         for leaf in &controller.relations {
             let which = if leaf.grounded.id == "reach" { 0 } else { 1 };
-            status[which] = RelationStatus { complete: leaf.state.complete, norm: leaf.state.norm, acknowledged: false };
+            status[which] = RelationStatus {
+                complete: leaf.state.complete,
+                norm: leaf.state.norm,
+                acknowledged: false,
+            };
         }
         let t = k as f64 * dt;
         match executor.step(t, &status) {
@@ -95,10 +171,20 @@ fn reach_then_align_while_keeping_the_point() {
         qd += step.command * dt;
         q += qd * dt;
     }
-        assert!(finished, "did not finish; reach at {advanced_at:?}");
+    assert!(finished, "did not finish; reach at {advanced_at:?}");
     robot.update(&q, &Joints::zeros());
-    assert!((robot.tcp() - target).norm() < 1e-3, "tcp {} vs {target}", robot.tcp());
+    assert!(
+        (robot.tcp() - target).norm() < 1e-3,
+        "tcp {} vs {target}",
+        robot.tcp()
+    );
     let normal = robot.pose(Panda::HAND).rotation * Vector3::z();
-    let angle = normal.angle(&(tilt * -Vector3::z())).min(normal.angle(&(tilt * Vector3::z())));
-    assert!(angle < 0.5f64.to_radians(), "plane off by {} deg", angle.to_degrees());
+    let angle = normal
+        .angle(&(tilt * -Vector3::z()))
+        .min(normal.angle(&(tilt * Vector3::z())));
+    assert!(
+        angle < 0.5f64.to_radians(),
+        "plane off by {} deg",
+        angle.to_degrees()
+    );
 }

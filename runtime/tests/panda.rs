@@ -30,10 +30,17 @@ fn jacobian_and_bias_match_finite_differences() {
         let qd = Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0));
         for b in 1..BODIES.len() {
             let body = BodyId(b);
-            let local = Point3::new(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+            let local = Point3::new(
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+                rng.uniform(-0.1, 0.1),
+            );
             let at = |panda: &mut Panda, q: &Joints| {
                 panda.update(q, &qd);
-                (panda.pose(body), panda.pose(body).transform_point(&local).coords)
+                (
+                    panda.pose(body),
+                    panda.pose(body).transform_point(&local).coords,
+                )
             };
             let (_, p) = at(&mut panda, &q);
             let j = panda.jacobian(body, &p);
@@ -45,8 +52,16 @@ fn jacobian_and_bias_match_finite_differences() {
                 let (tm, pm) = at(&mut panda, &(q - e));
                 let v = (pp - pm) / (2.0 * h);
                 let w = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
-                assert!((v - j.fixed_view::<3, 1>(3, i)).norm() < 1e-7, "{} joint {i} linear", BODIES[b]);
-                assert!((w - j.fixed_view::<3, 1>(0, i)).norm() < 1e-7, "{} joint {i} angular", BODIES[b]);
+                assert!(
+                    (v - j.fixed_view::<3, 1>(3, i)).norm() < 1e-7,
+                    "{} joint {i} linear",
+                    BODIES[b]
+                );
+                assert!(
+                    (w - j.fixed_view::<3, 1>(0, i)).norm() < 1e-7,
+                    "{} joint {i} angular",
+                    BODIES[b]
+                );
             }
             // Ȧq̇ = d/dt (J q̇) along q(t) = q + t q̇ with the point riding on the body.
             let rate = |panda: &mut Panda, t: f64| {
@@ -54,7 +69,11 @@ fn jacobian_and_bias_match_finite_differences() {
                 panda.jacobian(body, &p) * qd
             };
             let fd = (rate(&mut panda, h) - rate(&mut panda, -h)) / (2.0 * h);
-            assert!((fd - bias).norm() < 1e-6, "{} bias: fd {fd} vs {bias}", BODIES[b]);
+            assert!(
+                (fd - bias).norm() < 1e-6,
+                "{} bias: fd {fd} vs {bias}",
+                BODIES[b]
+            );
         }
     }
     let _ = HOME;

@@ -1,0 +1,221 @@
+//! Relation leaves on the Rust Panda: preserved freedoms get no metric weight after pullback,
+//! J_q and b agree with finite differences through the kinematics, and stacked leaves keep
+//! the rank of Table IV in joint space.
+
+use nalgebra::{DMatrix, Isometry3, Vector3};
+use relations::Sign;
+use relations::primitive::{AnyPrimitive, Line, Plane, Point};
+use relations::registry::lookup;
+use relations::vocabulary::RelationType;
+use relations_dsl::sample::Sampler;
+use runtime::ground::{Carried, GroundedRelation};
+use runtime::leaf::RelationLeaf;
+use runtime::panda::{Panda, TCP_OFFSET};
+use runtime::rmp::Root;
+use runtime::robot::{DOF, Joints, Robot};
+
+fn leaf(
+    t: RelationType,
+    mode: Option<&str>,
+    subject: AnyPrimitive,
+    reference: AnyPrimitive,
+    robot: &Panda,
+    branch: Sign,
+) -> RelationLeaf {
+    let registration = lookup(t, subject.kind(), reference.kind(), mode).unwrap();
+    let params = registration
+        .form
+        .info()
+        .params
+        .iter()
+        .map(|p| p.default.unwrap())
+        .collect();
+    let g = GroundedRelation {
+        id: registration.form.info().name.into(),
+        registration,
+        subject: Carried {
+            body: Some("panda_hand".into()),
+            local: subject,
+        },
+        reference: Carried {
+            body: None,
+            local: reference,
+        },
+        branch,
+        params,
+    };
+    RelationLeaf::new(g, robot, &|_: &str| -> Option<Isometry3<f64>> { None }).unwrap()
+}
+
+fn leaves(robot: &Panda) -> Vec<RelationLeaf> {
+    let axis =
+        AnyPrimitive::Line(Line::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
+    let palm =
+        AnyPrimitive::Plane(Plane::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
+    let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).unwrap());
+    let peg = AnyPrimitive::Line(Line::new(Vector3::new(0.5, 0.1, 0.0), -Vector3::z()).unwrap());
+    let table = AnyPrimitive::Plane(Plane::new(Vector3::new(0.4, 0.0, 0.1), Vector3::z()).unwrap());
+    vec![
+        leaf(
+            RelationType::AlignAffordances,
+            Some("line_coincidence"),
+            axis.clone(),
+            peg.clone(),
+            robot,
+            Sign::Plus,
+        ),
+        leaf(
+            RelationType::AlignAffordances,
+            Some("line_parallelism"),
+            axis,
+            peg,
+            robot,
+            Sign::Plus,
+        ),
+        leaf(
+            RelationType::AlignAffordances,
+            Some("plane_coincidence"),
+            palm.clone(),
+            table.clone(),
+            robot,
+            Sign::Minus,
+        ),
+        leaf(
+            RelationType::AlignAffordances,
+            Some("plane_normal_alignment"),
+            palm,
+            table.clone(),
+            robot,
+            Sign::Minus,
+        ),
+        leaf(
+            RelationType::EstablishContact,
+            None,
+            tcp,
+            table,
+            robot,
+            Sign::Plus,
+        ),
+    ]
+}
+
+fn random_state(rng: &mut Sampler, robot: &Panda) -> (Joints, Joints) {
+    let l = robot.limits();
+    let q = Joints::from_fn(|i, _| rng.uniform(l.position_min[i] + 0.3, l.position_max[i] - 0.3));
+    (q, Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0)))
+}
+
+#[test]
+fn preserved_freedoms_get_no_metric_weight_after_pullback() {
+    let mut rng = Sampler::new(5);
+    let mut robot = Panda::new();
+    for _ in 0..10 {
+        let (q, qd) = random_state(&mut rng, &robot);
+        robot.update(&q, &qd);
+        for mut l in leaves(&robot) {
+            let mut root = Root::default();
+            l.pull(&robot, &qd, &mut root).unwrap();
+            let info = l.grounded.registration.form.info();
+            let pose = robot.pose(Panda::HAND);
+            let s = l.grounded.subject.local.transformed(&pose);
+            let r = l.grounded.reference.local.clone();
+            let anchor = s.anchor().unwrap();
+            // Joint motions that move the subject along a preserved freedom: A_s u = v.
+            let a = DMatrix::from_fn(6, DOF, |i, k| robot.jacobian(Panda::HAND, &anchor)[(i, k)]);
+            let pinv = a.clone().pseudo_inverse(1e-12).unwrap();
+            for g in info.preserved {
+                let twists = relations_dsl::generator::twists(
+                    g.motion,
+                    g.feature,
+                    g.operand,
+                    (s.kind(), s.coefficients()),
+                    (r.kind(), r.coefficients()),
+                );
+                for t in twists {
+                    let u = &pinv * DMatrix::from_column_slice(6, 1, &t);
+                    let u = Joints::from_column_slice(u.as_slice());
+                    let weight = (u.transpose() * root.metric * u)[0];
+                    assert!(
+                        weight.abs() < 1e-9 * (1.0 + root.metric.norm()),
+                        "{}: {} carries weight {weight:e}",
+                        info.name,
+                        g.text
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn joint_space_jacobian_and_bias_match_finite_differences() {
+    let mut rng = Sampler::new(9);
+    let mut robot = Panda::new();
+    let h = 1e-6;
+    for _ in 0..10 {
+        let (q, qd) = random_state(&mut rng, &robot);
+        for l in leaves(&robot) {
+            let name = l.grounded.registration.form.info().name;
+            robot.update(&q, &qd);
+            let (e, jq, b) = l.task_map(&robot, &qd).unwrap();
+            let m = e.dim;
+            let x_at = |robot: &mut Panda, q: &Joints| {
+                robot.update(q, &qd);
+                l.task_map(robot, &qd).unwrap().0.value
+            };
+            for k in 0..DOF {
+                let mut dq = Joints::zeros();
+                dq[k] = h;
+                let (xp, xm) = (x_at(&mut robot, &(q + dq)), x_at(&mut robot, &(q - dq)));
+                for i in 0..m {
+                    let fd = (xp[i] - xm[i]) / (2.0 * h);
+                    assert!(
+                        (fd - jq[(i, k)]).abs() < 1e-6,
+                        "{name}: J_q[{i},{k}] {} vs fd {fd}",
+                        jq[(i, k)]
+                    );
+                }
+            }
+            let rate = |robot: &mut Panda, t: f64| {
+                robot.update(&(q + qd * t), &qd);
+                let (_, j, _) = l.task_map(robot, &qd).unwrap();
+                j * qd
+            };
+            let fd = (rate(&mut robot, h) - rate(&mut robot, -h)) / (2.0 * h);
+            for i in 0..m {
+                assert!(
+                    (fd[i] - b[i]).abs() < 1e-5,
+                    "{name}: b[{i}] {} vs fd {}",
+                    b[i],
+                    fd[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn stacked_leaves_keep_their_rank_in_joint_space() {
+    let mut robot = Panda::new();
+    let (q, qd) = (Joints::from(runtime::panda::HOME), Joints::zeros());
+    robot.update(&q, &qd);
+    let all = leaves(&robot);
+    let rank = |rows: &[usize]| {
+        let mut stacked = Vec::new();
+        for &i in rows {
+            let (e, jq, _) = all[i].task_map(&robot, &qd).unwrap();
+            for r in 0..e.dim {
+                stacked.push(jq.row(r).clone_owned());
+            }
+        }
+        let j = DMatrix::from_fn(stacked.len(), DOF, |i, k| stacked[i][k]);
+        j.singular_values().iter().filter(|&&s| s > 1e-8).count()
+    };
+    // Line coincidence alone: 4; plane coincidence + point contact on the same plane: 3
+    // (the contact adds nothing the plane's offset does not already see); normal alignment: 2.
+    assert_eq!(rank(&[0]), 4);
+    assert_eq!(rank(&[1]), 2);
+    assert_eq!(rank(&[2]), 3);
+    assert_eq!(rank(&[3]), 2);
+    assert_eq!(rank(&[3, 4]), 3);
+}
