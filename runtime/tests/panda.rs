@@ -3,7 +3,7 @@
 
 use nalgebra::{Point3, Vector3};
 use relations_dsl::sample::Sampler;
-use runtime::panda::{BODIES, HOME, Panda};
+use runtime::panda::{BODIES, Panda};
 use runtime::robot::{BodyId, Joints, Robot};
 
 #[test]
@@ -28,7 +28,7 @@ fn jacobian_and_bias_match_finite_differences() {
     for _ in 0..20 {
         let q = random_q(&mut rng, &panda);
         let qd = Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0));
-        for b in 1..BODIES.len() {
+        for (b, name) in BODIES.iter().enumerate().skip(1) {
             let body = BodyId(b);
             let local = Point3::new(
                 rng.uniform(-0.1, 0.1),
@@ -55,12 +55,12 @@ fn jacobian_and_bias_match_finite_differences() {
                 assert!(
                     (v - j.fixed_view::<3, 1>(3, i)).norm() < 1e-7,
                     "{} joint {i} linear",
-                    BODIES[b]
+                    name
                 );
                 assert!(
                     (w - j.fixed_view::<3, 1>(0, i)).norm() < 1e-7,
                     "{} joint {i} angular",
-                    BODIES[b]
+                    name
                 );
             }
             // Ȧq̇ = d/dt (J q̇) along q(t) = q + t q̇ with the point riding on the body.
@@ -72,9 +72,8 @@ fn jacobian_and_bias_match_finite_differences() {
             assert!(
                 (fd - bias).norm() < 1e-6,
                 "{} bias: fd {fd} vs {bias}",
-                BODIES[b]
+                name
             );
         }
     }
-    let _ = HOME;
 }
