@@ -92,6 +92,8 @@ struct Operand {
     world: AnyPrimitive,
     a: TwistJacobian,
     bias: Spatial,
+    /// Whether the robot moves it (A ≠ 0).
+    moving: bool,
 }
 
 fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
@@ -100,6 +102,7 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
             world: local.transformed(pose),
             a: TwistJacobian::zeros(),
             bias: Spatial::zeros(),
+            moving: false,
         },
         Carrier::Robot(body) => {
             let pose = robot.pose(*body);
@@ -109,6 +112,7 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
                 a: robot.jacobian(*body, &anchor),
                 bias: robot.bias(*body, &anchor),
                 world,
+                moving: true,
             }
         }
     }
@@ -152,10 +156,16 @@ impl RelationLeaf {
             .form
             .evaluate(&s.world, &r.world, g.branch, &g.params, &vs, &vr)
             .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
-        let js = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_subject[i][k]);
-        let jr = SMatrix::<f64, 6, 6>::from_fn(|i, k| e.jac_reference[i][k]);
-        let jq = js * s.a + jr * r.a;
-        let b = TaskVector::from_fn(|i, _| e.curvature[i]) + js * s.bias + jr * r.bias;
+        let mut jq = SMatrix::<f64, 6, DOF>::zeros();
+        let mut b = TaskVector::from_fn(|i, _| e.curvature[i]);
+        // Operands the robot does not move contribute nothing; skip their products.
+        for (op, rows) in [(&s, &e.jac_subject), (&r, &e.jac_reference)] {
+            if op.moving {
+                let j = SMatrix::<f64, 6, 6>::from_fn(|i, k| rows[i][k]);
+                jq += j * op.a;
+                b += j * op.bias;
+            }
+        }
         Ok((e, jq, b))
     }
 

@@ -28,6 +28,7 @@
 pub mod catalog;
 pub mod diagnostic;
 pub mod executor;
+pub mod fixture;
 pub mod flow;
 pub mod ground;
 pub mod leaf;

@@ -56,6 +56,9 @@ pub fn limits() -> JointLimits {
 #[derive(Clone, Debug)]
 pub struct Panda {
     limits: JointLimits,
+    /// RotX(α)·TransX(a)·TransZ(d) of each joint (constant), and the fixed flange-to-hand transform.
+    links: [Isometry3<f64>; DOF],
+    hand: Isometry3<f64>,
     /// World poses of bodies 0..=8.
     poses: [Isometry3<f64>; 9],
     /// Joint axes z_i (world) and origins o_i of joints 1..7 (index 0..6).
@@ -73,8 +76,17 @@ impl Default for Panda {
 impl Panda {
     /// A Panda at home, at rest, base at the world origin.
     pub fn new() -> Self {
+        let links = std::array::from_fn(|i| {
+            let (a, d, alpha) = DH[i];
+            dh(a, d, alpha, 0.0)
+        });
+        let (a, d, alpha) = DH[7];
+        let hand = dh(a, d, alpha, 0.0)
+            * UnitQuaternion::from_scaled_axis(Vector3::z() * -std::f64::consts::FRAC_PI_4);
         let mut p = Panda {
             limits: limits(),
+            links,
+            hand,
             poses: [Isometry3::identity(); 9],
             axes: [Vector3::z(); DOF],
             origins: [Vector3::zeros(); DOF],
@@ -126,16 +138,15 @@ impl Robot for Panda {
         let mut t = Isometry3::identity();
         self.poses[0] = t;
         for i in 0..DOF {
-            let (a, d, alpha) = DH[i];
-            t *= dh(a, d, alpha, q[i]);
+            // Only RotZ(θ) changes; the rest of the DH transform is precomputed.
+            let (s, c) = (0.5 * q[i]).sin_cos();
+            let turn = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, 0.0, 0.0, s));
+            t = t * self.links[i] * turn;
             self.poses[i + 1] = t;
             self.axes[i] = t.rotation * Vector3::z();
             self.origins[i] = t.translation.vector;
         }
-        let (a, d, alpha) = DH[7];
-        let flange = t * dh(a, d, alpha, 0.0);
-        self.poses[8] =
-            flange * UnitQuaternion::from_scaled_axis(Vector3::z() * -std::f64::consts::FRAC_PI_4);
+        self.poses[8] = t * self.hand;
         self.qd = *qd;
     }
 
@@ -162,22 +173,19 @@ impl Robot for Panda {
             point_velocity += self.axes[i].cross(&(point - self.origins[i])) * self.qd[i];
         }
         let mut out = Spatial::zeros();
-        let mut omega = Vector3::zeros(); // angular velocity of the link carrying joint i's axis
-        let mut origin_velocity = Vector3::zeros();
+        // Running sums over the joints before i: ω = Σ q̇_k z_k (the angular velocity of the link
+        // carrying joint i's axis) and c = Σ q̇_k z_k × o_k, so that ȯ_i = ω × o_i − c in O(1).
+        let mut omega = Vector3::zeros();
+        let mut moment = Vector3::zeros();
         for i in 0..n {
-            let z = self.axes[i];
-            // ȯ_i: velocity of joint i's origin from the joints before it.
-            origin_velocity.fill(0.0);
-            for k in 0..i {
-                origin_velocity +=
-                    self.axes[k].cross(&(self.origins[i] - self.origins[k])) * self.qd[k];
-            }
+            let (z, o) = (self.axes[i], self.origins[i]);
+            let origin_velocity = omega.cross(&o) - moment;
             let z_dot = omega.cross(&z);
-            let v_dot = z_dot.cross(&(point - self.origins[i]))
-                + z.cross(&(point_velocity - origin_velocity));
+            let v_dot = z_dot.cross(&(point - o)) + z.cross(&(point_velocity - origin_velocity));
             out.fixed_rows_mut::<3>(0).axpy(self.qd[i], &z_dot, 1.0);
             out.fixed_rows_mut::<3>(3).axpy(self.qd[i], &v_dot, 1.0);
             omega += z * self.qd[i];
+            moment += z.cross(&o) * self.qd[i];
         }
         out
     }

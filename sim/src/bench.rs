@@ -163,3 +163,59 @@ pub fn run(quick: bool) -> Vec<BenchRow> {
     visit_forms(&mut b);
     b.rows
 }
+
+/// One row of `taskmap bench step`.
+#[derive(Clone, Debug, Serialize)]
+pub struct StepRow {
+    /// What was timed.
+    pub case: String,
+    /// Relation leaves in the controller (0 for the single-leaf row).
+    pub leaves: usize,
+    /// Median ns per call.
+    pub median_ns: f64,
+    /// Target (ns).
+    pub target_ns: Option<f64>,
+}
+
+/// Times control steps for 1, 5, 10 and 20 relation leaves, and one leaf in joint space.
+pub fn run_step(quick: bool) -> Vec<StepRow> {
+    use runtime::robot::Robot;
+    let (batches, batch_ns) = if quick { (7, 2e5) } else { (31, 2e6) };
+    let mut rows = Vec::new();
+    for n in [1, 5, 10, 20] {
+        let (mut robot, mut ctl, q, qd) = runtime::fixture::controller(n);
+        let ns = median_ns(
+            || {
+                black_box(
+                    ctl.step(&mut robot, black_box(&q), black_box(&qd))
+                        .expect("step"),
+                );
+            },
+            batches,
+            batch_ns,
+        );
+        rows.push(StepRow {
+            case: format!("control step, {n} relation leaves + 20 spheres"),
+            leaves: n,
+            median_ns: ns,
+            target_ns: (n == 5).then_some(5000.0),
+        });
+    }
+    let (mut robot, ctl, q, qd) = runtime::fixture::controller(2);
+    let leaf = &ctl.relations[1];
+    let ns = median_ns(
+        || {
+            robot.update(black_box(&q), black_box(&qd));
+            black_box(leaf.task_map(&robot, &qd).expect("leaf"));
+        },
+        batches,
+        batch_ns,
+    );
+    rows.push(StepRow {
+        case: "one relation leaf in q-space (kinematics, x, J_q, b)".into(),
+        leaves: 0,
+        median_ns: ns,
+        target_ns: Some(300.0),
+    });
+    rows
+}

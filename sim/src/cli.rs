@@ -126,6 +126,14 @@ enum E2Command {
 
 #[derive(Subcommand, Debug)]
 enum BenchCommand {
+    /// One control step on the Rust Panda for 1, 5, 10 and 20 relation leaves.
+    Step {
+        /// Fewer, shorter batches.
+        #[arg(long)]
+        quick: bool,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
     /// Generated code vs reference evaluator vs finite differences, per form.
     Forms {
         /// Fewer, shorter batches.
@@ -388,6 +396,40 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Bench {
+            command: BenchCommand::Step { quick, format },
+        } => {
+            let rows = crate::bench::run_step(quick);
+            if format == Format::Json {
+                print_json(&rows);
+            } else {
+                let body: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| {
+                        vec![
+                            r.case.clone(),
+                            format!("{:.0}", r.median_ns),
+                            r.target_ns.map_or("-".into(), |t| format!("≤ {t:.0}")),
+                            r.target_ns.map_or("-".into(), |t| {
+                                if r.median_ns <= t {
+                                    "yes".into()
+                                } else {
+                                    "no".into()
+                                }
+                            }),
+                        ]
+                    })
+                    .collect();
+                println!(
+                    "median ns per call on the Rust Panda (joint limits, damping, posture and 20 collision spheres in every step)"
+                );
+                println!(
+                    "{}",
+                    render(&["case", "median ns", "target", "meets"], &body)
+                );
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
             command: BenchCommand::Forms { quick, format },

@@ -1,0 +1,110 @@
+//! A controller of a given size on the Rust Panda, shared by the step benchmarks.
+
+use nalgebra::{Isometry3, Vector3};
+use relations::Sign;
+use relations::primitive::{AnyPrimitive, Line, Plane, Point};
+use relations::registry::lookup;
+use relations::vocabulary::RelationType;
+
+use crate::flow::Controller;
+use crate::ground::{Carried, GroundedRelation};
+use crate::leaf::{CollisionSphere, PlaneObstacle, RelationLeaf};
+use crate::panda::{HOME, Panda, TCP_OFFSET};
+use crate::robot::{BodyId, Joints};
+
+/// A relation leaf on the hand against a static reference, cycling through five forms.
+pub fn hand_leaf(i: usize, robot: &Panda) -> RelationLeaf {
+    let o = 0.01 * i as f64;
+    let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).expect("finite"));
+    let axis = AnyPrimitive::Line(
+        Line::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).expect("unit"),
+    );
+    let palm = AnyPrimitive::Plane(
+        Plane::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).expect("unit"),
+    );
+    let (t, mode, subject, reference) = match i % 5 {
+        0 => (
+            RelationType::ReachAffordance,
+            None,
+            tcp,
+            AnyPrimitive::Point(Point::new(Vector3::new(0.4 + o, 0.1, 0.3)).expect("finite")),
+        ),
+        1 => (
+            RelationType::AlignAffordances,
+            Some("line_coincidence"),
+            axis,
+            AnyPrimitive::Line(
+                Line::new(Vector3::new(0.4, 0.1 + o, 0.0), Vector3::z()).expect("unit"),
+            ),
+        ),
+        2 => (
+            RelationType::AlignAffordances,
+            Some("plane_normal_alignment"),
+            palm,
+            AnyPrimitive::Plane(
+                Plane::new(Vector3::new(0.4, 0.1, 0.1), Vector3::new(o, 0.0, 1.0)).expect("unit"),
+            ),
+        ),
+        3 => (
+            RelationType::AlignAffordances,
+            Some("plane_coincidence"),
+            palm,
+            AnyPrimitive::Plane(
+                Plane::new(Vector3::new(0.4, 0.1, 0.1 + o), Vector3::z()).expect("unit"),
+            ),
+        ),
+        _ => (
+            RelationType::ClearSupport,
+            None,
+            tcp,
+            AnyPrimitive::Plane(Plane::new(Vector3::new(0.4, 0.1, o), Vector3::z()).expect("unit")),
+        ),
+    };
+    let registration = lookup(t, subject.kind(), reference.kind(), mode).expect("registered");
+    let params = registration
+        .form
+        .info()
+        .params
+        .iter()
+        .map(|p| p.default.unwrap_or(0.0))
+        .collect();
+    let g = GroundedRelation {
+        id: format!("leaf{i}"),
+        registration,
+        subject: Carried {
+            body: Some("panda_hand".into()),
+            local: subject,
+        },
+        reference: Carried {
+            body: Some("table".into()),
+            local: reference,
+        },
+        branch: Sign::Plus,
+        params,
+    };
+    RelationLeaf::new(g, robot, &|_: &str| Some(Isometry3::identity())).expect("carriers resolve")
+}
+
+/// A controller with `leaves` relation leaves, joint limits, damping, posture and 20 collision
+/// spheres (spread over the links) against the table plane, at a generic state.
+pub fn controller(leaves: usize) -> (Panda, Controller, Joints, Joints) {
+    let robot = Panda::new();
+    let mut c = Controller::new();
+    c.relations = (0..leaves).map(|i| hand_leaf(i, &robot)).collect();
+    c.robot_leaves.posture = Some(Joints::from(HOME));
+    c.planes.push(PlaneObstacle {
+        point: Vector3::zeros(),
+        normal: Vector3::z(),
+    });
+    for k in 0..20 {
+        let body = BodyId(1 + k % 8);
+        c.spheres.push(CollisionSphere {
+            body,
+            center: Vector3::new(0.0, 0.0, 0.02 * (k / 8) as f64),
+            radius: 0.06,
+        });
+    }
+    let q = Joints::from(HOME) + Joints::from_element(0.05);
+    let qd = Joints::from_element(0.1);
+    (robot, c, q, qd)
+}
