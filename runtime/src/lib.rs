@@ -32,11 +32,13 @@ pub mod fixture;
 pub mod flow;
 pub mod ground;
 pub mod leaf;
+pub mod lock;
 pub mod panda;
 pub mod rmp;
 pub mod robot;
 pub mod safety;
 pub mod topology;
+pub mod trace;
 pub mod validate;
 pub mod world;
 

@@ -1,0 +1,108 @@
+//! The coordinate lock of the paper's ablation: a leaf that fixes, at its value at activation,
+//! one coordinate an active relation leaves free — the translation of a robot-carried point
+//! along a direction (the mating axis, the path tangent, the vertical).
+
+use nalgebra::{SMatrix, Vector3};
+
+use crate::leaf::RelationLeaf;
+use crate::rmp::{Attractor, Root, TaskMetric, TaskVector};
+use crate::robot::{BodyId, DOF, Joints, Robot};
+
+/// Which coordinate to lock.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LockCoordinate {
+    /// The first translation the relation preserves (a line's axis, a path's tangent).
+    PreservedAxis,
+    /// World vertical.
+    Vertical,
+}
+
+/// A lock on d·p of a body point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoordinateLock {
+    /// The body carrying the point.
+    pub body: BodyId,
+    /// The point in the body frame.
+    pub point: Vector3<f64>,
+    /// The locked direction (world, unit).
+    pub direction: Vector3<f64>,
+    /// d·p at activation.
+    pub value: f64,
+    /// The attractor holding it.
+    pub policy: Attractor,
+}
+
+impl CoordinateLock {
+    /// Locks a coordinate of `leaf`'s subject anchor at the robot's current state. `None` when
+    /// the subject is not carried by the robot or the form preserves no translation.
+    pub fn capture(
+        leaf: &RelationLeaf,
+        robot: &impl Robot,
+        which: LockCoordinate,
+    ) -> Option<CoordinateLock> {
+        let g = &leaf.grounded;
+        let body = robot.body(g.subject.body.as_deref()?)?;
+        let pose = robot.pose(body);
+        let world = g.subject.local.transformed(&pose);
+        let anchor = world.anchor()?;
+        let direction = match which {
+            LockCoordinate::Vertical => Vector3::z(),
+            LockCoordinate::PreservedAxis => {
+                let info = g.registration.form.info();
+                let reference = g.reference.local.clone();
+                info.preserved
+                    .iter()
+                    .filter(|p| p.motion == relations::Motion::Translate)
+                    .find_map(|p| {
+                        relations_dsl::generator::twists(
+                            p.motion,
+                            p.feature,
+                            p.operand,
+                            (world.kind(), world.coefficients()),
+                            (reference.kind(), reference.coefficients()),
+                        )
+                        .first()
+                        .map(|t| Vector3::new(t[3], t[4], t[5]).normalize())
+                    })?
+            }
+        };
+        let point = pose.inverse_transform_point(&anchor.into()).coords;
+        Some(CoordinateLock {
+            body,
+            point,
+            direction,
+            value: direction.dot(&anchor),
+            policy: Attractor::default(),
+        })
+    }
+
+    /// The locked coordinate's current deviation from its value at activation.
+    pub fn deviation(&self, robot: &impl Robot) -> f64 {
+        let p = robot
+            .pose(self.body)
+            .transform_point(&self.point.into())
+            .coords;
+        self.direction.dot(&p) - self.value
+    }
+
+    /// Adds the lock's pullback; returns its natural-form force in joint space (for the
+    /// paper's cosine-similarity diagnostic).
+    pub fn pull(&self, robot: &impl Robot, qd: &Joints, root: &mut Root) -> Joints {
+        let p = robot
+            .pose(self.body)
+            .transform_point(&self.point.into())
+            .coords;
+        let jac = robot.jacobian(self.body, &p);
+        let bias = robot.bias(self.body, &p);
+        let mut j = SMatrix::<f64, 6, DOF>::zeros();
+        j.set_row(0, &(self.direction.transpose() * jac.fixed_rows::<3>(3)));
+        let mut b = TaskVector::zeros();
+        b[0] = self.direction.dot(&bias.fixed_rows::<3>(3));
+        let mut x = TaskVector::zeros();
+        x[0] = self.direction.dot(&p) - self.value;
+        let xd = j * qd;
+        let (f, m): (TaskVector, TaskMetric) = self.policy.policy(1, &x, &xd);
+        root.pull(&j, &b, &f, &m);
+        j.transpose() * (f - m * b)
+    }
+}
