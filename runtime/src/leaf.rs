@@ -20,6 +20,11 @@ pub enum Carrier {
     Robot(BodyId),
     /// A body the robot does not move, at a fixed pose.
     Static(Isometry3<f64>),
+    /// A body moving on its own (an observed object, a moving target): its pose and its twist
+    /// (ω, and v of the body origin), updated by the caller each step. Its motion enters ẋ as
+    /// ∂ₜψ = J V, and ∂ₜₜψ through h(V_s, V_r) plus its anchor's centripetal acceleration; the
+    /// twist itself is taken as constant over a step.
+    Moving(Isometry3<f64>, Spatial),
 }
 
 /// The policy a relation's output gets.
@@ -94,6 +99,8 @@ struct Operand {
     bias: Spatial,
     /// Whether the robot moves it (A ≠ 0).
     moving: bool,
+    /// Its own twist at the anchor, for bodies moving on their own.
+    drift: Spatial,
 }
 
 fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
@@ -103,7 +110,28 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
             a: TwistJacobian::zeros(),
             bias: Spatial::zeros(),
             moving: false,
+            drift: Spatial::zeros(),
         },
+        Carrier::Moving(pose, twist) => {
+            let world = local.transformed(pose);
+            let anchor = world.anchor().unwrap_or(pose.translation.vector);
+            let w = twist.fixed_rows::<3>(0).into_owned();
+            let v = twist.fixed_rows::<3>(3) + w.cross(&(anchor - pose.translation.vector));
+            let mut drift = Spatial::zeros();
+            drift.fixed_rows_mut::<3>(0).copy_from(&w);
+            drift.fixed_rows_mut::<3>(3).copy_from(&v);
+            // The anchor rides on a body turning at constant ω: it accelerates centripetally.
+            let mut bias = Spatial::zeros();
+            bias.fixed_rows_mut::<3>(3)
+                .copy_from(&w.cross(&w.cross(&(anchor - pose.translation.vector))));
+            Operand {
+                world,
+                a: TwistJacobian::zeros(),
+                bias,
+                moving: false,
+                drift,
+            }
+        }
         Carrier::Robot(body) => {
             let pose = robot.pose(*body);
             let world = local.transformed(&pose);
@@ -113,6 +141,7 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
                 bias: robot.bias(*body, &anchor),
                 world,
                 moving: true,
+                drift: Spatial::zeros(),
             }
         }
     }
@@ -141,16 +170,37 @@ impl RelationLeaf {
         })
     }
 
+    /// Updates the pose and twist of an operand that moves on its own (`subject` or not).
+    pub fn set_moving(&mut self, subject: bool, pose: Isometry3<f64>, twist: Spatial) {
+        let c = Carrier::Moving(pose, twist);
+        if subject {
+            self.subject = c;
+        } else {
+            self.reference = c;
+        }
+    }
+
     /// x, J_q (rows beyond m zero), b and the form's evaluation for the robot's current state.
     pub fn task_map(
         &self,
         robot: &impl Robot,
         qd: &Joints,
     ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
+        self.task_map_with_drift(robot, qd)
+            .map(|(e, j, b, _)| (e, j, b))
+    }
+
+    /// Like [`Self::task_map`], also returning ∂ₜψ, the rate x has from operands moving on
+    /// their own (ẋ = J_q q̇ + ∂ₜψ).
+    pub fn task_map_with_drift(
+        &self,
+        robot: &impl Robot,
+        qd: &Joints,
+    ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector, TaskVector), LeafError> {
         let g = &self.grounded;
         let s = operand(&g.subject.local, &self.subject, robot);
         let r = operand(&g.reference.local, &self.reference, robot);
-        let (vs, vr) = (s.a * qd, r.a * qd);
+        let (vs, vr) = (s.a * qd + s.drift, r.a * qd + r.drift);
         let e = g
             .registration
             .form
@@ -158,15 +208,20 @@ impl RelationLeaf {
             .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
         let mut jq = SMatrix::<f64, 6, DOF>::zeros();
         let mut b = TaskVector::from_fn(|i, _| e.curvature[i]);
-        // Operands the robot does not move contribute nothing; skip their products.
+        let mut drift = TaskVector::zeros();
+        // Operands the robot does not move contribute nothing to J_q; skip their products.
         for (op, rows) in [(&s, &e.jac_subject), (&r, &e.jac_reference)] {
             if op.moving {
                 let j = SMatrix::<f64, 6, 6>::from_fn(|i, k| rows[i][k]);
                 jq += j * op.a;
                 b += j * op.bias;
+            } else if op.drift != Spatial::zeros() {
+                let j = SMatrix::<f64, 6, 6>::from_fn(|i, k| rows[i][k]);
+                drift += j * op.drift;
+                b += j * op.bias;
             }
         }
-        Ok((e, jq, b))
+        Ok((e, jq, b, drift))
     }
 
     /// Evaluates the leaf and adds its pullback to the root.
@@ -176,10 +231,10 @@ impl RelationLeaf {
         qd: &Joints,
         root: &mut Root,
     ) -> Result<(), LeafError> {
-        let (e, jq, b) = self.task_map(robot, qd)?;
+        let (e, jq, b, drift) = self.task_map_with_drift(robot, qd)?;
         let m = e.dim;
         let x = TaskVector::from_fn(|i, _| e.value[i]);
-        let xd = jq * qd;
+        let xd = jq * qd + drift;
         let (f, metric) = match self.policy {
             Policy::Attractor(a) => a.policy(m, &x, &xd),
             Policy::Barrier(bar) => {

@@ -219,3 +219,49 @@ fn stacked_leaves_keep_their_rank_in_joint_space() {
     assert_eq!(rank(&[3]), 2);
     assert_eq!(rank(&[3, 4]), 3);
 }
+
+#[test]
+fn a_moving_reference_enters_the_rate_and_the_curvature() {
+    use nalgebra::{Translation3, UnitQuaternion};
+    use runtime::robot::Spatial;
+    let mut rng = Sampler::new(21);
+    let mut robot = Panda::new();
+    let (q, qd) = random_state(&mut rng, &robot);
+    robot.update(&q, &qd);
+    let mut l = leaves(&robot).swap_remove(0);
+    // The peg drifts and turns: ω about a tilted axis, v of its frame origin.
+    let base = Isometry3::from_parts(
+        Translation3::new(0.1, -0.05, 0.02),
+        UnitQuaternion::from_scaled_axis(Vector3::new(0.1, 0.2, -0.1)),
+    );
+    let twist = Spatial::new(0.3, -0.2, 0.5, 0.1, 0.05, -0.2);
+    let w = Vector3::new(twist[0], twist[1], twist[2]);
+    let v = Vector3::new(twist[3], twist[4], twist[5]);
+    let pose_at = |t: f64| {
+        let r = UnitQuaternion::from_scaled_axis(w * t) * base.rotation;
+        Isometry3::from_parts(Translation3::from(base.translation.vector + v * t), r)
+    };
+    let state = |l: &mut RelationLeaf, robot: &mut Panda, t: f64| {
+        robot.update(&(q + qd * t), &qd);
+        l.set_moving(false, pose_at(t), twist);
+        l.task_map_with_drift(robot, &qd).unwrap()
+    };
+    let h = 1e-6;
+    let (e, jq, b, drift) = state(&mut l, &mut robot, 0.0);
+    let (ep, jp, _, dp) = state(&mut l, &mut robot, h);
+    let (em, jm, _, dm) = state(&mut l, &mut robot, -h);
+    for i in 0..e.dim {
+        let rate = (ep.value[i] - em.value[i]) / (2.0 * h);
+        let predicted = (jq * qd)[i] + drift[i];
+        assert!(
+            (rate - predicted).abs() < 1e-6,
+            "ẋ[{i}]: fd {rate} vs {predicted}"
+        );
+        let accel = (((jp * qd)[i] + dp[i]) - ((jm * qd)[i] + dm[i])) / (2.0 * h);
+        assert!(
+            (accel - b[i]).abs() < 1e-5,
+            "ẍ[{i}] (q̈ = 0): fd {accel} vs b {}",
+            b[i]
+        );
+    }
+}
