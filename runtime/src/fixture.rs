@@ -6,9 +6,10 @@ use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 
+use crate::collision::{CollisionSphere, Obstacle};
 use crate::flow::Controller;
 use crate::ground::{Carried, GroundedRelation};
-use crate::leaf::{CollisionSphere, PlaneObstacle, RelationLeaf};
+use crate::leaf::RelationLeaf;
 use crate::panda::{HOME, Panda, TCP_OFFSET};
 use crate::robot::{BodyId, Joints};
 
@@ -92,7 +93,7 @@ pub fn controller(leaves: usize) -> (Panda, Controller, Joints, Joints) {
     let mut c = Controller::new();
     c.relations = (0..leaves).map(|i| hand_leaf(i, &robot)).collect();
     c.robot_leaves.posture = Some(Joints::from(HOME));
-    c.planes.push(PlaneObstacle {
+    c.obstacles.push(Obstacle::Plane {
         point: Vector3::zeros(),
         normal: Vector3::z(),
     });

@@ -2,7 +2,8 @@
 //! q̈_nom = (M_q + λI)⁻¹ f_q by a Cholesky solve, then the safety layer. One step allocates
 //! nothing (checked by a counting allocator in `tests/no_alloc.rs`).
 
-use crate::leaf::{CollisionSphere, LeafError, PlaneObstacle, RelationLeaf, pull_collisions};
+use crate::collision::{AvoidLeaf, CollisionSphere, Obstacle, pull_collisions};
+use crate::leaf::{LeafError, RelationLeaf};
 use crate::rmp::{Barrier, RobotLeaves, Root};
 use crate::robot::{Joints, Robot};
 use crate::safety::{self, Interventions};
@@ -16,8 +17,10 @@ pub struct Controller {
     pub robot_leaves: RobotLeaves,
     /// Collision spheres on the links.
     pub spheres: Vec<CollisionSphere>,
-    /// Static planes they avoid.
-    pub planes: Vec<PlaneObstacle>,
+    /// Static scene geometry they avoid.
+    pub obstacles: Vec<Obstacle>,
+    /// AVOID_COLLISION relations of the active phase.
+    pub avoid: Vec<AvoidLeaf>,
     /// Barrier used for collisions.
     pub collision: Barrier,
     /// λ added to M_q before the solve.
@@ -49,7 +52,8 @@ impl Controller {
             relations: Vec::new(),
             robot_leaves: RobotLeaves::default(),
             spheres: Vec::new(),
-            planes: Vec::new(),
+            obstacles: Vec::new(),
+            avoid: Vec::new(),
             collision: Barrier::default(),
             regularization: 1e-6,
             condition_limit: 1e12,
@@ -77,14 +81,18 @@ impl Controller {
         }
         self.robot_leaves
             .pull(robot.limits(), q, qd, &mut self.root);
-        let clearance = pull_collisions(
+        let mut clearance = pull_collisions(
             &self.spheres,
-            &self.planes,
+            &self.obstacles,
             &self.collision,
             robot,
             qd,
             &mut self.root,
         );
+        for leaf in &mut self.avoid {
+            leaf.pull(&self.collision, robot, qd, &mut self.root);
+            clearance = clearance.min(leaf.margin);
+        }
         let mut m = self.root.metric;
         for i in 0..m.nrows() {
             m[(i, i)] += self.regularization;

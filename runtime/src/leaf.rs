@@ -4,7 +4,7 @@
 //! Jacobian of the body carrying each primitive at that primitive's anchor and V = A q̇.
 //! Primitives not carried by the robot have A = 0.
 
-use nalgebra::{Isometry3, SMatrix, Vector3};
+use nalgebra::{Isometry3, SMatrix};
 use relations::Sense;
 use relations::dynamic::DynEvaluation;
 use relations::primitive::AnyPrimitive;
@@ -266,56 +266,4 @@ impl RelationLeaf {
         };
         Ok(())
     }
-}
-
-/// A sphere on a robot link kept clear of static planes (collision avoidance).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CollisionSphere {
-    /// The link.
-    pub body: BodyId,
-    /// Centre in the link frame.
-    pub center: Vector3<f64>,
-    /// Radius (m).
-    pub radius: f64,
-}
-
-/// A static plane obstacle (e.g. the table top): point and unit normal toward free space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlaneObstacle {
-    /// A point on the plane.
-    pub point: Vector3<f64>,
-    /// Unit normal pointing to the free side.
-    pub normal: Vector3<f64>,
-}
-
-/// Adds barrier leaves for every sphere against every plane; returns the smallest margin.
-pub fn pull_collisions(
-    spheres: &[CollisionSphere],
-    planes: &[PlaneObstacle],
-    barrier: &Barrier,
-    robot: &impl Robot,
-    qd: &Joints,
-    root: &mut Root,
-) -> f64 {
-    let mut closest = f64::INFINITY;
-    for s in spheres {
-        let pose = robot.pose(s.body);
-        let c = pose.transform_point(&s.center.into()).coords;
-        let jac = robot.jacobian(s.body, &c);
-        let bias = robot.bias(s.body, &c);
-        for p in planes {
-            let margin = p.normal.dot(&(c - p.point)) - s.radius;
-            closest = closest.min(margin);
-            let j = p.normal.transpose() * jac.fixed_rows::<3>(3);
-            let rate = (j * qd)[0];
-            let (f, w) = barrier.policy(margin, rate);
-            if w == 0.0 {
-                continue;
-            }
-            let b = p.normal.dot(&bias.fixed_rows::<3>(3));
-            root.metric += j.transpose() * j * w;
-            root.force += j.transpose() * (f - w * b);
-        }
-    }
-    closest
 }

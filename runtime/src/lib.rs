@@ -26,6 +26,7 @@
 //! ```
 
 pub mod catalog;
+pub mod collision;
 pub mod diagnostic;
 pub mod executor;
 pub mod fixture;

@@ -638,6 +638,7 @@ impl Validator<'_> {
         }
         let (subject, reference) = (sides[0].clone()?, sides[1].clone()?);
         if relation == RelationType::AvoidCollision {
+            self.collision_geometry(&subject, &reference, at);
             return Some(TypedRelation {
                 id: id?,
                 relation,
@@ -715,6 +716,45 @@ impl Validator<'_> {
                 params,
             },
         })
+    }
+
+    /// AVOID_COLLISION needs geometry on both sides: a robot link (its collision spheres) or a
+    /// Sphere (`collision` or bound) for the subject; a Plane, Sphere, Line or Point (bound or
+    /// `collision`) for the reference.
+    fn collision_geometry(
+        &mut self,
+        subject: &ResolvedBinding,
+        reference: &ResolvedBinding,
+        at: &str,
+    ) {
+        let geometry = |b: &ResolvedBinding| -> Option<Kind> {
+            let e = self.catalog.entities.get(&b.catalog)?;
+            match &b.feature {
+                Some(_) => Some(b.kind),
+                None => e.feature_kind(Some("collision").filter(|c| e.features.contains_key(*c))),
+            }
+        };
+        let is_link = self
+            .catalog
+            .entities
+            .get(&subject.catalog)
+            .is_some_and(|e| e.kind == EntityKind::RobotLink);
+        if !is_link && geometry(subject) != Some(Kind::Sphere) {
+            self.err("collision-geometry", format!("{at}/subject"), format!("`{}` has no collision geometry: bind a Sphere feature or give it a `collision` sphere", subject.entity));
+        }
+        if !matches!(
+            geometry(reference),
+            Some(Kind::Plane | Kind::Sphere | Kind::Line | Kind::Point)
+        ) {
+            self.err(
+                "collision-geometry",
+                format!("{at}/reference"),
+                format!(
+                    "`{}` has no collision geometry: bind a Plane, Sphere, Line or Point feature",
+                    reference.entity
+                ),
+            );
+        }
     }
 
     fn capabilities(

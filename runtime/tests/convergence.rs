@@ -7,10 +7,11 @@ use relations::Sign;
 use relations::primitive::{AnyPrimitive, Plane, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
+use runtime::collision::{CollisionSphere, Obstacle};
 use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, PhaseSpec, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation};
-use runtime::leaf::{CollisionSphere, PlaneObstacle, RelationLeaf};
+use runtime::leaf::RelationLeaf;
 use runtime::panda::{HOME, Panda, TCP_OFFSET};
 use runtime::robot::{Joints, Robot};
 
@@ -128,7 +129,7 @@ fn reach_then_align_while_keeping_the_point() {
     let mut executor = PhaseExecutor::new(phases, 2, ExecutorConfig::default());
     let mut controller = Controller::new();
     controller.robot_leaves.posture = Some(Joints::from(HOME));
-    controller.planes.push(PlaneObstacle {
+    controller.obstacles.push(Obstacle::Plane {
         point: Vector3::zeros(),
         normal: Vector3::z(),
     });

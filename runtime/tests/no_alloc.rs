@@ -8,9 +8,10 @@ use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
+use runtime::collision::{CollisionSphere, Obstacle};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation};
-use runtime::leaf::{CollisionSphere, PlaneObstacle, RelationLeaf};
+use runtime::leaf::RelationLeaf;
 use runtime::panda::{HOME, Panda, TCP_OFFSET};
 use runtime::robot::{BodyId, Joints};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
@@ -86,7 +87,7 @@ fn a_control_step_does_not_allocate() {
     c.relations
         .push(leaf(RelationType::ClearSupport, None, tcp, top, &robot));
     c.robot_leaves.posture = Some(Joints::from(HOME));
-    c.planes.push(PlaneObstacle {
+    c.obstacles.push(Obstacle::Plane {
         point: Vector3::zeros(),
         normal: Vector3::z(),
     });
