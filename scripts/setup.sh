@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs what a fresh machine lacks for building and testing taskmap. Idempotent.
-# Today that is the pinned Rust toolchain's rustfmt and clippy; the simulator issue adds
-# MuJoCo's shared library (PyPI wheel mujoco==3.17.0), EGL/Mesa and ffmpeg here.
+# Installs what a fresh machine lacks for building, testing and running taskmap. Idempotent.
+# - rustfmt and clippy for the pinned toolchain;
+# - MuJoCo 3.17.0's shared library from the PyPI wheel `mujoco==3.17.0`, unpacked into
+#   .deps/mujoco/lib (ignored by git); .cargo/config.toml points mujoco-rs there and the
+#   binaries carry an rpath to it, so nothing needs exporting.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,3 +16,20 @@ for component in rustfmt clippy; do
         rustup component add "$component"
     fi
 done
+
+lib=.deps/mujoco/lib
+if [ ! -e "$lib/libmujoco.so.3.17.0" ]; then
+    echo "setup: fetching MuJoCo 3.17.0 (PyPI wheel)"
+    mkdir -p "$lib" .deps/wheel
+    python3 -m pip download --quiet --no-deps --only-binary=:all: mujoco==3.17.0 -d .deps/wheel
+    python3 - "$lib" <<'PY'
+import glob, sys, zipfile
+wheel = sorted(glob.glob(".deps/wheel/mujoco-3.17.0-*.whl"))[0]
+with zipfile.ZipFile(wheel) as z:
+    data = z.read("mujoco/libmujoco.so.3.17.0")
+with open(sys.argv[1] + "/libmujoco.so.3.17.0", "wb") as f:
+    f.write(data)
+PY
+    rm -rf .deps/wheel
+fi
+ln -sf libmujoco.so.3.17.0 "$lib/libmujoco.so"

@@ -8,8 +8,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 use crate::robot::{BodyId, DOF, JointLimits, Joints, Robot, Spatial, TwistJacobian};
 
-/// (a, d, α) of joints 1..7 and the flange.
-const DH: [(f64, f64, f64); 8] = [
+/// (a, d, α) of joints 1..7 and the flange (Franka's modified-DH table).
+pub const DH: [(f64, f64, f64); 8] = [
     (0.0, 0.333, 0.0),
     (0.0, 0.0, -std::f64::consts::FRAC_PI_2),
     (0.0, 0.316, std::f64::consts::FRAC_PI_2),

@@ -15,6 +15,8 @@ pub mod bench;
 pub mod cli;
 pub mod e2;
 pub mod geometry;
+pub mod mjcf;
+pub mod mujoco_panda;
 pub mod table;
 
 /// Directory of the scene catalogs (`TASKMAP_SCENES` overrides the repository's `sim/scenes`).

@@ -1,0 +1,9 @@
+//! Gives the binaries an rpath to MuJoCo's shared library (unpacked by scripts/setup.sh), so
+//! `taskmap` runs without LD_LIBRARY_PATH.
+
+fn main() {
+    println!("cargo::rerun-if-env-changed=MUJOCO_DYNAMIC_LINK_DIR");
+    if let Ok(dir) = std::env::var("MUJOCO_DYNAMIC_LINK_DIR") {
+        println!("cargo::rustc-link-arg=-Wl,-rpath,{dir}");
+    }
+}

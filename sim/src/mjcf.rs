@@ -1,0 +1,115 @@
+//! The project's own Panda MJCF, written from Franka's published modified-DH table (the same
+//! table as `runtime::panda`), with capsule collision geometry, plausible inertias, a
+//! two-finger hand on slide joints with one position actuator, and torque-controlled arm joints.
+
+use std::fmt::Write;
+
+use runtime::panda::{DH, limits};
+
+/// Link masses (kg), roughly Franka's identified values.
+const MASS: [f64; 8] = [4.97, 0.65, 3.23, 3.59, 1.23, 1.67, 0.74, 0.73];
+
+/// The `<body>` tree of the arm and hand, rooted at the world origin.
+pub fn panda_bodies() -> String {
+    let l = limits();
+    let mut xml = String::new();
+    let mut close = 0;
+    let _ = writeln!(
+        xml,
+        r#"<body name="panda_link0"><geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.07" rgba="0.9 0.9 0.9 1"/>"#
+    );
+    close += 1;
+    for i in 0..7 {
+        let (a, d, alpha) = DH[i];
+        let pos = [a, -alpha.sin() * d, alpha.cos() * d];
+        let quat = [(alpha / 2.0).cos(), (alpha / 2.0).sin(), 0.0, 0.0];
+        let (next_a, next_d, next_alpha) = DH[i + 1];
+        // A capsule from this joint to the next joint's origin (in this frame).
+        let to = [
+            next_a,
+            -next_alpha.sin() * next_d,
+            next_alpha.cos() * next_d,
+        ];
+        let length = (to[0] * to[0] + to[1] * to[1] + to[2] * to[2]).sqrt();
+        let inertia = MASS[i] * 0.01;
+        let _ = writeln!(
+            xml,
+            r#"<body name="panda_link{n}" pos="{} {} {}" quat="{} {} {} {}">
+  <joint name="panda_joint{n}" type="hinge" axis="0 0 1" range="{} {}" damping="0.1" armature="0.1"/>
+  <inertial pos="{} {} {}" mass="{}" diaginertia="{inertia} {inertia} {inertia}"/>
+  <geom type="capsule" fromto="0 0 0 {} {} {}" size="0.055" rgba="0.95 0.95 0.95 1"/>"#,
+            pos[0],
+            pos[1],
+            pos[2],
+            quat[0],
+            quat[1],
+            quat[2],
+            quat[3],
+            l.position_min[i],
+            l.position_max[i],
+            to[0] / 2.0,
+            to[1] / 2.0,
+            to[2] / 2.0,
+            MASS[i],
+            if length > 1e-9 { to[0] } else { 0.0 },
+            if length > 1e-9 { to[1] } else { 0.0 },
+            if length > 1e-9 { to[2] } else { 0.05 },
+            n = i + 1
+        );
+        close += 1;
+    }
+    let (_, flange, _) = DH[7];
+    let _ = writeln!(
+        xml,
+        r#"<body name="panda_hand" pos="0 0 {flange}" quat="0.9238795325112867 0 0 -0.3826834323650898">
+  <inertial pos="0 0 0.04" mass="{}" diaginertia="0.003 0.003 0.002"/>
+  <geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1"/>
+  <site name="tcp" pos="0 0 {tcp}" size="0.005"/>
+  <body name="panda_left_finger" pos="0 0 0.0584">
+    <joint name="panda_finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="5"/>
+    <inertial pos="0 0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1"/>
+  </body>
+  <body name="panda_right_finger" pos="0 0 0.0584">
+    <joint name="panda_finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="5"/>
+    <inertial pos="0 -0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1"/>
+  </body>
+</body>"#,
+        MASS[7],
+        tcp = runtime::panda::TCP_OFFSET,
+    );
+    for _ in 0..close {
+        xml.push_str("</body>\n");
+    }
+    xml
+}
+
+/// A complete model: the Panda, a floor, optional extra world bodies, torque motors on the
+/// seven arm joints and one position actuator driving both fingers together.
+pub fn model(extra_bodies: &str) -> String {
+    let l = limits();
+    let motors: String = (0..7)
+        .map(|i| format!(r#"<motor name="panda_motor{n}" joint="panda_joint{n}" ctrlrange="{} {}" ctrllimited="true"/>"#, -l.torque[i], l.torque[i], n = i + 1))
+        .collect::<Vec<_>>()
+        .join("\n");
+    format!(
+        r#"<mujoco model="taskmap_panda">
+  <compiler angle="radian"/>
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>
+  <visual><global offwidth="640" offheight="480"/><quality shadowsize="0" offsamples="0"/></visual>
+  <worldbody>
+    <light pos="0 0 3" dir="0 0 -1"/>
+    <geom name="floor" type="plane" size="3 3 0.1" rgba="0.6 0.6 0.6 1"/>
+    {}
+    {extra_bodies}
+  </worldbody>
+  <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2"/></equality>
+  <actuator>
+    {motors}
+    <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="300" kv="20"/>
+  </actuator>
+</mujoco>"#,
+        panda_bodies()
+    )
+}

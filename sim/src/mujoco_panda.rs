@@ -1,0 +1,146 @@
+//! The Panda in MuJoCo as a runtime [`Robot`]: body poses from `xpos`/`xquat`, twist
+//! Jacobians from `mj_jac` (rotational rows first), and Ȧq̇ from the Rust model of the same
+//! kinematics (the two agree to 1e-9; `tests/mujoco.rs` checks it).
+
+use mujoco_rs::prelude::*;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use runtime::panda::{BODIES, Panda};
+use runtime::robot::{BodyId, DOF, JointLimits, Joints, Robot, Spatial, TwistJacobian};
+
+/// Why the simulator could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// MuJoCo refused the model.
+    #[error("MuJoCo could not load the model: {0}")]
+    Model(String),
+    /// A named element is missing from the model.
+    #[error("the model has no {0} `{1}`")]
+    Missing(&'static str, String),
+}
+
+/// A MuJoCo model and data with the Panda's indices resolved.
+pub struct MujocoPanda {
+    /// Simulation data (owns the model).
+    pub data: MjData<Box<MjModel>>,
+    bodies: [usize; 9],
+    qpos: [usize; DOF],
+    qvel: [usize; DOF],
+    kinematics: Panda,
+}
+
+impl MujocoPanda {
+    /// Loads an MJCF string containing the Panda built by [`crate::mjcf`].
+    pub fn from_xml(xml: &str) -> Result<Self, SimError> {
+        let model = MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
+        let body = |name: &str| {
+            model
+                .name_to_id(MjtObjBase::mjOBJ_BODY, name)
+                .ok_or_else(|| SimError::Missing("body", name.into()))
+        };
+        let mut bodies = [0; 9];
+        for (i, name) in BODIES.iter().enumerate() {
+            bodies[i] = body(name)?;
+        }
+        let mut qpos = [0; DOF];
+        let mut qvel = [0; DOF];
+        for i in 0..DOF {
+            let name = format!("panda_joint{}", i + 1);
+            let j = model
+                .name_to_id(MjtObjBase::mjOBJ_JOINT, &name)
+                .ok_or_else(|| SimError::Missing("joint", name.clone()))?;
+            qpos[i] = model.jnt_qposadr()[j] as usize;
+            qvel[i] = model.jnt_dofadr()[j] as usize;
+        }
+        let data = MjData::new(Box::new(model));
+        Ok(MujocoPanda {
+            data,
+            bodies,
+            qpos,
+            qvel,
+            kinematics: Panda::new(),
+        })
+    }
+
+    /// Arm joint positions.
+    pub fn q(&self) -> Joints {
+        let qpos = self.data.qpos();
+        Joints::from_fn(|i, _| qpos[self.qpos[i]])
+    }
+
+    /// Arm joint velocities.
+    pub fn qd(&self) -> Joints {
+        let qvel = self.data.qvel();
+        Joints::from_fn(|i, _| qvel[self.qvel[i]])
+    }
+
+    /// Sets the arm's joint positions and velocities and recomputes kinematics.
+    pub fn set_state(&mut self, q: &Joints, qd: &Joints) {
+        let (pa, va) = (self.qpos, self.qvel);
+        {
+            let qpos = self.data.qpos_mut();
+            for i in 0..DOF {
+                qpos[pa[i]] = q[i];
+            }
+        }
+        {
+            let qvel = self.data.qvel_mut();
+            for i in 0..DOF {
+                qvel[va[i]] = qd[i];
+            }
+        }
+        self.data.forward();
+        self.kinematics.update(q, qd);
+    }
+
+    /// The MuJoCo body id of a runtime body.
+    pub fn mj_body(&self, body: BodyId) -> usize {
+        self.bodies[body.0]
+    }
+}
+
+impl Robot for MujocoPanda {
+    fn limits(&self) -> &JointLimits {
+        self.kinematics.limits()
+    }
+
+    fn body(&self, name: &str) -> Option<BodyId> {
+        BODIES.iter().position(|b| *b == name).map(BodyId)
+    }
+
+    fn update(&mut self, q: &Joints, qd: &Joints) {
+        // The simulator's state is authoritative; keep the analytic model in step for Ȧq̇.
+        self.kinematics.update(q, qd);
+    }
+
+    fn pose(&self, body: BodyId) -> Isometry3<f64> {
+        let b = self.bodies[body.0];
+        let p = self.data.xpos()[b];
+        let q = self.data.xquat()[b];
+        Isometry3::from_parts(
+            Translation3::new(p[0], p[1], p[2]),
+            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+        )
+    }
+
+    fn jacobian(&self, body: BodyId, point: &Vector3<f64>) -> TwistJacobian {
+        let nv = self.data.model().ffi().nv as usize;
+        let (jacp, jacr) = self.data.jac(
+            true,
+            true,
+            &[point.x, point.y, point.z],
+            self.bodies[body.0],
+        );
+        TwistJacobian::from_fn(|r, c| {
+            let col = self.qvel[c];
+            if r < 3 {
+                jacr[r * nv + col]
+            } else {
+                jacp[(r - 3) * nv + col]
+            }
+        })
+    }
+
+    fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
+        self.kinematics.bias(body, point)
+    }
+}
