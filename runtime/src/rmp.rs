@@ -96,8 +96,11 @@ impl Attractor {
     }
 }
 
-/// Barrier for a margin x ≥ 0: active only within `activation` of the boundary (or beyond it)
-/// and while approaching; metric w·e^(−x/ℓ), pushing with k·e^(−x/ℓ).
+/// Barrier for a margin x ≥ 0. On the feasible side it is active only within `activation` of
+/// the boundary and while approaching: metric w·e^(−x/ℓ), pushing with k·e^(−x/ℓ). Where the
+/// margin is violated (x < 0, e.g. a clearance not reached yet) it recovers like a saturating
+/// PD toward the boundary, ẍ = k_r·min(−x, r₀) − d·ẋ, so a large violation does not command a
+/// violent push.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Barrier {
     /// Push gain k (m/s² or rad/s²).
@@ -110,6 +113,10 @@ pub struct Barrier {
     pub activation: f64,
     /// Metric scale w.
     pub weight: f64,
+    /// Recovery stiffness k_r where violated (1/s²).
+    pub recovery_gain: f64,
+    /// r₀: violation beyond which the recovery pull stops growing.
+    pub recovery_saturation: f64,
 }
 
 impl Default for Barrier {
@@ -120,6 +127,8 @@ impl Default for Barrier {
             length: 0.02,
             activation: 0.05,
             weight: 20.0,
+            recovery_gain: 400.0,
+            recovery_saturation: 0.005,
         }
     }
 }
@@ -130,7 +139,11 @@ impl Barrier {
         if x > self.activation || (x >= 0.0 && xd >= 0.0) {
             return (0.0, 0.0);
         }
-        let s = (-x.max(-self.activation) / self.length).exp();
+        if x < 0.0 {
+            let accel = self.recovery_gain * (-x).min(self.recovery_saturation) - self.damping * xd;
+            return (self.weight * accel, self.weight);
+        }
+        let s = (-x / self.length).exp();
         let w = self.weight * s;
         let accel = self.gain * s - self.damping * xd.min(0.0);
         (w * accel, w)
@@ -167,12 +180,14 @@ impl Default for RobotLeaves {
                 length: 0.05,
                 activation: 0.2,
                 weight: 10.0,
+                recovery_gain: 40.0,
+                recovery_saturation: 0.05,
             },
             damping: 2.0,
             damping_weight: 0.05,
             posture: None,
             posture_gain: 4.0,
-            posture_weight: 0.02,
+            posture_weight: 0.002,
             velocity_cap: 0.8,
             velocity_weight: 10.0,
         }

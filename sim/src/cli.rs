@@ -37,6 +37,22 @@ enum Command {
         #[command(subcommand)]
         command: BenchCommand,
     },
+    /// Executes a topology in MuJoCo: validate, ground, control at 1 kHz, write a report.
+    Run {
+        /// Topology JSON file.
+        topology: std::path::PathBuf,
+        /// Scene name (needs sim/scenes/NAME.catalog.json and NAME.xml).
+        #[arg(long)]
+        scene: String,
+        /// Seed of the objects' initial poses.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory for report.json and trace.csv.
+        #[arg(long, default_value = "out/run")]
+        out: std::path::PathBuf,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
     /// Prints a JSON Schema: `topology` or `catalog`.
     Schema {
         #[arg(value_enum)]
@@ -194,6 +210,85 @@ pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> 
 
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
+        Command::Run {
+            topology,
+            scene,
+            seed,
+            out,
+            format,
+        } => {
+            let catalog = load_scene(&scene)?;
+            let xml_path = crate::scenes_dir().join(format!("{}.xml", catalog.scene));
+            let xml = std::fs::read_to_string(&xml_path).or_else(|_| {
+                usage(format!(
+                    "scene `{}` has no simulator model ({} is missing)",
+                    catalog.scene,
+                    xml_path.display()
+                ))
+            })?;
+            let text = std::fs::read_to_string(&topology)
+                .or_else(|e| usage(format!("cannot read {}: {e}", topology.display())))?;
+            let validation = runtime::validate::validate_str(&text, &catalog)
+                .or_else(|e| usage(format!("{}: {e}", topology.display())))?;
+            let Some(typed) = validation.typed else {
+                for d in &validation.diagnostics {
+                    eprintln!("{d}");
+                }
+                return usage(format!(
+                    "{} is not a valid topology for scene `{}`",
+                    topology.display(),
+                    catalog.scene
+                ));
+            };
+            let options = crate::run::RunOptions {
+                seed,
+                ..Default::default()
+            };
+            let report = crate::run::run(&typed, &catalog, &xml, &options, Some(&out))
+                .or_else(|e| usage(e.to_string()))?;
+            if format == Format::Json {
+                print_json(&report);
+            } else {
+                for p in &report.phases {
+                    println!(
+                        "{:<10} {:>7.3} s → {:>7} {}",
+                        p.name,
+                        p.start,
+                        p.end.map_or("-".into(), |e| format!("{e:.3} s")),
+                        if p.completed {
+                            "complete"
+                        } else {
+                            "INCOMPLETE"
+                        }
+                    );
+                }
+                match &report.failure {
+                    None if report.success => println!(
+                        "success in {:.2} s simulated; report in {}",
+                        report.duration,
+                        out.display()
+                    ),
+                    None => println!(
+                        "ended after {:.2} s without completing; report in {}",
+                        report.duration,
+                        out.display()
+                    ),
+                    Some(f) => println!(
+                        "FAILED in phase `{}` ({}) at {:.2} s; residuals {:?}; report in {}",
+                        f.phase,
+                        f.reason,
+                        f.time,
+                        f.residuals,
+                        out.display()
+                    ),
+                }
+            }
+            Ok(if report.success {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
+        }
         Command::Schema { which } => {
             println!(
                 "{}",

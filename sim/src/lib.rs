@@ -17,6 +17,7 @@ pub mod e2;
 pub mod geometry;
 pub mod mjcf;
 pub mod mujoco_panda;
+pub mod run;
 pub mod table;
 
 /// Directory of the scene catalogs (`TASKMAP_SCENES` overrides the repository's `sim/scenes`).

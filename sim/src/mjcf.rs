@@ -1,6 +1,8 @@
 //! The project's own Panda MJCF, written from Franka's published modified-DH table (the same
 //! table as `runtime::panda`), with capsule collision geometry, plausible inertias, a
 //! two-finger hand on slide joints with one position actuator, and torque-controlled arm joints.
+//! Robot geoms use contype 2 / conaffinity 1: they collide with the scene but not with each
+//! other (the capsules of non-adjacent links overlap near the base).
 
 use std::fmt::Write;
 
@@ -16,7 +18,7 @@ pub fn panda_bodies() -> String {
     let mut close = 0;
     let _ = writeln!(
         xml,
-        r#"<body name="panda_link0"><geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.07" rgba="0.9 0.9 0.9 1"/>"#
+        r#"<body name="panda_link0"><geom type="capsule" fromto="0 0 0 0 0 0.2" size="0.07" rgba="0.9 0.9 0.9 1" contype="2" conaffinity="1"/>"#
     );
     close += 1;
     for i in 0..7 {
@@ -37,7 +39,7 @@ pub fn panda_bodies() -> String {
             r#"<body name="panda_link{n}" pos="{} {} {}" quat="{} {} {} {}">
   <joint name="panda_joint{n}" type="hinge" axis="0 0 1" range="{} {}" damping="0.1" armature="0.1"/>
   <inertial pos="{} {} {}" mass="{}" diaginertia="{inertia} {inertia} {inertia}"/>
-  <geom type="capsule" fromto="0 0 0 {} {} {}" size="0.055" rgba="0.95 0.95 0.95 1"/>"#,
+  <geom type="capsule" fromto="0 0 0 {} {} {}" size="0.055" rgba="0.95 0.95 0.95 1" contype="2" conaffinity="1"/>"#,
             pos[0],
             pos[1],
             pos[2],
@@ -63,17 +65,17 @@ pub fn panda_bodies() -> String {
         xml,
         r#"<body name="panda_hand" pos="0 0 {flange}" quat="0.9238795325112867 0 0 -0.3826834323650898">
   <inertial pos="0 0 0.04" mass="{}" diaginertia="0.003 0.003 0.002"/>
-  <geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1"/>
+  <geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1" contype="2" conaffinity="1"/>
   <site name="tcp" pos="0 0 {tcp}" size="0.005"/>
   <body name="panda_left_finger" pos="0 0 0.0584">
     <joint name="panda_finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="5"/>
     <inertial pos="0 0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
   </body>
   <body name="panda_right_finger" pos="0 0 0.0584">
     <joint name="panda_finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="5"/>
     <inertial pos="0 -0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
   </body>
 </body>"#,
         MASS[7],

@@ -1,0 +1,521 @@
+//! `taskmap run`: a validated topology executed closed loop in MuJoCo at 1 kHz — C_ground at
+//! each phase's activation, RMPflow composition, the safety layer, computed torque
+//! τ = M(q) q̈ + c(q, q̇) through MuJoCo's mass matrix and bias forces, gripper events with
+//! acknowledgment, and the phase executor. Writes `report.json` and `trace.csv`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use mujoco_rs::prelude::*;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use relations::Sense;
+use runtime::catalog::Catalog;
+use runtime::collision::CollisionSphere;
+use runtime::executor::{
+    ExecutorConfig, FailureReport, Outcome, PhaseExecutor, PhaseSpec, RelationStatus,
+};
+use runtime::flow::Controller;
+use runtime::ground::{Holds, Observation, ground};
+use runtime::leaf::RelationLeaf;
+use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::robot::{DOF, Joints, Robot};
+use runtime::safety::{Interventions, clamp_torque};
+use runtime::topology::GripperCommand;
+use runtime::trace::Trace;
+use runtime::validate::{TypedAction, TypedTopology};
+use serde::Serialize;
+
+use crate::mujoco_panda::{MujocoPanda, SimError};
+
+/// Clearance CLEAR_SUPPORT keeps when the user states none (m): resolved at grounding, as the
+/// paper leaves scene-dependent clearances to the compiler.
+pub const DEFAULT_CLEARANCE: f64 = 0.05;
+/// Largest constraint load compensated per arm joint (Nm): enough for a held object's weight,
+/// small enough that a collision is not amplified.
+const LOAD_LIMIT: f64 = 3.0;
+/// Finger opening per finger when open (m).
+const OPEN: f64 = 0.04;
+
+/// Run options.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Seed of the objects' initial positions and yaw.
+    pub seed: u64,
+    /// Longest a phase may take (s).
+    pub phase_timeout: f64,
+    /// Stall window (s).
+    pub stall_time: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            seed: 0,
+            phase_timeout: 20.0,
+            stall_time: 4.0,
+        }
+    }
+}
+
+/// One phase in the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct PhaseReport {
+    /// Name.
+    pub name: String,
+    /// Start time (s).
+    pub start: f64,
+    /// End time (s); absent if it never ended.
+    pub end: Option<f64>,
+    /// Whether its guard held.
+    pub completed: bool,
+    /// Final residual of each active continuous relation.
+    pub residuals: BTreeMap<String, Vec<f64>>,
+}
+
+/// One event in the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct EventReport {
+    /// Relation id.
+    pub id: String,
+    /// `open` or `close`.
+    pub command: String,
+    /// When it was issued (s).
+    pub issued: f64,
+    /// When it was acknowledged (s).
+    pub acknowledged: Option<f64>,
+    /// Finger opening at acknowledgment (m, both fingers).
+    pub width: Option<f64>,
+}
+
+/// The run report.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    /// Scene name.
+    pub scene: String,
+    /// Seed.
+    pub seed: u64,
+    /// Every phase completed.
+    pub success: bool,
+    /// Why it ended early.
+    pub failure: Option<FailureReport>,
+    /// Phases.
+    pub phases: Vec<PhaseReport>,
+    /// Gripper events.
+    pub events: Vec<EventReport>,
+    /// Safety-layer interventions summed over the run.
+    pub interventions: Interventions,
+    /// Final object poses: position and quaternion (w, x, y, z).
+    pub final_poses: BTreeMap<String, [f64; 7]>,
+    /// Simulated time (s).
+    pub duration: f64,
+}
+
+/// Why a run could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The simulator could not be set up.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// A relation could not be grounded.
+    #[error("phase `{phase}`: {message}")]
+    Ground {
+        /// Phase.
+        phase: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// Output files could not be written.
+    #[error("cannot write {0}: {1}")]
+    Io(String, std::io::Error),
+}
+
+struct SimObservation<'a>(&'a MujocoPanda);
+
+impl Observation for SimObservation<'_> {
+    fn pose(&self, body: &str) -> Option<Isometry3<f64>> {
+        let id = self
+            .0
+            .data
+            .model()
+            .name_to_id(MjtObjBase::mjOBJ_BODY, body)?;
+        let p = self.0.data.xpos()[id];
+        let q = self.0.data.xquat()[id];
+        Some(Isometry3::from_parts(
+            Translation3::new(p[0], p[1], p[2]),
+            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+        ))
+    }
+}
+
+/// Seeded perturbation of free bodies: ±2 cm in x, y and ±15° of yaw.
+fn perturb(mj: &mut MujocoPanda, seed: u64) {
+    let mut rng = relations_dsl::sample::Sampler::new(seed);
+    let model = mj.data.model();
+    let free: Vec<usize> = (0..model.ffi().njnt as usize)
+        .filter(|&j| model.jnt_type()[j] == MjtJoint::mjJNT_FREE)
+        .map(|j| model.jnt_qposadr()[j] as usize)
+        .collect();
+    let qpos = mj.data.qpos_mut();
+    for adr in free {
+        qpos[adr] += rng.uniform(-0.02, 0.02);
+        qpos[adr + 1] += rng.uniform(-0.02, 0.02);
+        let yaw = rng.uniform(-15f64, 15.0).to_radians();
+        let q = UnitQuaternion::from_scaled_axis(Vector3::z() * yaw);
+        qpos[adr + 3] = q.w;
+        qpos[adr + 4] = q.i;
+        qpos[adr + 5] = q.j;
+        qpos[adr + 6] = q.k;
+    }
+}
+
+/// Runs a validated topology in the scene whose bodies are `scene_xml`.
+pub fn run(
+    typed: &TypedTopology,
+    catalog: &Catalog,
+    scene_xml: &str,
+    opts: &RunOptions,
+    out: Option<&Path>,
+) -> Result<Report, RunError> {
+    let mut mj = MujocoPanda::from_xml(&crate::mjcf::model(scene_xml))?;
+    let model = mj.data.model();
+    let motor: Vec<usize> = (1..=DOF)
+        .map(|n| {
+            model
+                .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, &format!("panda_motor{n}"))
+                .ok_or_else(|| SimError::Missing("actuator", format!("panda_motor{n}")))
+        })
+        .collect::<Result<_, _>>()?;
+    let gripper = model
+        .name_to_id(MjtObjBase::mjOBJ_ACTUATOR, "panda_gripper")
+        .ok_or_else(|| SimError::Missing("actuator", "panda_gripper".into()))?;
+    let finger = model
+        .name_to_id(MjtObjBase::mjOBJ_JOINT, "panda_finger_joint1")
+        .ok_or_else(|| SimError::Missing("joint", "panda_finger_joint1".into()))?;
+    let finger_qpos = model.jnt_qposadr()[finger] as usize;
+    let arm_dofs: Vec<usize> = (1..=DOF)
+        .map(|n| {
+            let j = model
+                .name_to_id(MjtObjBase::mjOBJ_JOINT, &format!("panda_joint{n}"))
+                .expect("resolved by MujocoPanda");
+            model.jnt_dofadr()[j] as usize
+        })
+        .collect();
+    let nv = model.ffi().nv as usize;
+    mj.set_state(&Joints::from(HOME), &Joints::zeros());
+    mj.data.ctrl_mut()[gripper] = OPEN;
+    {
+        let qpos = mj.data.qpos_mut();
+        qpos[finger_qpos] = OPEN;
+    }
+    perturb(&mut mj, opts.seed);
+    mj.data.forward();
+
+    let phases: Vec<PhaseSpec> = typed
+        .phases
+        .iter()
+        .map(|(name, active)| {
+            let (events, relations) = active
+                .iter()
+                .partition(|&&i| matches!(typed.relations[i].action, TypedAction::Gripper(_)));
+            PhaseSpec {
+                name: name.clone(),
+                relations,
+                events,
+            }
+        })
+        .collect();
+    let mut executor = PhaseExecutor::new(
+        phases.clone(),
+        typed.relations.len(),
+        ExecutorConfig {
+            timeout: opts.phase_timeout,
+            stall_time: opts.stall_time,
+            progress: 0.01,
+        },
+    );
+    // The palm, kept clear of the table; small enough to stay inactive at grasp height.
+    let spheres = vec![CollisionSphere {
+        body: Panda::HAND,
+        center: Vector3::new(0.0, 0.0, 0.02),
+        radius: 0.04,
+    }];
+    let mut holds = Holds::default();
+    let mut status = vec![RelationStatus::default(); typed.relations.len()];
+    let mut events: Vec<EventReport> = Vec::new();
+    let mut reports: Vec<PhaseReport> = Vec::new();
+    let mut interventions = Interventions::default();
+    let mut trace = Trace::default();
+    let mut mass = vec![0.0; nv * nv];
+    let mut controller = Controller::new();
+    let mut leaf_index: Vec<usize> = Vec::new();
+    // (leaf, is subject, MuJoCo body, free-joint dof address) of operands the robot does not carry.
+    let mut observed: Vec<(usize, bool, usize, Option<usize>)> = Vec::new();
+    let mut pending: Option<(usize, f64, f64, f64)> = None; // (event, issued, target, last width change)
+    let mut last_width = OPEN * 2.0;
+    let mut failure = None;
+    let dt = controller.dt;
+    let mut t = 0.0;
+    let mut entered = true;
+    let mut finished = false;
+    let max_time = opts.phase_timeout * phases.len() as f64 + 1.0;
+    while t < max_time {
+        let k = executor.current();
+        if entered {
+            entered = false;
+            let Some(spec) = executor.phase().cloned() else {
+                break;
+            };
+            reports.push(PhaseReport {
+                name: spec.name.clone(),
+                start: t,
+                end: None,
+                completed: false,
+                residuals: BTreeMap::new(),
+            });
+            let obs = SimObservation(&mj);
+            // MRP first, so held objects' features ride with the hand in this phase.
+            let mut order = spec.relations.clone();
+            order.sort_by_key(|&i| {
+                typed.relations[i].relation
+                    != relations::vocabulary::RelationType::MaintainRelativePose
+            });
+            let mut leaves = Vec::new();
+            leaf_index.clear();
+            for i in order {
+                let rel = &typed.relations[i];
+                let mut g =
+                    ground(rel, catalog, &obs, &mut holds).map_err(|e| RunError::Ground {
+                        phase: spec.name.clone(),
+                        message: e.to_string(),
+                    })?;
+                if rel.relation == relations::vocabulary::RelationType::ClearSupport
+                    && g.registration.sense == Sense::Inequality
+                    && g.params.first() == Some(&0.0)
+                {
+                    g.params[0] = DEFAULT_CLEARANCE;
+                }
+                let poses = |b: &str| obs.pose(b);
+                let mut leaf = RelationLeaf::new(g, &mj, &poses).map_err(|e| RunError::Ground {
+                    phase: spec.name.clone(),
+                    message: e.to_string(),
+                })?;
+                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
+                    // The grasp itself holds the object; MRP monitors slip and only nudges the
+                    // hand after it, so it must not out-weigh the relations that move the object.
+                    leaf.policy = runtime::leaf::Policy::Attractor(runtime::rmp::Attractor {
+                        w_max: 0.2,
+                        w_min: 0.1,
+                        ..Default::default()
+                    });
+                }
+                leaves.push(leaf);
+                leaf_index.push(i);
+            }
+            observed.clear();
+            for (li, leaf) in leaves.iter().enumerate() {
+                for (is_subject, carried) in [
+                    (true, &leaf.grounded.subject),
+                    (false, &leaf.grounded.reference),
+                ] {
+                    let Some(name) = carried.body.as_deref() else {
+                        continue;
+                    };
+                    if mj.body(name).is_some() {
+                        continue;
+                    }
+                    let model = mj.data.model();
+                    let Some(b) = model.name_to_id(MjtObjBase::mjOBJ_BODY, name) else {
+                        continue;
+                    };
+                    let free = (0..model.ffi().njnt as usize)
+                        .find(|&j| {
+                            model.jnt_bodyid()[j] as usize == b
+                                && model.jnt_type()[j] == MjtJoint::mjJNT_FREE
+                        })
+                        .map(|j| model.jnt_dofadr()[j] as usize);
+                    observed.push((li, is_subject, b, free));
+                }
+            }
+            controller = Controller::new();
+            controller.relations = leaves;
+            controller.robot_leaves.posture = Some(Joints::from(HOME));
+            controller.spheres = spheres.clone();
+            controller
+                .obstacles
+                .push(runtime::collision::Obstacle::Plane {
+                    point: Vector3::zeros(),
+                    normal: Vector3::z(),
+                });
+            for &e in &spec.events {
+                if let TypedAction::Gripper(c) = typed.relations[e].action {
+                    let target = if c == GripperCommand::Open { OPEN } else { 0.0 };
+                    mj.data.ctrl_mut()[gripper] = target;
+                    if c == GripperCommand::Open {
+                        holds.0.clear();
+                    }
+                    pending = Some((e, t, target, t));
+                    events.push(EventReport {
+                        id: typed.relations[e].id.clone(),
+                        command: format!("{c:?}").to_lowercase(),
+                        issued: t,
+                        acknowledged: None,
+                        width: None,
+                    });
+                }
+            }
+            status
+                .iter_mut()
+                .for_each(|s| *s = RelationStatus::default());
+        }
+        // Objects move on their own: observe their poses and twists every step.
+        for &(li, is_subject, b, free) in &observed {
+            let p = mj.data.xpos()[b];
+            let r = mj.data.xquat()[b];
+            let pose = Isometry3::from_parts(
+                Translation3::new(p[0], p[1], p[2]),
+                UnitQuaternion::from_quaternion(Quaternion::new(r[0], r[1], r[2], r[3])),
+            );
+            let mut twist = runtime::robot::Spatial::zeros();
+            if let Some(d) = free {
+                let v = mj.data.qvel();
+                // A free joint's qvel: linear velocity of the body origin (world), angular velocity (body frame).
+                let w = pose.rotation * Vector3::new(v[d + 3], v[d + 4], v[d + 5]);
+                twist = runtime::robot::Spatial::new(w.x, w.y, w.z, v[d], v[d + 1], v[d + 2]);
+            }
+            controller.relations[li].set_moving(is_subject, pose, twist);
+        }
+        // Control.
+        let (q, qd) = (mj.q(), mj.qd());
+        let step = match controller.step(&mut mj, &q, &qd) {
+            Ok(s) => s,
+            Err(e) => {
+                return Err(RunError::Ground {
+                    phase: phases[k].name.clone(),
+                    message: e.to_string(),
+                });
+            }
+        };
+        interventions.add(&step.interventions);
+        mj.data.full_m(&mut mass).expect("buffer sized nv × nv");
+        let bias = mj.data.qfrc_bias();
+        // Constraint forces of the last step on the arm joints are the load a held object (or a
+        // contact) puts on the arm; compensating them keeps equality residuals from sagging.
+        let load = mj.data.qfrc_constraint();
+        let mut tau = Joints::from_fn(|i, _| {
+            let row = arm_dofs[i];
+            let m_qdd: f64 = (0..DOF)
+                .map(|j| mass[row * nv + arm_dofs[j]] * step.command[j])
+                .sum();
+            m_qdd + bias[row] - load[row].clamp(-LOAD_LIMIT, LOAD_LIMIT)
+        });
+        interventions.torque += clamp_torque(mj.limits(), &mut tau);
+        for i in 0..DOF {
+            mj.data.ctrl_mut()[motor[i]] = tau[i];
+        }
+        mj.data.step();
+        t += dt;
+        // Relation and event status.
+        for (leaf, &i) in controller.relations.iter().zip(&leaf_index) {
+            status[i] = RelationStatus {
+                complete: leaf.state.complete,
+                norm: leaf.state.norm,
+                acknowledged: false,
+            };
+        }
+        let width = 2.0 * mj.data.qpos()[finger_qpos];
+        if (width - last_width).abs() > 1e-5 {
+            if let Some(p) = pending.as_mut() {
+                p.3 = t;
+            }
+        }
+        last_width = width;
+        if let Some((e, issued, target, changed)) = pending {
+            // Acknowledged at the target width, or when the fingers stop on an object.
+            let reached = (width - 2.0 * target).abs() < 2e-3;
+            let blocked = t - issued > 0.3 && t - changed > 0.2;
+            if reached || blocked {
+                status[e].acknowledged = true;
+                if let Some(ev) = events.iter_mut().rev().find(|ev| ev.acknowledged.is_none()) {
+                    ev.acknowledged = Some(t);
+                    ev.width = Some(width);
+                }
+                pending = None;
+            }
+        }
+        if (t / dt).round() as u64 % 10 == 0 {
+            trace.record(t, k, &q, &qd, &controller, step.interventions);
+        }
+        let record = |reports: &mut Vec<PhaseReport>, controller: &Controller, completed: bool| {
+            if let Some(r) = reports.last_mut() {
+                r.end = Some(t);
+                r.completed = completed;
+                for leaf in &controller.relations {
+                    r.residuals.insert(
+                        leaf.grounded.id.clone(),
+                        leaf.state.x[..leaf.state.dim].to_vec(),
+                    );
+                }
+            }
+        };
+        match executor.step(t, &status) {
+            Outcome::Running => {}
+            Outcome::Advanced { .. } => {
+                record(&mut reports, &controller, true);
+                entered = true;
+            }
+            Outcome::Finished => {
+                record(&mut reports, &controller, true);
+                finished = true;
+                break;
+            }
+            Outcome::Failed(f) => {
+                record(&mut reports, &controller, false);
+                failure = Some(f);
+                break;
+            }
+        }
+    }
+    let obs = SimObservation(&mj);
+    let final_poses = catalog
+        .entities
+        .values()
+        .filter(|e| e.kind == runtime::catalog::EntityKind::Object)
+        .filter_map(|e| {
+            let b = e.body.as_ref()?;
+            let p = obs.pose(b)?;
+            let (v, r) = (p.translation.vector, p.rotation);
+            Some((b.clone(), [v.x, v.y, v.z, r.w, r.i, r.j, r.k]))
+        })
+        .collect();
+    let report = Report {
+        scene: catalog.scene.clone(),
+        seed: opts.seed,
+        success: finished && failure.is_none(),
+        failure,
+        phases: reports,
+        events,
+        interventions,
+        final_poses,
+        duration: t,
+    };
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| RunError::Io(dir.display().to_string(), e))?;
+        let write = |name: &str, bytes: &[u8]| {
+            std::fs::write(dir.join(name), bytes)
+                .map_err(|e| RunError::Io(dir.join(name).display().to_string(), e))
+        };
+        write(
+            "report.json",
+            serde_json::to_string_pretty(&report)
+                .expect("serialisable")
+                .as_bytes(),
+        )?;
+        let mut csv = Vec::new();
+        trace
+            .write_csv(&mut csv)
+            .map_err(|e| RunError::Io("trace.csv".into(), e))?;
+        write("trace.csv", &csv)?;
+    }
+    let _ = TCP_OFFSET;
+    Ok(report)
+}
