@@ -17,6 +17,7 @@ pub mod e2;
 pub mod geometry;
 pub mod mjcf;
 pub mod mujoco_panda;
+pub mod plot;
 pub mod run;
 pub mod table;
 

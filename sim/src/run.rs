@@ -108,6 +108,8 @@ pub struct Report {
     pub final_poses: BTreeMap<String, [f64; 7]>,
     /// Simulated time (s).
     pub duration: f64,
+    /// Colour of each relation in `residuals.png`.
+    pub plot_legend: BTreeMap<String, String>,
 }
 
 /// Why a run could not start.
@@ -423,10 +425,10 @@ pub fn run(
             };
         }
         let width = 2.0 * mj.data.qpos()[finger_qpos];
-        if (width - last_width).abs() > 1e-5 {
-            if let Some(p) = pending.as_mut() {
-                p.3 = t;
-            }
+        if (width - last_width).abs() > 1e-5
+            && let Some(p) = pending.as_mut()
+        {
+            p.3 = t;
         }
         last_width = width;
         if let Some((e, issued, target, changed)) = pending {
@@ -442,7 +444,7 @@ pub fn run(
                 pending = None;
             }
         }
-        if (t / dt).round() as u64 % 10 == 0 {
+        if ((t / dt).round() as u64).is_multiple_of(10) {
             trace.record(t, k, &q, &qd, &controller, step.interventions);
         }
         let record = |reports: &mut Vec<PhaseReport>, controller: &Controller, completed: bool| {
@@ -487,7 +489,8 @@ pub fn run(
             Some((b.clone(), [v.x, v.y, v.z, r.w, r.i, r.j, r.k]))
         })
         .collect();
-    let report = Report {
+    let mut report = Report {
+        plot_legend: BTreeMap::new(),
         scene: catalog.scene.clone(),
         seed: opts.seed,
         success: finished && failure.is_none(),
@@ -500,6 +503,9 @@ pub fn run(
     };
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Io(dir.display().to_string(), e))?;
+        let starts: Vec<f64> = report.phases.iter().map(|p| p.start).collect();
+        report.plot_legend = crate::plot::residuals(&trace, &starts, &dir.join("residuals.png"))
+            .map_err(|e| RunError::Io("residuals.png".into(), std::io::Error::other(e)))?;
         let write = |name: &str, bytes: &[u8]| {
             std::fs::write(dir.join(name), bytes)
                 .map_err(|e| RunError::Io(dir.join(name).display().to_string(), e))

@@ -1,0 +1,52 @@
+//! Stacking end to end in MuJoCo: the example topology validates, runs closed loop, completes
+//! every phase, and leaves the red block resting on the yellow one, for several seeds of the
+//! blocks' initial positions and yaw.
+
+use std::path::Path;
+
+use runtime::catalog::Catalog;
+use runtime::validate::validate_str;
+use sim::run::{RunOptions, run};
+
+#[test]
+fn the_red_block_ends_on_the_yellow_block() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
+    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
+    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    for seed in [0, 1, 2] {
+        let out =
+            std::env::temp_dir().join(format!("taskmap-stacking-{}-{seed}", std::process::id()));
+        let report = run(
+            &typed,
+            &catalog,
+            &xml,
+            &RunOptions {
+                seed,
+                ..Default::default()
+            },
+            Some(&out),
+        )
+        .unwrap();
+        assert!(report.success, "seed {seed}: {:?}", report.failure);
+        assert_eq!(report.phases.len(), 6);
+        let (red, yellow) = (
+            report.final_poses["red_block"],
+            report.final_poses["yellow_block"],
+        );
+        let lateral = ((red[0] - yellow[0]).powi(2) + (red[1] - yellow[1]).powi(2)).sqrt();
+        assert!(
+            lateral < 0.01,
+            "seed {seed}: red is {:.1} mm off yellow's centre",
+            lateral * 1e3
+        );
+        assert!(
+            (red[2] - yellow[2] - 0.05).abs() < 0.003,
+            "seed {seed}: red rests {:.1} mm above yellow",
+            (red[2] - yellow[2]) * 1e3
+        );
+        assert!(out.join("report.json").exists() && out.join("trace.csv").exists());
+        std::fs::remove_dir_all(&out).ok();
+    }
+}
