@@ -1,20 +1,22 @@
 #!/usr/bin/env bash
-# The main job. Until the MuJoCo simulator lands this is the relation compiler's proof:
-# build (every .rel form is compiled and proven by the macro), then reproduce the paper's
-# E2 tables. Results go to out/e2/ as JSON; the tables are printed. Exits non-zero when a
-# threshold is missed.
+# The main job: the stacking demo. Validates examples/stacking.topology.json against the
+# stacking scene, compiles it to grounded relation forms, executes it closed loop in MuJoCo
+# and writes out/stacking/{report.json,trace.csv,residuals.png}. Then reproduces the paper's
+# E2 tables into out/e2/. Exits non-zero if the run fails or an E2 threshold is missed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo build --release --locked -p sim --bin taskmap
 bin=target/release/taskmap
-mkdir -p out/e2
-"$bin" forms list
+"$bin" validate examples/stacking.topology.json --scene stacking
 echo
+"$bin" run examples/stacking.topology.json --scene stacking --seed "${SEED:-0}" --out out/stacking
+echo
+mkdir -p out/e2
 "$bin" e2 invariance
 "$bin" e2 invariance --format json > out/e2/invariance.json
 echo
 "$bin" e2 composition
 "$bin" e2 composition --format json > out/e2/composition.json
 echo
-echo "wrote out/e2/invariance.json and out/e2/composition.json"
+echo "wrote out/stacking/ (report.json, trace.csv, residuals.png) and out/e2/"
