@@ -133,12 +133,12 @@ fn relations_never_activated_are_warnings() {
         &std::fs::read_to_string(repo().join("examples/stacking.topology.json")).unwrap(),
     )
     .unwrap();
-    t["phases"][4]["active"] = serde_json::json!(["hold", "stack"]);
+    t["phases"][4]["active"] = serde_json::json!(["hold", "stack", "over"]);
     let v = validate(&t, &catalog("stacking"));
     assert!(v.is_valid());
     assert_eq!(v.diagnostics.len(), 1);
     assert_eq!(
         (v.diagnostics[0].code, v.diagnostics[0].pointer.as_str()),
-        ("never-active", "/relations/6")
+        ("never-active", "/relations/8")
     );
 }
