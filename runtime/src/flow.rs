@@ -21,6 +21,8 @@ pub struct Controller {
     pub obstacles: Vec<Obstacle>,
     /// AVOID_COLLISION relations of the active phase.
     pub avoid: Vec<AvoidLeaf>,
+    /// Coordinate locks (the ablation's extra constraint).
+    pub locks: Vec<crate::lock::CoordinateLock>,
     /// Barrier used for collisions.
     pub collision: Barrier,
     /// λ added to M_q before the solve.
@@ -54,6 +56,7 @@ impl Controller {
             spheres: Vec::new(),
             obstacles: Vec::new(),
             avoid: Vec::new(),
+            locks: Vec::new(),
             collision: Barrier::default(),
             regularization: 1e-6,
             condition_limit: 1e12,
@@ -89,6 +92,9 @@ impl Controller {
             qd,
             &mut self.root,
         );
+        for lock in &self.locks {
+            lock.pull(robot, qd, &mut self.root);
+        }
         for leaf in &mut self.avoid {
             leaf.pull(&self.collision, robot, qd, &mut self.root);
             clearance = clearance.min(leaf.margin);

@@ -47,9 +47,13 @@ enum Command {
         /// Seed of the objects' initial poses.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Output directory for report.json and trace.csv.
+        /// Output directory for report.json, trace.csv and residuals.png.
         #[arg(long, default_value = "out/run")]
         out: std::path::PathBuf,
+        /// Lock a coordinate a relation leaves free: `RELATION` (its first preserved translation,
+        /// e.g. the mating axis) or `RELATION:vertical`.
+        #[arg(long)]
+        lock: Option<String>,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -160,6 +164,28 @@ enum BenchCommand {
     },
 }
 
+/// Writes a line to stdout; a closed pipe (`taskmap … | head`) ends the process quietly
+/// instead of panicking.
+macro_rules! out {
+    () => { out!("") };
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = writeln!(std::io::stdout(), $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe { std::process::exit(0) }
+        }
+    }};
+}
+
+/// Like [`out!`] without the newline.
+macro_rules! out_raw {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        if let Err(e) = write!(std::io::stdout(), $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe { std::process::exit(0) }
+        }
+    }};
+}
+
 /// A refusal of user input: one line on stderr, exit code 2.
 pub struct UsageError(pub String);
 
@@ -180,7 +206,7 @@ pub fn main() -> ExitCode {
 }
 
 fn print_json(v: &impl serde::Serialize) {
-    println!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
+    out!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
 }
 
 /// Resolves a scene name to its catalog (`sim/scenes/NAME.catalog.json`) or reads a path.
@@ -215,6 +241,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             scene,
             seed,
             out,
+            lock,
             format,
         } => {
             let catalog = load_scene(&scene)?;
@@ -240,8 +267,32 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     catalog.scene
                 ));
             };
+            let lock = match lock
+                .as_deref()
+                .map(|l| l.split_once(':').unwrap_or((l, "axis")))
+            {
+                None => None,
+                Some((id, which)) => {
+                    if !typed.relations.iter().any(|r| r.id == id) {
+                        return usage(format!(
+                            "--lock: no relation `{id}` in {}",
+                            topology.display()
+                        ));
+                    }
+                    let which = match which {
+                        "axis" => runtime::lock::LockCoordinate::PreservedAxis,
+                        "vertical" => runtime::lock::LockCoordinate::Vertical,
+                        other => {
+                            return usage(format!("--lock: `{other}` is not `axis` or `vertical`"));
+                        }
+                    };
+                    Some((id.to_string(), which))
+                }
+            };
             let options = crate::run::RunOptions {
                 seed,
+                lock,
+                progress: format != Format::Json,
                 ..Default::default()
             };
             let report = crate::run::run(&typed, &catalog, &xml, &options, Some(&out))
@@ -250,7 +301,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 print_json(&report);
             } else {
                 for p in &report.phases {
-                    println!(
+                    out!(
                         "{:<10} {:>7.3} s → {:>7} {}",
                         p.name,
                         p.start,
@@ -263,17 +314,17 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     );
                 }
                 match &report.failure {
-                    None if report.success => println!(
+                    None if report.success => out!(
                         "success in {:.2} s simulated; report in {}",
                         report.duration,
                         out.display()
                     ),
-                    None => println!(
+                    None => out!(
                         "ended after {:.2} s without completing; report in {}",
                         report.duration,
                         out.display()
                     ),
-                    Some(f) => println!(
+                    Some(f) => out!(
                         "FAILED in phase `{}` ({}) at {:.2} s; residuals {:?}; report in {}",
                         f.phase,
                         f.reason,
@@ -290,7 +341,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             })
         }
         Command::Schema { which } => {
-            println!(
+            out!(
                 "{}",
                 match which {
                     SchemaKind::Topology => runtime::topology::schema(),
@@ -304,7 +355,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             if format == Format::Json {
                 print_json(&runtime::world::describe(&catalog));
             } else {
-                print!("{}", runtime::world::describe_text(&catalog));
+                out_raw!("{}", runtime::world::describe_text(&catalog));
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -327,11 +378,11 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 );
             } else {
                 for d in &validation.diagnostics {
-                    println!("{d}");
+                    out!("{d}");
                 }
                 if validation.is_valid() {
                     let typed = validation.typed.as_ref().expect("valid");
-                    println!(
+                    out!(
                         "valid: {} relations in {} phases against scene `{}`",
                         typed.relations.len(),
                         typed.phases.len(),
@@ -351,7 +402,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                             }
                             runtime::validate::TypedAction::Gripper(c) => format!("gripper {c:?}"),
                         };
-                        println!("  {:<12} {:<28} → {what}", r.id, r.relation.name());
+                        out!("  {:<12} {:<28} → {what}", r.id, r.relation.name());
                     }
                 }
             }
@@ -398,10 +449,10 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                println!(
+                out!(
                     "E2 invariance: {configurations} seeded configurations per form (seed {seed}); probes 20 mm / 0.1 rad, FD step 1e-5, rank cutoff 1e-8"
                 );
-                println!(
+                out!(
                     "{}",
                     render(
                         &[
@@ -418,7 +469,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         &body
                     )
                 );
-                println!(
+                out!(
                     "† structural zero (coordinate absent from the task map). Thresholds: I, N ≤ 1e-8; E ≤ 1e-6; relevant probes > 1e-6."
                 );
             }
@@ -467,10 +518,10 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                println!(
+                out!(
                     "E2 composition: {configurations} near-satisfied configurations each (seed {seed}); Jacobians moved to one body anchor"
                 );
-                println!(
+                out!(
                     "{}",
                     render(
                         &[
@@ -516,10 +567,10 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                println!(
+                out!(
                     "median ns per call on the Rust Panda (joint limits, damping, posture and 20 collision spheres in every step)"
                 );
-                println!(
+                out!(
                     "{}",
                     render(&["case", "median ns", "target", "meets"], &body)
                 );
@@ -548,12 +599,12 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                println!(
+                out!(
                     "median ns per call of value + both Jacobians + curvature (targets: ≤ {} ns, ≥ {}x the reference)",
                     crate::bench::TARGET_NS,
                     crate::bench::TARGET_RATIO
                 );
-                println!(
+                out!(
                     "{}",
                     render(
                         &[
@@ -619,7 +670,7 @@ fn forms(command: FormsCommand) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                println!(
+                out!(
                     "{}",
                     render(
                         &["form", "inputs", "m", "rank", "preserved freedoms"],
@@ -636,15 +687,15 @@ fn forms(command: FormsCommand) -> Result<ExitCode, UsageError> {
                 ));
             };
             let i = form.info();
-            println!("{}", i.source.trim_end());
-            println!();
+            out!("{}", i.source.trim_end());
+            out!();
             for (what, c) in [
                 ("eval", i.ops.eval),
                 ("jac_subject + jac_reference", i.ops.jacobians),
                 ("curvature", i.ops.curvature),
                 ("evaluate (all, shared)", i.ops.evaluate),
             ] {
-                println!(
+                out!(
                     "{what:<28} {:>5} ops  ({} add, {} mul, {} div/sqrt, {} trig)",
                     c.total(),
                     c.add,

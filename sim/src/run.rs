@@ -45,6 +45,11 @@ pub struct RunOptions {
     pub phase_timeout: f64,
     /// Stall window (s).
     pub stall_time: f64,
+    /// Lock a coordinate the named relation leaves free, at its value when the relation's
+    /// phase activates (the paper's coordinate-lock ablation).
+    pub lock: Option<(String, runtime::lock::LockCoordinate)>,
+    /// Show a progress bar on a terminal.
+    pub progress: bool,
 }
 
 impl Default for RunOptions {
@@ -53,6 +58,8 @@ impl Default for RunOptions {
             seed: 0,
             phase_timeout: 20.0,
             stall_time: 4.0,
+            lock: None,
+            progress: false,
         }
     }
 }
@@ -260,6 +267,11 @@ pub fn run(
     let mut entered = true;
     let mut finished = false;
     let max_time = opts.phase_timeout * phases.len() as f64 + 1.0;
+    let bar = if opts.progress {
+        indicatif::ProgressBar::new(phases.len() as u64)
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     while t < max_time {
         let k = executor.current();
         if entered {
@@ -339,6 +351,22 @@ pub fn run(
                 }
             }
             controller = Controller::new();
+            if let Some((id, which)) = &opts.lock
+                && let Some(leaf) = leaves.iter().find(|l| &l.grounded.id == id)
+            {
+                let lock =
+                    runtime::lock::CoordinateLock::capture(leaf, &mj, *which).ok_or_else(|| {
+                        RunError::Ground {
+                            phase: spec.name.clone(),
+                            message: format!(
+                                "relation `{id}` has no lockable coordinate on the robot"
+                            ),
+                        }
+                    })?;
+                controller.locks.push(lock);
+            }
+            bar.set_message(spec.name.clone());
+            bar.set_position(k as u64);
             controller.relations = leaves;
             controller.robot_leaves.posture = Some(Joints::from(HOME));
             controller.spheres = spheres.clone();
@@ -477,6 +505,7 @@ pub fn run(
             }
         }
     }
+    bar.finish_and_clear();
     let obs = SimObservation(&mj);
     let final_poses = catalog
         .entities

@@ -50,3 +50,17 @@ fn the_red_block_ends_on_the_yellow_block() {
         std::fs::remove_dir_all(&out).ok();
     }
 }
+
+#[test]
+fn locking_the_vertical_obstructs_seating() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
+    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
+    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    let options = RunOptions { lock: Some(("seat".into(), runtime::lock::LockCoordinate::Vertical)), stall_time: 2.0, ..Default::default() };
+    let report = run(&typed, &catalog, &xml, &options, None).unwrap();
+    let failure = report.failure.expect("the lock holds the block off the yellow one");
+    assert_eq!((failure.phase.as_str(), failure.reason), ("seat", "stall"));
+    assert!(failure.residuals.iter().all(|(_, r)| *r > 0.003), "{:?}", failure.residuals);
+}
