@@ -20,6 +20,7 @@ pub mod mujoco_panda;
 pub mod plot;
 pub mod run;
 pub mod table;
+pub mod video;
 
 /// Directory of the scene catalogs (`TASKMAP_SCENES` overrides the repository's `sim/scenes`).
 pub fn scenes_dir() -> std::path::PathBuf {

@@ -87,6 +87,37 @@ pub fn panda_bodies() -> String {
     xml
 }
 
+/// Visual-only marker bodies the runner moves (mocap) to draw the active primitives.
+pub const POINT_MARKERS: usize = 40;
+/// Plane markers.
+pub const PLANE_MARKERS: usize = 6;
+/// Line markers.
+pub const LINE_MARKERS: usize = 6;
+
+fn markers() -> String {
+    let mut xml = String::new();
+    // Hidden below the floor until used; contype/conaffinity 0: they never touch anything.
+    for i in 0..POINT_MARKERS {
+        let _ = write!(
+            xml,
+            r#"<body name="marker_point{i}" mocap="true" pos="0 0 -10"><geom type="sphere" size="0.008" rgba="0.1 0.6 1 0.9" contype="0" conaffinity="0" group="2"/></body>"#
+        );
+    }
+    for i in 0..PLANE_MARKERS {
+        let _ = write!(
+            xml,
+            r#"<body name="marker_plane{i}" mocap="true" pos="0 0 -10"><geom type="box" size="0.07 0.07 0.0008" rgba="0.2 0.9 0.3 0.35" contype="0" conaffinity="0" group="2"/></body>"#
+        );
+    }
+    for i in 0..LINE_MARKERS {
+        let _ = write!(
+            xml,
+            r#"<body name="marker_line{i}" mocap="true" pos="0 0 -10"><geom type="capsule" fromto="0 0 -0.15 0 0 0.15" size="0.003" rgba="1 0.5 0.1 0.8" contype="0" conaffinity="0" group="2"/></body>"#
+        );
+    }
+    xml
+}
+
 /// A complete model: the Panda, a floor, optional extra world bodies, torque motors on the
 /// seven arm joints and one position actuator driving both fingers together.
 pub fn model(extra_bodies: &str) -> String {
@@ -102,9 +133,12 @@ pub fn model(extra_bodies: &str) -> String {
   <visual><global offwidth="640" offheight="480"/><quality shadowsize="0" offsamples="0"/></visual>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="3 3 0.1" rgba="0.6 0.6 0.6 1"/>
+    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1"/>
     {}
     {extra_bodies}
+    {markers}
+    <body name="camera_target" pos="0.45 0.05 0.05"/>
+    <camera name="overview" pos="1.35 -0.85 0.75" mode="targetbody" target="camera_target"/>
   </worldbody>
   <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2"/></equality>
   <actuator>
@@ -112,6 +146,7 @@ pub fn model(extra_bodies: &str) -> String {
     <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="300" kv="20"/>
   </actuator>
 </mujoco>"#,
-        panda_bodies()
+        panda_bodies(),
+        markers = markers()
     )
 }

@@ -50,6 +50,8 @@ pub struct RunOptions {
     pub lock: Option<(String, runtime::lock::LockCoordinate)>,
     /// Show a progress bar on a terminal.
     pub progress: bool,
+    /// Render `run.mp4` into the output directory.
+    pub video: bool,
 }
 
 impl Default for RunOptions {
@@ -60,6 +62,7 @@ impl Default for RunOptions {
             stall_time: 4.0,
             lock: None,
             progress: false,
+            video: true,
         }
     }
 }
@@ -117,6 +120,19 @@ pub struct Report {
     pub duration: f64,
     /// Colour of each relation in `residuals.png`.
     pub plot_legend: BTreeMap<String, String>,
+    /// The video: frames written, or why there is none.
+    pub video: VideoReport,
+}
+
+/// What became of `run.mp4`.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct VideoReport {
+    /// Its path, when written.
+    pub path: Option<String>,
+    /// Frames written.
+    pub frames: u32,
+    /// Why video is off, when it is.
+    pub off: Option<String>,
 }
 
 /// Why a run could not start.
@@ -267,6 +283,27 @@ pub fn run(
     let mut entered = true;
     let mut finished = false;
     let max_time = opts.phase_timeout * phases.len() as f64 + 1.0;
+    let markers = crate::video::Markers::new(mj.data.model());
+    let mut video_report = VideoReport::default();
+    let mut video = match (out, opts.video) {
+        (Some(dir), true) => {
+            std::fs::create_dir_all(dir).map_err(|e| RunError::Io(dir.display().to_string(), e))?;
+            match crate::video::Video::start(mj.data.model(), &dir.join("run.mp4")) {
+                Ok(v) => Some(v),
+                Err(reason) => {
+                    eprintln!("video is off: {reason}");
+                    video_report.off = Some(reason);
+                    None
+                }
+            }
+        }
+        _ => {
+            video_report.off = Some("not requested".into());
+            None
+        }
+    };
+    let frame_every = (1.0 / (crate::video::FPS as f64 * dt)).round() as u64;
+    let mut step_count: u64 = 0;
     let bar = if opts.progress {
         indicatif::ProgressBar::new(phases.len() as u64)
     } else {
@@ -444,6 +481,32 @@ pub fn run(
         }
         mj.data.step();
         t += dt;
+        step_count += 1;
+        if let Some(v) = video.as_mut()
+            && step_count.is_multiple_of(frame_every)
+        {
+            if let Some(m) = &markers {
+                let obs = SimObservation(&mj);
+                let prims: Vec<relations::primitive::AnyPrimitive> = controller
+                    .relations
+                    .iter()
+                    .flat_map(|l| {
+                        [
+                            l.grounded.subject.world(&obs).ok(),
+                            l.grounded.reference.world(&obs).ok(),
+                        ]
+                    })
+                    .flatten()
+                    .collect();
+                m.place(&mut mj.data, &prims);
+                mj.data.forward();
+            }
+            if let Err(reason) = v.frame(&mut mj.data) {
+                eprintln!("video stopped: {reason}");
+                video_report.off = Some(reason);
+                video = None;
+            }
+        }
         // Relation and event status.
         for (leaf, &i) in controller.relations.iter().zip(&leaf_index) {
             status[i] = RelationStatus {
@@ -506,6 +569,15 @@ pub fn run(
         }
     }
     bar.finish_and_clear();
+    if let (Some(v), Some(dir)) = (video, out) {
+        match v.finish() {
+            Ok(frames) => {
+                video_report.frames = frames;
+                video_report.path = Some(dir.join("run.mp4").display().to_string());
+            }
+            Err(reason) => video_report.off = Some(reason),
+        }
+    }
     let obs = SimObservation(&mj);
     let final_poses = catalog
         .entities
@@ -520,6 +592,7 @@ pub fn run(
         .collect();
     let mut report = Report {
         plot_legend: BTreeMap::new(),
+        video: video_report,
         scene: catalog.scene.clone(),
         seed: opts.seed,
         success: finished && failure.is_none(),

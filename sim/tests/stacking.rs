@@ -58,9 +58,19 @@ fn locking_the_vertical_obstructs_seating() {
     let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
-    let options = RunOptions { lock: Some(("seat".into(), runtime::lock::LockCoordinate::Vertical)), stall_time: 2.0, ..Default::default() };
+    let options = RunOptions {
+        lock: Some(("seat".into(), runtime::lock::LockCoordinate::Vertical)),
+        stall_time: 2.0,
+        ..Default::default()
+    };
     let report = run(&typed, &catalog, &xml, &options, None).unwrap();
-    let failure = report.failure.expect("the lock holds the block off the yellow one");
+    let failure = report
+        .failure
+        .expect("the lock holds the block off the yellow one");
     assert_eq!((failure.phase.as_str(), failure.reason), ("seat", "stall"));
-    assert!(failure.residuals.iter().all(|(_, r)| *r > 0.003), "{:?}", failure.residuals);
+    assert!(
+        failure.residuals.iter().all(|(_, r)| *r > 0.003),
+        "{:?}",
+        failure.residuals
+    );
 }
