@@ -146,6 +146,11 @@ enum E2Command {
 
 #[derive(Subcommand, Debug)]
 enum BenchCommand {
+    /// Simulated seconds per wall second of the stacking run (rendering off), by part.
+    Sim {
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
     /// One control step on the Rust Panda for 1, 5, 10 and 20 relation leaves.
     Step {
         /// Fewer, shorter batches.
@@ -542,6 +547,54 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             } else {
                 ExitCode::FAILURE
             })
+        }
+        Command::Bench {
+            command: BenchCommand::Sim { format },
+        } => {
+            let catalog = load_scene("stacking")?;
+            let xml = std::fs::read_to_string(crate::scenes_dir().join("stacking.xml"))
+                .or_else(|e| usage(format!("stacking.xml: {e}")))?;
+            let text = std::fs::read_to_string(
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join("../examples/stacking.topology.json"),
+            )
+            .or_else(|e| usage(format!("stacking topology: {e}")))?;
+            let typed = runtime::validate::validate_str(&text, &catalog)
+                .or_else(usage)?
+                .typed
+                .ok_or_else(|| UsageError("the stacking example does not validate".into()))?;
+            let options = crate::run::RunOptions {
+                video: false,
+                ..Default::default()
+            };
+            let report = crate::run::run(&typed, &catalog, &xml, &options, None)
+                .or_else(|e| usage(e.to_string()))?;
+            let t = report.timing;
+            let ratio = report.duration / t.total;
+            let row = json!({
+                "simulated_s": report.duration,
+                "wall_s": t.total,
+                "real_time_factor": ratio,
+                "share": {"physics": t.physics / t.total, "control": t.control / t.total, "logging": t.logging / t.total, "other": 1.0 - (t.physics + t.control + t.logging) / t.total},
+                "success": report.success,
+            });
+            if format == Format::Json {
+                print_json(&row);
+            } else {
+                out!(
+                    "stacking, rendering off: {:.2} s simulated in {:.3} s wall = {ratio:.0}x real time (target ≥ 100x)",
+                    report.duration,
+                    t.total
+                );
+                out!(
+                    "physics {:.0} %, control {:.0} %, logging {:.0} %, other {:.0} %",
+                    100.0 * t.physics / t.total,
+                    100.0 * t.control / t.total,
+                    100.0 * t.logging / t.total,
+                    100.0 * (1.0 - (t.physics + t.control + t.logging) / t.total)
+                );
+            }
+            Ok(ExitCode::SUCCESS)
         }
         Command::Bench {
             command: BenchCommand::Step { quick, format },

@@ -122,6 +122,21 @@ pub struct Report {
     pub plot_legend: BTreeMap<String, String>,
     /// The video: frames written, or why there is none.
     pub video: VideoReport,
+    /// Wall-clock seconds spent in each part of the loop.
+    pub timing: Timing,
+}
+
+/// Wall-clock time of a run by part (s).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Timing {
+    /// `mj_step`.
+    pub physics: f64,
+    /// Observation, composition, safety layer and computed torque.
+    pub control: f64,
+    /// Trace recording, markers and video frames.
+    pub logging: f64,
+    /// Everything, including grounding at phase changes.
+    pub total: f64,
 }
 
 /// What became of `run.mp4`.
@@ -303,6 +318,8 @@ pub fn run(
         }
     };
     let frame_every = (1.0 / (crate::video::FPS as f64 * dt)).round() as u64;
+    let mut timing = Timing::default();
+    let started = std::time::Instant::now();
     let mut step_count: u64 = 0;
     let bar = if opts.progress {
         indicatif::ProgressBar::new(phases.len() as u64)
@@ -434,6 +451,7 @@ pub fn run(
                 .iter_mut()
                 .for_each(|s| *s = RelationStatus::default());
         }
+        let control_started = std::time::Instant::now();
         // Objects move on their own: observe their poses and twists every step.
         for &(li, is_subject, b, free) in &observed {
             let p = mj.data.xpos()[b];
@@ -479,7 +497,11 @@ pub fn run(
         for i in 0..DOF {
             mj.data.ctrl_mut()[motor[i]] = tau[i];
         }
+        timing.control += control_started.elapsed().as_secs_f64();
+        let physics_started = std::time::Instant::now();
         mj.data.step();
+        timing.physics += physics_started.elapsed().as_secs_f64();
+        let logging_started = std::time::Instant::now();
         t += dt;
         step_count += 1;
         if let Some(v) = video.as_mut()
@@ -538,6 +560,7 @@ pub fn run(
         if ((t / dt).round() as u64).is_multiple_of(10) {
             trace.record(t, k, &q, &qd, &controller, step.interventions);
         }
+        timing.logging += logging_started.elapsed().as_secs_f64();
         let record = |reports: &mut Vec<PhaseReport>, controller: &Controller, completed: bool| {
             if let Some(r) = reports.last_mut() {
                 r.end = Some(t);
@@ -593,6 +616,10 @@ pub fn run(
     let mut report = Report {
         plot_legend: BTreeMap::new(),
         video: video_report,
+        timing: Timing {
+            total: started.elapsed().as_secs_f64(),
+            ..timing
+        },
         scene: catalog.scene.clone(),
         seed: opts.seed,
         success: finished && failure.is_none(),

@@ -1,6 +1,8 @@
 //! Stacking end to end in MuJoCo: the example topology validates, runs closed loop, completes
-//! every phase, and leaves the red block resting on the yellow one, for several seeds of the
-//! blocks' initial positions and yaw.
+//! every phase, and leaves the red block resting on the yellow one — centre offset along the
+//! yellow top's normal equal to the block height ± 1 mm, the red bottom's normal anti-aligned
+//! with the yellow top's within 1°, laterally within 1 cm — for five seeds of the blocks'
+//! initial positions and yaw.
 
 use std::path::Path;
 
@@ -15,7 +17,7 @@ fn the_red_block_ends_on_the_yellow_block() {
     let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
-    for seed in [0, 1, 2] {
+    for seed in 0..5 {
         let out =
             std::env::temp_dir().join(format!("taskmap-stacking-{}-{seed}", std::process::id()));
         let report = run(
