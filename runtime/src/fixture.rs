@@ -13,6 +13,42 @@ use crate::leaf::RelationLeaf;
 use crate::panda::{HOME, Panda, TCP_OFFSET};
 use crate::robot::{BodyId, Joints};
 
+/// A relation leaf whose subject rides on the Panda's hand and whose reference is carried by
+/// `reference_body` (a static body at the identity pose) or is world-fixed (`None`).
+pub fn leaf_on_hand(
+    t: RelationType,
+    mode: Option<&str>,
+    subject: AnyPrimitive,
+    reference: AnyPrimitive,
+    reference_body: Option<&str>,
+    branch: Sign,
+    robot: &Panda,
+) -> RelationLeaf {
+    let registration = lookup(t, subject.kind(), reference.kind(), mode).expect("registered");
+    let params = registration
+        .form
+        .info()
+        .params
+        .iter()
+        .map(|p| p.default.unwrap_or(0.0))
+        .collect();
+    let g = GroundedRelation {
+        id: registration.form.info().name.into(),
+        registration,
+        subject: Carried {
+            body: Some("panda_hand".into()),
+            local: subject,
+        },
+        reference: Carried {
+            body: reference_body.map(str::to_string),
+            local: reference,
+        },
+        branch,
+        params,
+    };
+    RelationLeaf::new(g, robot, &|_: &str| Some(Isometry3::identity())).expect("carriers resolve")
+}
+
 /// A relation leaf on the hand against a static reference, cycling through five forms.
 pub fn hand_leaf(i: usize, robot: &Panda) -> RelationLeaf {
     let o = 0.01 * i as f64;
@@ -61,29 +97,17 @@ pub fn hand_leaf(i: usize, robot: &Panda) -> RelationLeaf {
             AnyPrimitive::Plane(Plane::new(Vector3::new(0.4, 0.1, o), Vector3::z()).expect("unit")),
         ),
     };
-    let registration = lookup(t, subject.kind(), reference.kind(), mode).expect("registered");
-    let params = registration
-        .form
-        .info()
-        .params
-        .iter()
-        .map(|p| p.default.unwrap_or(0.0))
-        .collect();
-    let g = GroundedRelation {
-        id: format!("leaf{i}"),
-        registration,
-        subject: Carried {
-            body: Some("panda_hand".into()),
-            local: subject,
-        },
-        reference: Carried {
-            body: Some("table".into()),
-            local: reference,
-        },
-        branch: Sign::Plus,
-        params,
-    };
-    RelationLeaf::new(g, robot, &|_: &str| Some(Isometry3::identity())).expect("carriers resolve")
+    let mut leaf = leaf_on_hand(
+        t,
+        mode,
+        subject,
+        reference,
+        Some("table"),
+        Sign::Plus,
+        robot,
+    );
+    leaf.grounded.id = format!("leaf{i}");
+    leaf
 }
 
 /// A controller with `leaves` relation leaves, joint limits, damping, posture and 20 collision

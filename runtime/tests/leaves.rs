@@ -5,10 +5,8 @@
 use nalgebra::{DMatrix, Isometry3, Vector3};
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
-use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 use relations_dsl::sample::Sampler;
-use runtime::ground::{Carried, GroundedRelation};
 use runtime::leaf::RelationLeaf;
 use runtime::panda::{Panda, TCP_OFFSET};
 use runtime::rmp::Root;
@@ -22,29 +20,7 @@ fn leaf(
     robot: &Panda,
     branch: Sign,
 ) -> RelationLeaf {
-    let registration = lookup(t, subject.kind(), reference.kind(), mode).unwrap();
-    let params = registration
-        .form
-        .info()
-        .params
-        .iter()
-        .map(|p| p.default.unwrap())
-        .collect();
-    let g = GroundedRelation {
-        id: registration.form.info().name.into(),
-        registration,
-        subject: Carried {
-            body: Some("panda_hand".into()),
-            local: subject,
-        },
-        reference: Carried {
-            body: None,
-            local: reference,
-        },
-        branch,
-        params,
-    };
-    RelationLeaf::new(g, robot, &|_: &str| -> Option<Isometry3<f64>> { None }).unwrap()
+    runtime::fixture::leaf_on_hand(t, mode, subject, reference, None, branch, robot)
 }
 
 fn leaves(robot: &Panda) -> Vec<RelationLeaf> {

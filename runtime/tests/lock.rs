@@ -4,13 +4,11 @@
 //! the lock's joint-space force opposes the seating relation's (cosine ≈ −1). A trace is
 //! recorded and written as CSV.
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
-use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 use runtime::flow::Controller;
-use runtime::ground::{Carried, GroundedRelation};
 use runtime::leaf::RelationLeaf;
 use runtime::lock::{CoordinateLock, LockCoordinate};
 use runtime::panda::{HOME, Panda, TCP_OFFSET};
@@ -26,29 +24,7 @@ fn leaf(
     branch: Sign,
     robot: &Panda,
 ) -> RelationLeaf {
-    let registration = lookup(t, subject.kind(), reference.kind(), mode).unwrap();
-    let params = registration
-        .form
-        .info()
-        .params
-        .iter()
-        .map(|p| p.default.unwrap())
-        .collect();
-    let g = GroundedRelation {
-        id: registration.form.info().name.into(),
-        registration,
-        subject: Carried {
-            body: Some("panda_hand".into()),
-            local: subject,
-        },
-        reference: Carried {
-            body: None,
-            local: reference,
-        },
-        branch,
-        params,
-    };
-    RelationLeaf::new(g, robot, &|_: &str| -> Option<Isometry3<f64>> { None }).unwrap()
+    runtime::fixture::leaf_on_hand(t, mode, subject, reference, None, branch, robot)
 }
 
 /// Runs 6 s; returns the final seating gap and the worst cosine between lock and seat forces.

@@ -3,14 +3,12 @@
 
 use std::alloc::System;
 
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::Vector3;
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
-use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 use runtime::collision::{CollisionSphere, Obstacle};
 use runtime::flow::Controller;
-use runtime::ground::{Carried, GroundedRelation};
 use runtime::leaf::RelationLeaf;
 use runtime::panda::{HOME, Panda, TCP_OFFSET};
 use runtime::robot::{BodyId, Joints};
@@ -26,29 +24,15 @@ fn leaf(
     reference: AnyPrimitive,
     robot: &Panda,
 ) -> RelationLeaf {
-    let registration = lookup(t, subject.kind(), reference.kind(), mode).unwrap();
-    let params = registration
-        .form
-        .info()
-        .params
-        .iter()
-        .map(|p| p.default.unwrap())
-        .collect();
-    let g = GroundedRelation {
-        id: "leaf".into(),
-        registration,
-        subject: Carried {
-            body: Some("panda_hand".into()),
-            local: subject,
-        },
-        reference: Carried {
-            body: Some("table".into()),
-            local: reference,
-        },
-        branch: Sign::Plus,
-        params,
-    };
-    RelationLeaf::new(g, robot, &|_: &str| Some(Isometry3::identity())).unwrap()
+    runtime::fixture::leaf_on_hand(
+        t,
+        mode,
+        subject,
+        reference,
+        Some("table"),
+        Sign::Plus,
+        robot,
+    )
 }
 
 #[test]
