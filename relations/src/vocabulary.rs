@@ -1,7 +1,20 @@
 //! The typed semantic relations of the paper's Table I.
 
-/// A typed semantic relation τ.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// A typed semantic relation τ (named `REACH_AFFORDANCE` etc. in topologies).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    PartialOrd,
+    Ord,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
 pub enum RelationType {
     /// Bring the subject to a reference affordance.
     ReachAffordance,

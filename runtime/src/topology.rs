@@ -106,32 +106,7 @@ impl Unit {
 }
 
 /// The registered relation vocabulary (Table I of the paper).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "SCREAMING_SNAKE_CASE")]
-pub enum RelationTypeName {
-    /// Bring the subject to a reference affordance.
-    ReachAffordance,
-    /// Align paired features under the selected condition (`mode.alignment`).
-    AlignAffordances,
-    /// Keep a body axis aligned with a reference direction.
-    MaintainDirection,
-    /// Bring the subject into contact with its support.
-    EstablishContact,
-    /// Maintain a grasp or designated surface contact.
-    MaintainAffordanceContact,
-    /// Move the subject clear of its support.
-    ClearSupport,
-    /// Preserve the relative pose captured at activation.
-    MaintainRelativePose,
-    /// Move a subject feature along a reference path.
-    TraverseAffordance,
-    /// Drive an articulation to a named target state (`mode.state`).
-    ActuateAffordance,
-    /// Avoid contacts forbidden by the contact policy.
-    AvoidCollision,
-    /// Open or close the gripper (discrete directive, `mode.command`).
-    GripperCommand,
-}
+pub use relations::vocabulary::RelationType as RelationTypeName;
 
 /// Mode arguments a_γ: the alignment condition, the gripper command, or the target state.
 #[derive(Clone, Debug, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
