@@ -192,10 +192,7 @@ impl Checker<'_> {
                     once(&mut rank, (*n, *span), *span, "the rank", &mut self.errors)
                 }
                 Item::Preserves(gens, span) => {
-                    let checked = gens
-                        .iter()
-                        .filter_map(|g| self.generator(g, subject, reference))
-                        .collect();
+                    let checked = gens.iter().filter_map(|g| self.generator(g)).collect();
                     once(
                         &mut preserves,
                         checked,
@@ -291,12 +288,7 @@ impl Checker<'_> {
         Some(q.value * factor)
     }
 
-    fn generator(
-        &mut self,
-        g: &ast::Generator,
-        subject: Option<Kind>,
-        reference: Option<Kind>,
-    ) -> Option<Generator> {
+    fn generator(&mut self, g: &ast::Generator) -> Option<Generator> {
         let motion = match g.motion.name.as_str() {
             "translate" => Motion::Translate,
             "rotate" => Motion::Rotate,
@@ -331,7 +323,6 @@ impl Checker<'_> {
                 return None;
             }
         };
-        let _ = (subject, reference);
         let feature = match feature.name.as_str() {
             "axis" if kind.axis_direction().is_some() => Feature::Axis,
             "plane" if matches!(kind, Kind::Plane | Kind::Circle) => Feature::Plane,

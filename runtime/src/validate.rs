@@ -269,10 +269,6 @@ impl Validator<'_> {
             .get("relations")
             .map(|r| self.relations(r, &entities))
             .unwrap_or_default();
-        let ids: Vec<Option<&str>> = relations
-            .iter()
-            .map(|r| r.as_ref().map(|r| r.id.as_str()))
-            .collect();
         let declared: Vec<String> = match root.get("relations") {
             Some(Value::Array(a)) => a
                 .iter()
@@ -284,7 +280,6 @@ impl Validator<'_> {
             .get("phases")
             .map(|p| self.phases(p, &declared))
             .unwrap_or_default();
-        let _ = ids;
         if self.out.iter().any(|d| d.severity == Severity::Error) {
             return None;
         }

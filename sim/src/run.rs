@@ -17,7 +17,7 @@ use runtime::executor::{
 use runtime::flow::Controller;
 use runtime::ground::{Holds, Observation, ground};
 use runtime::leaf::RelationLeaf;
-use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::panda::{HOME, Panda};
 use runtime::robot::{DOF, Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
 use runtime::topology::GripperCommand;
@@ -651,6 +651,5 @@ pub fn run(
             .map_err(|e| RunError::Io("trace.csv".into(), e))?;
         write("trace.csv", &csv)?;
     }
-    let _ = TCP_OFFSET;
     Ok(report)
 }
