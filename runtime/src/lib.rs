@@ -1,6 +1,9 @@
-//! The taskmap runtime: Semantic Topology types and validation, C_type/C_ground, and (with
-//! the runtime issue) RMP leaves, RMPflow composition, the phase and event executor and the
-//! safety layer.
+//! The taskmap runtime, knowing no simulator: Semantic Topology types and JSON Schema
+//! ([`topology`]), scene catalogs ([`catalog`]), the typed validator and C_type ([`validate`]),
+//! C_ground ([`ground`]), the world description ([`world`]); the [`robot::Robot`] trait and a
+//! pure-Rust Panda ([`panda`]); relation and robot RMP leaves ([`leaf`], [`rmp`],
+//! [`collision`], [`lock`]), RMPflow composition ([`flow`]), the safety layer ([`safety`]),
+//! the phase executor ([`executor`]) and traces ([`trace`]).
 //!
 //! ```
 //! let catalog = runtime::catalog::Catalog::parse("inline", r#"{

@@ -1,8 +1,10 @@
 //! The simulator side of taskmap and its command-line tool.
 //!
-//! Today this crate holds the experiment drivers that need no simulator — the paper's E2
-//! (relation geometry and composition) and the form benchmarks — and the `taskmap` CLI
-//! (`forms`, `e2`, `bench`). The MuJoCo Panda arrives with the simulator issue.
+//! MuJoCo through mujoco-rs: the project's Panda MJCF generated from Franka's DH table
+//! ([`mjcf`]), its [`runtime::robot::Robot`] implementation ([`mujoco_panda`]), and the
+//! closed-loop runner that executes a validated topology and writes a report, a trace, a
+//! residual plot and a video ([`run`], [`plot`], [`video`]). Also the paper's E2 drivers
+//! ([`e2`]), the benchmarks ([`bench`]) and the `taskmap` CLI ([`cli`]).
 //!
 //! ```
 //! let forms = [relations::registry::form("line_coincidence").unwrap()];
