@@ -4,7 +4,7 @@
 //! ([`mjcf`]), its [`runtime::robot::Robot`] implementation ([`mujoco_panda`]), and the
 //! closed-loop runner that executes a validated topology and writes a report, a trace, a
 //! residual plot and a video ([`run`], [`plot`], [`video`]). Also the paper's E2 drivers
-//! ([`e2`]), the benchmarks ([`bench`]) and the `taskmap` CLI ([`cli`]).
+//! ([`e2`]), the benchmarks ([`mod@bench`]) and the `taskmap` CLI ([`cli`]).
 //!
 //! ```
 //! let forms = [relations::registry::form("line_coincidence").unwrap()];
