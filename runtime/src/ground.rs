@@ -9,7 +9,7 @@
 use std::collections::HashMap;
 
 use nalgebra::Isometry3;
-use relations::dynamic::DynEvaluation;
+use relations::dynamic::{DynEvaluation, DynForm, FormError};
 use relations::primitive::{AnyPrimitive, Frame};
 use relations::registry::Registration;
 use relations::vocabulary::RelationType;
@@ -218,30 +218,10 @@ pub fn ground(
         )
     };
     let (s, r) = (subject.world(obs)?, reference.world(obs)?);
-    let form = registration.form;
-    let zero = Twist::zeros();
-    let residual = |z: Sign| -> Result<f64, GroundError> {
-        let e = form
-            .evaluate(&s, &r, z, params, &zero, &zero)
-            .map_err(|e| GroundError::Form(relation.id.clone(), e.to_string()))?;
-        Ok(e.value().iter().map(|x| x * x).sum::<f64>())
-    };
-    let branch = if form.info().branch.is_some() {
-        let (plus, minus) = (residual(Sign::Plus)?, residual(Sign::Minus)?);
-        if !(plus.is_finite() && minus.is_finite()) {
-            return Err(GroundError::NotFinite(relation.id.clone()));
-        }
-        if plus <= minus {
-            Sign::Plus
-        } else {
-            Sign::Minus
-        }
-    } else {
-        if !residual(Sign::Plus)?.is_finite() {
-            return Err(GroundError::NotFinite(relation.id.clone()));
-        }
-        Sign::Plus
-    };
+    let branch = smaller_branch(registration.form, &s, &r, params).map_err(|e| match e {
+        BranchError::Form(e) => GroundError::Form(relation.id.clone(), e.to_string()),
+        BranchError::NotFinite => GroundError::NotFinite(relation.id.clone()),
+    })?;
     Ok(GroundedRelation {
         id: relation.id.clone(),
         registration,
@@ -249,6 +229,46 @@ pub fn ground(
         reference,
         branch,
         params: params.clone(),
+    })
+}
+
+/// Why no branch could be chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BranchError {
+    /// The form refused the operands.
+    Form(FormError),
+    /// A residual is not finite.
+    NotFinite,
+}
+
+/// The branch with the smaller initial residual |x|² (`Plus` for forms without a branch),
+/// as grounding fixes it for the interval.
+pub fn smaller_branch(
+    form: &dyn DynForm,
+    s: &AnyPrimitive,
+    r: &AnyPrimitive,
+    params: &[f64],
+) -> Result<Sign, BranchError> {
+    let zero = Twist::zeros();
+    let residual = |z: Sign| -> Result<f64, BranchError> {
+        let e = form
+            .evaluate(s, r, z, params, &zero, &zero)
+            .map_err(BranchError::Form)?;
+        let norm = e.value().iter().map(|x| x * x).sum::<f64>();
+        if norm.is_finite() {
+            Ok(norm)
+        } else {
+            Err(BranchError::NotFinite)
+        }
+    };
+    let plus = residual(Sign::Plus)?;
+    if form.info().branch.is_none() {
+        return Ok(Sign::Plus);
+    }
+    Ok(if plus <= residual(Sign::Minus)? {
+        Sign::Plus
+    } else {
+        Sign::Minus
     })
 }
 

@@ -51,29 +51,10 @@ fn grounded(
         branch: Sign::Plus,
         params,
     };
-    let obs = |g: &GroundedRelation| {
-        let pose = robot.pose(runtime::panda::Panda::HAND);
-        let s = g.subject.local.transformed(&pose);
-        let r = g.reference.local.clone();
-        let e = g
-            .registration
-            .form
-            .evaluate(
-                &s,
-                &r,
-                g.branch,
-                &g.params,
-                &Default::default(),
-                &Default::default(),
-            )
+    let s = g.subject.local.transformed(&robot.pose(Panda::HAND));
+    g.branch =
+        runtime::ground::smaller_branch(g.registration.form, &s, &g.reference.local, &g.params)
             .unwrap();
-        e.value().iter().map(|x| x * x).sum::<f64>()
-    };
-    let plus = obs(&g);
-    g.branch = Sign::Minus;
-    if obs(&g) >= plus {
-        g.branch = Sign::Plus;
-    }
     g
 }
 

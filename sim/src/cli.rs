@@ -853,7 +853,12 @@ fn eval(
         Err(missing) => return usage(format!("{name} needs --param {missing}=…")),
     };
     let z = match branch {
-        "auto" => invariance::ground_branch(form, &s, &r, &values),
+        "auto" => runtime::ground::smaller_branch(form, &s, &r, &values).or_else(|e| match e {
+            runtime::ground::BranchError::Form(e) => usage(e.to_string()),
+            runtime::ground::BranchError::NotFinite => usage(format!(
+                "{name}: the residual is not finite for these operands"
+            )),
+        })?,
         "+1" | "1" | "+" => Sign::Plus,
         "-1" | "-" => Sign::Minus,
         other => return usage(format!("--branch must be auto, +1 or -1, not `{other}`")),

@@ -90,22 +90,8 @@ fn jv(rows: &[[f64; 6]], v: &Twist) -> Vec<f64> {
 
 /// Chooses the branch with the smaller initial residual, as grounding does.
 pub fn ground_branch(form: &dyn DynForm, s: &AnyPrimitive, r: &AnyPrimitive, p: &[f64]) -> Sign {
-    if form.info().branch.is_none() {
-        return Sign::Plus;
-    }
-    let zero = Twist::zeros();
-    let norm = |z| {
-        eval(form, s, r, z, p, &zero, &zero)
-            .value()
-            .iter()
-            .map(|x| x * x)
-            .sum::<f64>()
-    };
-    if norm(Sign::Plus) <= norm(Sign::Minus) {
-        Sign::Plus
-    } else {
-        Sign::Minus
-    }
+    runtime::ground::smaller_branch(form, s, r, p)
+        .expect("generic configurations have finite residuals")
 }
 
 /// Default parameter values (U empty).
