@@ -19,4 +19,4 @@ echo
 "$bin" e2 composition
 "$bin" e2 composition --format json > out/e2/composition.json
 echo
-echo "wrote out/stacking/ (report.json, trace.csv, residuals.png) and out/e2/"
+echo "wrote out/stacking/ (report.json, trace.csv, residuals.png, run.mp4 unless video is off) and out/e2/"
