@@ -53,7 +53,7 @@ pub struct RelationStatus {
 pub struct FailureReport {
     /// The phase that failed.
     pub phase: String,
-    /// `timeout` or `stall`.
+    /// `timeout` or `stall` (or `wall-clock limit`, set by a runner with one).
     pub reason: &'static str,
     /// Time of failure (s).
     pub time: f64,

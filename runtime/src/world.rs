@@ -39,7 +39,24 @@ pub fn describe(catalog: &Catalog) -> Value {
             })
         })
         .collect();
-    let vocabulary: Vec<Value> = RelationType::ALL
+    json!({
+        "scene": catalog.scene,
+        "description": catalog.description,
+        "entities": entities,
+        "vocabulary": vocabulary(),
+        "rules": [
+            "bind entities by their catalog name in `ref`",
+            "a binding without `feature` means the entity's own frame",
+            "`constraints` holds only distances and angles the user stated, each with a unit (m, cm, mm, deg, rad)",
+            "no other number may appear in a topology",
+        ],
+    })
+}
+
+/// The relation vocabulary: each type of Table I with its meaning and registered signatures
+/// (subject and reference kinds, mode, form, constraint names). Scene-independent.
+pub fn vocabulary() -> Vec<Value> {
+    RelationType::ALL
         .iter()
         .map(|t| {
             let signatures: Vec<Value> = REGISTRY
@@ -64,19 +81,7 @@ pub fn describe(catalog: &Catalog) -> Value {
             };
             json!({"type": t.name(), "abbreviation": t.abbreviation(), "meaning": t.meaning(), "signatures": signatures, "note": note})
         })
-        .collect();
-    json!({
-        "scene": catalog.scene,
-        "description": catalog.description,
-        "entities": entities,
-        "vocabulary": vocabulary,
-        "rules": [
-            "bind entities by their catalog name in `ref`",
-            "a binding without `feature` means the entity's own frame",
-            "`constraints` holds only distances and angles the user stated, each with a unit (m, cm, mm, deg, rad)",
-            "no other number may appear in a topology",
-        ],
-    })
+        .collect()
 }
 
 /// W_sem as readable text.

@@ -17,6 +17,7 @@ pub mod bench;
 pub mod cli;
 pub mod e2;
 pub mod geometry;
+pub mod mcp;
 pub mod mjcf;
 pub mod mujoco_panda;
 pub mod plot;
@@ -29,4 +30,15 @@ pub fn scenes_dir() -> std::path::PathBuf {
     std::env::var_os("TASKMAP_SCENES")
         .map(std::path::PathBuf::from)
         .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"))
+}
+
+/// The MuJoCo bodies of a scene (`NAME.xml` beside its catalog).
+pub fn scene_xml(scene: &str) -> Result<String, String> {
+    let path = scenes_dir().join(format!("{scene}.xml"));
+    std::fs::read_to_string(&path).map_err(|_| {
+        format!(
+            "scene `{scene}` has no simulator model ({} is missing)",
+            path.display()
+        )
+    })
 }

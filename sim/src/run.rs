@@ -52,6 +52,8 @@ pub struct RunOptions {
     pub progress: bool,
     /// Render `run.mp4` into the output directory.
     pub video: bool,
+    /// Stop with a failure after this much wall-clock time (a server's execution limit).
+    pub wall_limit: Option<std::time::Duration>,
 }
 
 impl Default for RunOptions {
@@ -63,6 +65,7 @@ impl Default for RunOptions {
             lock: None,
             progress: false,
             video: true,
+            wall_limit: None,
         }
     }
 }
@@ -561,6 +564,19 @@ pub fn run(
             trace.record(t, k, &q, &qd, &controller, step.interventions);
         }
         timing.logging += logging_started.elapsed().as_secs_f64();
+        if let Some(limit) = opts.wall_limit
+            && step_count.is_multiple_of(100)
+            && started.elapsed() > limit
+        {
+            failure = Some(FailureReport {
+                phase: phases[k].name.clone(),
+                reason: "wall-clock limit",
+                time: t,
+                residuals: Vec::new(),
+                pending_events: Vec::new(),
+            });
+            break;
+        }
         let record = |reports: &mut Vec<PhaseReport>, controller: &Controller, completed: bool| {
             if let Some(r) = reports.last_mut() {
                 r.end = Some(t);

@@ -69,6 +69,16 @@ enum Command {
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
+    /// Instruction → topology by a language model → validation (→ MuJoCo with --run).
+    Plan(language::PlanArgs),
+    /// The paper's E1: relation-interface responsibility (conditions R and G).
+    E1 {
+        #[command(subcommand)]
+        command: language::E1Command,
+    },
+    /// Serves the MCP tools over stdio (describe_world, list_relations, get_topology_schema,
+    /// validate_topology, execute_topology).
+    Mcp(crate::mcp::McpArgs),
     /// Validates a topology against a scene: exit 0 valid, 1 with diagnostics, 2 unreadable.
     Validate {
         /// Topology JSON file.
@@ -88,7 +98,7 @@ enum SchemaKind {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
-enum Format {
+pub(crate) enum Format {
     Table,
     Json,
 }
@@ -191,10 +201,12 @@ macro_rules! out_raw {
     }};
 }
 
+mod language;
+
 /// A refusal of user input: one line on stderr, exit code 2.
 pub struct UsageError(pub String);
 
-fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
+pub(crate) fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
     Err(UsageError(msg.into()))
 }
 
@@ -210,7 +222,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn print_json(v: &impl serde::Serialize) {
+pub(crate) fn print_json(v: &impl serde::Serialize) {
     out!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
 }
 
@@ -239,8 +251,16 @@ pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> 
     runtime::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
 }
 
+/// The MuJoCo bodies of a scene (`sim/scenes/NAME.xml`).
+pub fn scene_xml(catalog: &runtime::catalog::Catalog) -> Result<String, UsageError> {
+    crate::scene_xml(&catalog.scene).or_else(usage)
+}
+
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
+        Command::Plan(args) => language::plan_command(args),
+        Command::E1 { command } => language::e1_command(command),
+        Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Run {
             topology,
             scene,
@@ -250,14 +270,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             format,
         } => {
             let catalog = load_scene(&scene)?;
-            let xml_path = crate::scenes_dir().join(format!("{}.xml", catalog.scene));
-            let xml = std::fs::read_to_string(&xml_path).or_else(|_| {
-                usage(format!(
-                    "scene `{}` has no simulator model ({} is missing)",
-                    catalog.scene,
-                    xml_path.display()
-                ))
-            })?;
+            let xml = scene_xml(&catalog)?;
             let text = std::fs::read_to_string(&topology)
                 .or_else(|e| usage(format!("cannot read {}: {e}", topology.display())))?;
             let validation = runtime::validate::validate_str(&text, &catalog)

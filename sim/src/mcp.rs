@@ -1,0 +1,337 @@
+//! `taskmap mcp`: the Model Context Protocol server (rmcp, stdio) through which an agent
+//! client describes scenes, validates topologies and executes them in simulation.
+//!
+//! Limits: scenes are named, never given as paths, and must be catalogs in the project's
+//! scene folder; executions write only under the server's output folder, one fresh folder per
+//! run; a topology argument is refused above a size limit; an execution stops at a wall-clock
+//! limit. Model output that fails the validator never reaches the simulator.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use rmcp::handler::server::wrapper::Parameters;
+use rmcp::model::CallToolResult;
+use rmcp::{ErrorData, ServerHandler, ServiceExt, tool, tool_handler, tool_router};
+use schemars::JsonSchema;
+use serde::Deserialize;
+use serde_json::{Value, json};
+
+/// `taskmap mcp` options.
+#[derive(clap::Args, Debug, Clone)]
+pub struct McpArgs {
+    /// Folder executions write into (one subfolder per run).
+    #[arg(long, default_value = "out/mcp")]
+    pub out: PathBuf,
+    /// Longest wall-clock time one execution may take (s).
+    #[arg(long, default_value_t = 120)]
+    pub time_limit: u64,
+    /// Largest topology accepted (bytes of JSON).
+    #[arg(long, default_value_t = 256 * 1024)]
+    pub max_topology: usize,
+    /// Do not render videos.
+    #[arg(long)]
+    pub no_video: bool,
+}
+
+/// The server's state.
+#[derive(Clone)]
+pub struct Server {
+    args: Arc<McpArgs>,
+    runs: Arc<AtomicU64>,
+    /// One simulation at a time: executions are CPU-bound and share the renderer.
+    simulator: Arc<Mutex<()>>,
+}
+
+/// A scene argument.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SceneArg {
+    /// Scene name, e.g. `stacking` (see the error message of an unknown name for the list).
+    pub scene: String,
+}
+
+/// A topology in a scene.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TopologyArg {
+    /// Scene name.
+    pub scene: String,
+    /// The Semantic Topology (see get_topology_schema).
+    pub topology: Value,
+}
+
+/// A topology to execute.
+#[derive(Debug, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ExecuteArg {
+    /// Scene name.
+    pub scene: String,
+    /// The Semantic Topology (see get_topology_schema).
+    pub topology: Value,
+    /// Seed of the objects' initial poses.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Which schema.
+#[derive(Debug, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SchemaArg {
+    /// `R` (default): the topology; `G`: the topology with per-relation geometric specifications.
+    #[serde(default)]
+    pub condition: Option<String>,
+}
+
+/// No arguments.
+#[derive(Debug, Default, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct NoArg {}
+
+fn refused(message: impl Into<String>) -> Result<CallToolResult, ErrorData> {
+    Ok(CallToolResult::structured_error(
+        json!({"error": message.into()}),
+    ))
+}
+
+fn scene_names() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(crate::scenes_dir())
+        .map(|d| {
+            d.filter_map(|e| {
+                e.ok()?
+                    .file_name()
+                    .to_str()?
+                    .strip_suffix(".catalog.json")
+                    .map(str::to_string)
+            })
+            .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+/// A catalog by name only: no separators, no dots, a known scene.
+fn catalog(scene: &str) -> Result<runtime::catalog::Catalog, String> {
+    let names = scene_names();
+    if !names.iter().any(|n| n == scene) {
+        return Err(format!(
+            "no scene `{}`; scenes: {}",
+            scene.chars().take(64).collect::<String>(),
+            names.join(", ")
+        ));
+    }
+    runtime::catalog::Catalog::load(&crate::scenes_dir().join(format!("{scene}.catalog.json")))
+        .map_err(|e| e.to_string())
+}
+
+impl Server {
+    /// A server with its limits.
+    pub fn new(args: McpArgs) -> Server {
+        Server {
+            args: Arc::new(args),
+            runs: Arc::default(),
+            simulator: Arc::default(),
+        }
+    }
+
+    fn checked_size(&self, topology: &Value) -> Result<(), String> {
+        let size = topology.to_string().len();
+        if size > self.args.max_topology {
+            return Err(format!(
+                "the topology is {size} bytes; the limit is {}",
+                self.args.max_topology
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn typed_summary(typed: &runtime::validate::TypedTopology) -> Value {
+    let relations: Vec<Value> = typed
+        .relations
+        .iter()
+        .map(|r| {
+            let action = match &r.action {
+                runtime::validate::TypedAction::Continuous { registration, params } => json!({
+                    "form": registration.form.info().name, "sense": registration.sense.name(), "params": params,
+                }),
+                runtime::validate::TypedAction::AvoidCollision => json!("collision leaves"),
+                runtime::validate::TypedAction::Gripper(c) => json!(format!("gripper {c:?}").to_lowercase()),
+            };
+            json!({"id": r.id, "type": r.relation.name(), "compiled": action})
+        })
+        .collect();
+    let phases: Vec<&str> = typed.phases.iter().map(|(n, _)| n.as_str()).collect();
+    json!({"relations": relations, "phases": phases})
+}
+
+#[tool_router]
+impl Server {
+    #[tool(
+        description = "The semantic world description of a scene: entities, their features with primitive kinds and meanings, capabilities, articulation states, and the relation vocabulary. It holds no coordinates."
+    )]
+    fn describe_world(
+        &self,
+        Parameters(arg): Parameters<SceneArg>,
+    ) -> Result<CallToolResult, ErrorData> {
+        match catalog(&arg.scene) {
+            Ok(c) => Ok(CallToolResult::structured(runtime::world::describe(&c))),
+            Err(e) => refused(e),
+        }
+    }
+
+    #[tool(
+        description = "The relation vocabulary (Table I): each relation type with its meaning and registered signatures (subject and reference feature kinds, mode, form, constraint names), and the scenes available."
+    )]
+    fn list_relations(
+        &self,
+        Parameters(_): Parameters<NoArg>,
+    ) -> Result<CallToolResult, ErrorData> {
+        Ok(CallToolResult::structured(
+            json!({"relations": runtime::world::vocabulary(), "scenes": scene_names()}),
+        ))
+    }
+
+    #[tool(
+        description = "The JSON Schema a Semantic Topology must follow (condition R), or with per-relation geometric specifications (condition G)."
+    )]
+    fn get_topology_schema(
+        &self,
+        Parameters(arg): Parameters<SchemaArg>,
+    ) -> Result<CallToolResult, ErrorData> {
+        let condition = match arg.condition.as_deref() {
+            None => planner::prompt::Condition::R,
+            Some(c) => match planner::prompt::Condition::parse(c) {
+                Some(c) => c,
+                None => return refused(format!("condition `{c}` is not R or G")),
+            },
+        };
+        Ok(CallToolResult::structured(condition.schema()))
+    }
+
+    #[tool(
+        description = "Validates a Semantic Topology against a scene. Returns every diagnostic (code, JSON pointer, message, hint) and, when valid, the registered form each relation compiles to."
+    )]
+    fn validate_topology(
+        &self,
+        Parameters(arg): Parameters<TopologyArg>,
+    ) -> Result<CallToolResult, ErrorData> {
+        if let Err(e) = self.checked_size(&arg.topology) {
+            return refused(e);
+        }
+        let c = match catalog(&arg.scene) {
+            Ok(c) => c,
+            Err(e) => return refused(e),
+        };
+        let v = runtime::validate::validate(&arg.topology, &c);
+        Ok(CallToolResult::structured(json!({
+            "valid": v.is_valid(),
+            "diagnostics": v.diagnostics,
+            "compiled": v.typed.as_ref().map(typed_summary),
+        })))
+    }
+
+    #[tool(
+        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated Panda. Returns the report summary (success, phases with times and completion, failure) and where the report, residual plot and video were written."
+    )]
+    async fn execute_topology(
+        &self,
+        Parameters(arg): Parameters<ExecuteArg>,
+    ) -> Result<CallToolResult, ErrorData> {
+        if let Err(e) = self.checked_size(&arg.topology) {
+            return refused(e);
+        }
+        let c = match catalog(&arg.scene) {
+            Ok(c) => c,
+            Err(e) => return refused(e),
+        };
+        let v = runtime::validate::validate(&arg.topology, &c);
+        let Some(typed) = v.typed else {
+            return Ok(CallToolResult::structured_error(json!({
+                "error": "the topology is not valid; nothing was executed", "diagnostics": v.diagnostics,
+            })));
+        };
+        let xml = match crate::scene_xml(&c.scene) {
+            Ok(x) => x,
+            Err(e) => return refused(e),
+        };
+        let n = self.runs.fetch_add(1, Ordering::Relaxed);
+        let dir = self.args.out.join(format!(
+            "run-{}-{n:03}-{}-seed{}",
+            std::process::id(),
+            c.scene,
+            arg.seed
+        ));
+        let limit = Duration::from_secs(self.args.time_limit);
+        let options = crate::run::RunOptions {
+            seed: arg.seed,
+            video: !self.args.no_video,
+            wall_limit: Some(limit),
+            ..Default::default()
+        };
+        let simulator = self.simulator.clone();
+        let out = dir.clone();
+        let job = tokio::task::spawn_blocking(move || {
+            let _one_at_a_time = simulator.lock().unwrap_or_else(|p| p.into_inner());
+            crate::run::run(&typed, &c, &xml, &options, Some(&out))
+        });
+        // The run stops itself at the limit; the margin covers waiting for the simulator.
+        let report = match tokio::time::timeout(limit * 2 + Duration::from_secs(5), job).await {
+            Err(_) => return refused(format!("execution exceeded {} s", self.args.time_limit)),
+            Ok(Err(e)) => {
+                return Err(ErrorData::internal_error(
+                    format!("execution thread failed: {e}"),
+                    None,
+                ));
+            }
+            Ok(Ok(Err(e))) => return refused(e.to_string()),
+            Ok(Ok(Ok(r))) => r,
+        };
+        let phases: Vec<Value> = report
+            .phases
+            .iter()
+            .map(|p| json!({"name": p.name, "start": p.start, "end": p.end, "completed": p.completed}))
+            .collect();
+        Ok(CallToolResult::structured(json!({
+            "success": report.success,
+            "duration": report.duration,
+            "phases": phases,
+            "failure": report.failure,
+            "report": dir.join("report.json"),
+            "residuals": dir.join("residuals.png"),
+            "video": report.video.path,
+            "video_off": report.video.off,
+        })))
+    }
+}
+
+#[tool_handler(
+    name = "taskmap",
+    version = "0.1.0",
+    instructions = "Compile robot task specifications to continuous control. Call list_relations and describe_world for a scene, write a Semantic Topology following get_topology_schema (entities, relations, phases; only user-stated distances and angles as numbers), check it with validate_topology and fix every diagnostic, then execute_topology runs it in MuJoCo."
+)]
+impl ServerHandler for Server {}
+
+/// Serves on stdin/stdout until the client closes the connection.
+pub fn serve(args: McpArgs) -> Result<std::process::ExitCode, String> {
+    if args.time_limit == 0 {
+        return Err("--time-limit must be at least 1 s".into());
+    }
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| format!("cannot start the async runtime: {e}"))?;
+    runtime.block_on(async {
+        let service = Server::new(args)
+            .serve(rmcp::transport::stdio())
+            .await
+            .map_err(|e| format!("MCP initialisation failed: {e}"))?;
+        service
+            .waiting()
+            .await
+            .map_err(|e| format!("MCP server stopped: {e}"))?;
+        Ok(std::process::ExitCode::SUCCESS)
+    })
+}

@@ -1,0 +1,105 @@
+//! `taskmap mcp` driven by a real MCP client (rmcp) over stdio: list the tools, describe a
+//! scene, validate, execute, and the server's limits.
+
+use rmcp::ServiceExt;
+use rmcp::model::{CallToolRequestParams, CallToolResult};
+use serde_json::{Value, json};
+
+async fn call(
+    client: &rmcp::service::RunningService<rmcp::RoleClient, ()>,
+    tool: &str,
+    args: Value,
+) -> CallToolResult {
+    let args = args.as_object().cloned().unwrap();
+    client
+        .call_tool(CallToolRequestParams::new(tool.to_string()).with_arguments(args))
+        .await
+        .unwrap()
+}
+
+fn structured(r: &CallToolResult) -> &Value {
+    r.structured_content.as_ref().expect("structured content")
+}
+
+#[test]
+fn an_mcp_client_lists_validates_and_executes() {
+    let out = std::env::temp_dir().join(format!("taskmap-mcp-{}", std::process::id()));
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let stacking: Value = serde_json::from_str(
+        &std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap(),
+    )
+    .unwrap();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .unwrap();
+    runtime.block_on(async {
+        let mut command = tokio::process::Command::new(env!("CARGO_BIN_EXE_taskmap"));
+        command.args(["mcp", "--out"]).arg(&out).args(["--time-limit", "300", "--max-topology", "20000"]);
+        command.stdin(std::process::Stdio::piped()).stdout(std::process::Stdio::piped()).kill_on_drop(true);
+        let mut server = command.spawn().unwrap();
+        let pipes = (server.stdout.take().unwrap(), server.stdin.take().unwrap());
+        let client = ().serve(pipes).await.unwrap();
+
+        let info = client.peer_info().expect("the server introduced itself");
+        let server_info = info.server_info.as_ref().expect("server info");
+        assert_eq!(server_info.name, "taskmap");
+        assert_eq!(server_info.version, env!("CARGO_PKG_VERSION"));
+
+        let tools = client.list_all_tools().await.unwrap();
+        let mut names: Vec<&str> = tools.iter().map(|t| t.name.as_ref()).collect();
+        names.sort();
+        assert_eq!(
+            names,
+            ["describe_world", "execute_topology", "get_topology_schema", "list_relations", "validate_topology"]
+        );
+        for t in &tools {
+            assert_eq!(t.input_schema.get("type"), Some(&json!("object")), "{}", t.name);
+            assert!(t.description.as_ref().is_some_and(|d| d.len() > 20), "{}", t.name);
+        }
+
+        let world = call(&client, "describe_world", json!({"scene": "stacking"})).await;
+        assert_ne!(world.is_error, Some(true));
+        assert!(structured(&world).to_string().contains("red_block"));
+        let relations = call(&client, "list_relations", json!({})).await;
+        assert_eq!(structured(&relations)["relations"].as_array().unwrap().len(), 11);
+        let schema = call(&client, "get_topology_schema", json!({"condition": "G"})).await;
+        assert!(structured(&schema).to_string().contains("GeometricSpec"));
+
+        // Scenes are names, never paths.
+        let escape = call(&client, "describe_world", json!({"scene": "../../etc/passwd"})).await;
+        assert_eq!(escape.is_error, Some(true));
+        assert!(structured(&escape)["error"].as_str().unwrap().contains("scenes: "));
+
+        let mut typo = stacking.clone();
+        typo["relations"][1]["reference"]["feature"] = json!("grsp");
+        let invalid = call(&client, "validate_topology", json!({"scene": "stacking", "topology": typo})).await;
+        assert_eq!(structured(&invalid)["valid"], json!(false));
+        assert_eq!(structured(&invalid)["diagnostics"][0]["hint"], json!("did you mean `grasp`?"));
+        let valid = call(&client, "validate_topology", json!({"scene": "stacking", "topology": stacking})).await;
+        assert_eq!(structured(&valid)["valid"], json!(true));
+        assert_eq!(structured(&valid)["compiled"]["relations"][1]["compiled"]["form"], json!("frame_coincidence"));
+
+        // An invalid topology is never executed.
+        let refused = call(&client, "execute_topology", json!({"scene": "stacking", "topology": typo})).await;
+        assert_eq!(refused.is_error, Some(true));
+        assert!(!out.exists(), "nothing may be written for an invalid topology");
+        // Oversized requests are refused before validation.
+        let huge = json!({"entities": [{"id": "x".repeat(30000), "ref": "table"}], "relations": [], "phases": []});
+        let big = call(&client, "validate_topology", json!({"scene": "stacking", "topology": huge})).await;
+        assert!(structured(&big)["error"].as_str().unwrap().contains("limit"));
+
+        let run = call(&client, "execute_topology", json!({"scene": "stacking", "topology": stacking, "seed": 1})).await;
+        let report = structured(&run);
+        assert_eq!(report["success"], json!(true), "{report}");
+        assert_eq!(report["phases"].as_array().unwrap().len(), 6);
+        let path = std::path::PathBuf::from(report["report"].as_str().unwrap());
+        assert!(path.starts_with(&out) && path.exists(), "{path:?}");
+        assert!(report["video"].is_string() || report["video_off"].is_string());
+        client.cancel().await.unwrap();
+        // Closing stdin ends the server.
+        let status = tokio::time::timeout(std::time::Duration::from_secs(10), server.wait()).await;
+        assert!(status.is_ok_and(|s| s.is_ok_and(|s| s.success())), "the server must exit cleanly");
+    });
+    std::fs::remove_dir_all(&out).ok();
+}
