@@ -77,6 +77,16 @@ fn suite_has_sixty_items_in_the_papers_categories() {
 }
 
 #[test]
+fn the_suites_scene_descriptions_match_the_catalogs() {
+    let suite = Suite::shipped().unwrap();
+    for (scene, entities) in &suite.scenes {
+        let names: std::collections::BTreeSet<String> =
+            catalog(scene).entities.keys().cloned().collect();
+        assert_eq!(&names, entities, "{scene}");
+    }
+}
+
+#[test]
 fn every_oracle_is_a_valid_topology_in_its_scene_under_both_conditions() {
     let suite = Suite::shipped().unwrap();
     for item in &suite.items {
@@ -223,6 +233,13 @@ fn shared_semantic_errors() {
         (
             "lp-01",
             Box::new(|v| v["entities"][0]["ref"] = json!("peg_base")),
+        ),
+        (
+            "lp-01",
+            Box::new(|v| {
+                let ghost = json!({"id": "ghost", "ref": "blue_cube"});
+                v["entities"].as_array_mut().unwrap().push(ghost);
+            }),
         ),
         (
             "lt-01",

@@ -285,7 +285,7 @@ pub fn score_item(
         }
     }
     score.schema_valid = true;
-    let shared = shared_content(item, &topology);
+    let shared = shared_content(item, &topology, &suite.scenes[&item.scene]);
     score.shared_exact = shared.findings.is_empty();
     score.findings.extend(shared.findings);
     if condition == Condition::G {
@@ -320,7 +320,7 @@ struct Shared {
     matched: Vec<Option<usize>>,
 }
 
-fn shared_content(item: &Item, topology: &Topology) -> Shared {
+fn shared_content(item: &Item, topology: &Topology, scene: &BTreeSet<String>) -> Shared {
     let semantic = |detail: String| Finding {
         class: ErrorClass::SharedSemantic,
         detail,
@@ -336,6 +336,16 @@ fn shared_content(item: &Item, topology: &Topology) -> Shared {
         .map(|r| content(r, &refs))
         .collect();
     let mut findings = Vec::new();
+    for e in topology
+        .entities
+        .iter()
+        .filter(|e| !scene.contains(&e.catalog))
+    {
+        findings.push(semantic(format!(
+            "entity `{}` binds `{}`, which the scene does not have",
+            e.id, e.catalog
+        )));
+    }
     let mut used = vec![false; contents.len()];
     let mut matched = vec![None; item.relations.len()];
     for (o, oracle) in item.relations.iter().enumerate() {

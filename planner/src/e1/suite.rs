@@ -20,6 +20,8 @@ pub struct Suite {
     pub version: u32,
     /// Category names in table order.
     pub categories: Vec<String>,
+    /// The entity names of each scene's public description.
+    pub scenes: BTreeMap<String, BTreeSet<String>>,
     /// The geometric commitments each relation kind requires and prohibits under G.
     pub profiles: BTreeMap<String, Profile>,
     /// The items.
@@ -130,6 +132,9 @@ impl Suite {
             };
             if !seen.insert(&item.id) {
                 return Err(bad("duplicate id".into()));
+            }
+            if !suite.scenes.contains_key(&item.scene) {
+                return Err(bad(format!("unknown scene `{}`", item.scene)));
             }
             if !suite.categories.contains(&item.category) {
                 return Err(bad(format!("unknown category `{}`", item.category)));
