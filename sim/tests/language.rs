@@ -336,3 +336,17 @@ fn language_commands_refuse_bad_arguments() {
     assert!(text(&o).contains(":1: not a call record"), "{}", text(&o));
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn prompt_prints_the_filled_template_of_each_condition() {
+    let r = taskmap(&["prompt", "--scene", "nut_insertion"]);
+    let g = taskmap(&["prompt", "--scene", "nut_insertion", "--condition", "G"]);
+    assert!(r.status.success() && g.status.success());
+    let (r, g) = (text(&r), text(&g));
+    assert!(r.contains("peg_base") && r.contains("\"phases\"") && !r.contains("geometry-explicit"));
+    assert!(
+        g.contains("geometry-explicit")
+            && g.contains("translation_along_line")
+            && !g.contains("{{")
+    );
+}

@@ -16,7 +16,7 @@ use serde_json::json;
 use super::{Format, UsageError, load_scene, print_json, usage};
 use crate::table::render;
 
-fn condition(text: &str) -> Result<Condition, String> {
+pub(super) fn condition(text: &str) -> Result<Condition, String> {
     Condition::parse(text).ok_or_else(|| format!("`{text}` is not a condition: use R or G"))
 }
 

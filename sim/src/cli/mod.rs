@@ -71,6 +71,15 @@ enum Command {
     },
     /// Instruction → topology by a language model → validation (→ MuJoCo with --run).
     Plan(language::PlanArgs),
+    /// Prints the system prompt a model gets for a scene under condition R or G.
+    Prompt {
+        /// Scene name or catalog path.
+        #[arg(long)]
+        scene: String,
+        /// R (relation level) or G (geometry explicit).
+        #[arg(long, default_value = "R", value_parser = language::condition)]
+        condition: planner::prompt::Condition,
+    },
     /// The paper's E1: relation-interface responsibility (conditions R and G).
     E1 {
         #[command(subcommand)]
@@ -259,6 +268,13 @@ pub fn scene_xml(catalog: &runtime::catalog::Catalog) -> Result<String, UsageErr
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
         Command::Plan(args) => language::plan_command(args),
+        Command::Prompt { scene, condition } => {
+            out_raw!(
+                "{}",
+                planner::prompt::system(condition, &load_scene(&scene)?)
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::E1 { command } => language::e1_command(command),
         Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Run {
