@@ -43,6 +43,10 @@ pub struct PointCoincidence;
 #[relation_form("forms/frame_coincidence.rel")]
 pub struct FrameCoincidence;
 
+/// Relative pose held since activation, with a grasp-slip completion predicate (rank 6).
+#[relation_form("forms/relative_pose.rel")]
+pub struct RelativePose;
+
 /// Point–line traversal with progress (rank 3).
 #[relation_form("forms/line_traversal.rel")]
 pub struct LineTraversal;

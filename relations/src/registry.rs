@@ -13,7 +13,7 @@ macro_rules! registered {
         )*
 
         /// Every registered form, in the order of `forms list`.
-        pub fn forms() -> [&'static dyn DynForm; 11] {
+        pub fn forms() -> [&'static dyn DynForm; 12] {
             [$(&$stat),*]
         }
 
@@ -36,6 +36,7 @@ registered! {
     POINT_COINCIDENCE: PointCoincidence, 3;
     FRAME_COINCIDENCE: FrameCoincidence, 6;
     LINE_TRAVERSAL: LineTraversal, 4;
+    RELATIVE_POSE: RelativePose, 6;
 }
 
 /// The form with a given name.
@@ -120,7 +121,7 @@ pub static REGISTRY: [Registration; 23] = [
     row(MaintainAffordanceContact, Point, Circle, None, &CIRCLE_INCIDENCE, Equality),
     row(MaintainAffordanceContact, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
     row(ClearSupport, Point, Plane, None, &POINT_PLANE_GAP, Inequality),
-    row(MaintainRelativePose, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
+    row(MaintainRelativePose, Frame, Frame, None, &RELATIVE_POSE, Equality),
     row(TraverseAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),
     row(TraverseAffordance, Point, Line, None, &LINE_TRAVERSAL, Equality),
     row(ActuateAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),

@@ -18,6 +18,7 @@ pub mod cli;
 pub mod e2;
 pub mod geometry;
 pub mod mcp;
+pub mod measure;
 pub mod mjcf;
 pub mod mujoco_panda;
 pub mod plot;

@@ -30,9 +30,8 @@ use crate::mujoco_panda::{MujocoPanda, SimError};
 /// Clearance CLEAR_SUPPORT keeps when the user states none (m): resolved at grounding, as the
 /// paper leaves scene-dependent clearances to the compiler.
 pub const DEFAULT_CLEARANCE: f64 = 0.05;
-/// Largest constraint load compensated per arm joint (Nm): enough for a held object's weight,
-/// small enough that a collision is not amplified.
-const LOAD_LIMIT: f64 = 3.0;
+/// Standard gravity (m/s²), as in the generated MJCF's default option.
+const GRAVITY: f64 = 9.81;
 /// Finger opening per finger when open (m).
 const OPEN: f64 = 0.04;
 
@@ -127,6 +126,8 @@ pub struct Report {
     pub video: VideoReport,
     /// Wall-clock seconds spent in each part of the loop.
     pub timing: Timing,
+    /// Task success from the simulator's state, for scenes with a definition.
+    pub measures: Option<crate::measure::Measures>,
 }
 
 /// Wall-clock time of a run by part (s).
@@ -276,12 +277,16 @@ pub fn run(
             progress: 0.01,
         },
     );
-    // The palm, kept clear of the table; small enough to stay inactive at grasp height.
-    let spheres = vec![CollisionSphere {
-        body: Panda::HAND,
-        center: Vector3::new(0.0, 0.0, 0.02),
-        radius: 0.04,
-    }];
+    // The hand: its palm and the two ends of its 20 cm wide housing, kept clear of the table
+    // and of obstacles; small enough to stay inactive at grasp height.
+    let spheres: Vec<CollisionSphere> = [(0.0, 0.04), (0.065, 0.035), (-0.065, 0.035)]
+        .into_iter()
+        .map(|(y, radius)| CollisionSphere {
+            body: Panda::HAND,
+            center: Vector3::new(0.0, y, 0.02),
+            radius,
+        })
+        .collect();
     let mut holds = Holds::default();
     let mut status = vec![RelationStatus::default(); typed.relations.len()];
     let mut events: Vec<EventReport> = Vec::new();
@@ -290,7 +295,11 @@ pub fn run(
     let mut trace = Trace::default();
     let mut mass = vec![0.0; nv * nv];
     let mut controller = Controller::new();
+    let mut observer = crate::measure::Observer::new(&mj.data, catalog)?;
     let mut leaf_index: Vec<usize> = Vec::new();
+    let mut avoid_index: Vec<usize> = Vec::new();
+    // (MuJoCo body, weight in N) of the objects the hand holds.
+    let mut held: Vec<(usize, f64)> = Vec::new();
     // (leaf, is subject, MuJoCo body, free-joint dof address) of operands the robot does not carry.
     let mut observed: Vec<(usize, bool, usize, Option<usize>)> = Vec::new();
     let mut pending: Option<(usize, f64, f64, f64)> = None; // (event, issued, target, last width change)
@@ -351,9 +360,23 @@ pub fn run(
                     != relations::vocabulary::RelationType::MaintainRelativePose
             });
             let mut leaves = Vec::new();
+            let mut avoid = Vec::new();
             leaf_index.clear();
+            avoid_index.clear();
             for i in order {
                 let rel = &typed.relations[i];
+                if matches!(rel.action, TypedAction::AvoidCollision) {
+                    let leaf = runtime::collision::ground_avoidance(
+                        rel, catalog, &obs, &holds, &mj, &spheres,
+                    )
+                    .map_err(|e| RunError::Ground {
+                        phase: spec.name.clone(),
+                        message: e.to_string(),
+                    })?;
+                    avoid.push(leaf);
+                    avoid_index.push(i);
+                    continue;
+                }
                 let mut g =
                     ground(rel, catalog, &obs, &mut holds).map_err(|e| RunError::Ground {
                         phase: spec.name.clone(),
@@ -425,6 +448,18 @@ pub fn run(
             bar.set_message(spec.name.clone());
             bar.set_position(k as u64);
             controller.relations = leaves;
+            controller.avoid = avoid;
+            held.clear();
+            for object in holds.0.keys() {
+                let body = catalog
+                    .entities
+                    .get(object)
+                    .and_then(|e| e.body.as_deref())
+                    .and_then(|b| mj.data.model().name_to_id(MjtObjBase::mjOBJ_BODY, b));
+                if let Some(b) = body {
+                    held.push((b, mj.data.model().body_subtreemass()[b] * GRAVITY));
+                }
+            }
             controller.robot_leaves.posture = Some(Joints::from(HOME));
             controller.spheres = spheres.clone();
             controller
@@ -439,6 +474,7 @@ pub fn run(
                     mj.data.ctrl_mut()[gripper] = target;
                     if c == GripperCommand::Open {
                         holds.0.clear();
+                        held.clear();
                     }
                     pending = Some((e, t, target, t));
                     events.push(EventReport {
@@ -453,6 +489,10 @@ pub fn run(
             status
                 .iter_mut()
                 .for_each(|s| *s = RelationStatus::default());
+            // Avoidance is maintained, never achieved: it does not hold a phase open.
+            for &i in &avoid_index {
+                status[i].complete = true;
+            }
         }
         let control_started = std::time::Instant::now();
         // Objects move on their own: observe their poses and twists every step.
@@ -486,15 +526,23 @@ pub fn run(
         interventions.add(&step.interventions);
         mj.data.full_m(&mut mass).expect("buffer sized nv × nv");
         let bias = mj.data.qfrc_bias();
-        // Constraint forces of the last step on the arm joints are the load a held object (or a
-        // contact) puts on the arm; compensating them keeps equality residuals from sagging.
-        let load = mj.data.qfrc_constraint();
+        // A held object's weight, carried by the hand at the object's centre of mass, is fed
+        // forward so equality residuals do not sag. It is the model's weight, not a measured
+        // load, so pressing a held object onto a support is not amplified into a push.
+        let mut load = Joints::zeros();
+        for &(body, weight) in &held {
+            let c = mj.data.xipos()[body];
+            let j = mj.jacobian(Panda::HAND, &Vector3::new(c[0], c[1], c[2]));
+            for i in 0..DOF {
+                load[i] += j[(5, i)] * weight;
+            }
+        }
         let mut tau = Joints::from_fn(|i, _| {
             let row = arm_dofs[i];
             let m_qdd: f64 = (0..DOF)
                 .map(|j| mass[row * nv + arm_dofs[j]] * step.command[j])
                 .sum();
-            m_qdd + bias[row] - load[row].clamp(-LOAD_LIMIT, LOAD_LIMIT)
+            m_qdd + bias[row] + load[i]
         });
         interventions.torque += clamp_torque(mj.limits(), &mut tau);
         for i in 0..DOF {
@@ -562,7 +610,9 @@ pub fn run(
         }
         if ((t / dt).round() as u64).is_multiple_of(10) {
             trace.record(t, k, &q, &qd, &controller, step.interventions);
+            observer.sample(&mj.data, t);
         }
+        observer.contacts(&mj.data, dt);
         timing.logging += logging_started.elapsed().as_secs_f64();
         if let Some(limit) = opts.wall_limit
             && step_count.is_multiple_of(100)
@@ -629,7 +679,27 @@ pub fn run(
             Some((b.clone(), [v.x, v.y, v.z, r.w, r.i, r.j, r.k]))
         })
         .collect();
+    // Let what was released come to rest before measuring: the arm holds still under
+    // gravity compensation for half a second.
+    if finished {
+        for _ in 0..500 {
+            for i in 0..DOF {
+                let hold = mj.data.qfrc_bias()[arm_dofs[i]];
+                mj.data.ctrl_mut()[motor[i]] = hold;
+            }
+            mj.data.step();
+            t += dt;
+            step_count += 1;
+            if step_count.is_multiple_of(10) {
+                observer.sample(&mj.data, t);
+            }
+            observer.contacts(&mj.data, dt);
+        }
+    }
+    let track = observer.finish();
+    let measures = crate::measure::evaluate(catalog, &track);
     let mut report = Report {
+        measures,
         plot_legend: BTreeMap::new(),
         video: video_report,
         timing: Timing {

@@ -45,7 +45,8 @@ fn serve(
     let port = server.server_addr().to_ip().unwrap().port();
     let count = Arc::new(AtomicUsize::new(0));
     let answer = Arc::new(answer);
-    for _ in 0..4 {
+    // More threads than concurrent calls, so a delayed answer never queues a prompt one.
+    for _ in 0..8 {
         let (server, count, answer) = (server.clone(), count.clone(), answer.clone());
         std::thread::spawn(move || {
             while let Ok(mut request) = server.recv() {
@@ -98,7 +99,7 @@ fn e1_model(body: &Value) -> (String, Duration) {
     }
     if condition == Condition::G {
         if item.category == "circle_traversal" && number <= 3 {
-            return (v.to_string(), Duration::from_millis(2500));
+            return (v.to_string(), Duration::from_millis(6000));
         }
         match item.category.as_str() {
             "directional_alignment" => {}
@@ -133,7 +134,7 @@ fn e1_runs_resumes_and_scores_the_table() {
             "--jobs",
             "4",
             "--timeout",
-            "1",
+            "3",
             "--log",
             log_s,
         ]);

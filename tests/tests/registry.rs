@@ -1,4 +1,4 @@
-//! The registry: eleven forms with their ranks, C_type lookups, and diagnostics for
+//! The registry: twelve forms with their ranks, C_type lookups, and diagnostics for
 //! signatures that are not registered.
 
 use relations::registry::{LookupError, forms, lookup};
@@ -6,7 +6,7 @@ use relations::vocabulary::RelationType;
 use relations::{Kind, Sense};
 
 #[test]
-fn eleven_forms_with_their_registered_ranks() {
+fn twelve_forms_with_their_registered_ranks() {
     let ranks: Vec<(&str, usize)> = forms()
         .iter()
         .map(|f| (f.info().name, f.info().rank))
@@ -25,6 +25,7 @@ fn eleven_forms_with_their_registered_ranks() {
             ("point_coincidence", 3),
             ("frame_coincidence", 6),
             ("line_traversal", 3),
+            ("relative_pose", 6),
         ]
     );
 }
@@ -48,7 +49,7 @@ fn the_stacking_topology_resolves() {
             Kind::Frame,
             None
         ),
-        Ok(("frame_coincidence", Sense::Equality))
+        Ok(("relative_pose", Sense::Equality))
     );
     assert_eq!(
         row(RelationType::ClearSupport, Kind::Point, Kind::Plane, None),

@@ -347,6 +347,22 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         }
                     );
                 }
+                if let Some(m) = &report.measures {
+                    for c in &m.criteria {
+                        out!(
+                            "  {:<52} {:>9.3} {:<8} {}",
+                            c.name,
+                            c.value,
+                            c.bound,
+                            if c.pass { "ok" } else { "FAILED" }
+                        );
+                    }
+                    out!(
+                        "task measures ({}): {}",
+                        m.family,
+                        if m.success { "success" } else { "FAILED" }
+                    );
+                }
                 match &report.failure {
                     None if report.success => out!(
                         "success in {:.2} s simulated; report in {}",
@@ -368,11 +384,13 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     ),
                 }
             }
-            Ok(if report.success {
-                ExitCode::SUCCESS
-            } else {
-                ExitCode::FAILURE
-            })
+            Ok(
+                if report.success && report.measures.as_ref().is_none_or(|m| m.success) {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::FAILURE
+                },
+            )
         }
         Command::Schema { which } => {
             out!(

@@ -1,0 +1,38 @@
+//! Task families end to end in MuJoCo: each example topology runs in its scene for five seeds
+//! of the objects' initial poses and succeeds by its own measures of the simulator's state
+//! (`sim::measure`), not by the controller's residuals.
+
+use std::path::Path;
+
+use runtime::catalog::Catalog;
+use runtime::validate::validate_str;
+use sim::run::{RunOptions, run};
+
+fn family(scene: &str) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let catalog = Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+    let xml = sim::scene_xml(scene).unwrap();
+    let text =
+        std::fs::read_to_string(root.join(format!("examples/{scene}.topology.json"))).unwrap();
+    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    for seed in 0..5 {
+        let options = RunOptions {
+            seed,
+            video: false,
+            ..Default::default()
+        };
+        let report = run(&typed, &catalog, &xml, &options, None).unwrap();
+        assert!(report.success, "{scene} seed {seed}: {:?}", report.failure);
+        let measures = report.measures.expect("the family has success measures");
+        assert!(
+            measures.success,
+            "{scene} seed {seed}: {:#?}",
+            measures.criteria
+        );
+    }
+}
+
+#[test]
+fn transfer_places_the_cup_on_the_mat_without_touching_the_pole() {
+    family("transfer");
+}
