@@ -10,7 +10,11 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use relations::primitive::AnyPrimitive;
+use relations::vocabulary::RelationType;
 use runtime::catalog::Catalog;
+use runtime::validate::{TypedAction, TypedRelation, TypedTopology};
+
+use crate::run::PhaseReport;
 use serde::Serialize;
 
 /// Name of the robot in contact queries: any body whose name starts with `panda_`.
@@ -88,17 +92,16 @@ fn at_most(name: &str, value: f64, bound: f64) -> Criterion {
     Criterion {
         name: name.into(),
         value,
-        bound: format!("≤ {bound}"),
+        bound: format!("≤ {bound:.1}"),
         pass: value.is_finite() && value <= bound,
     }
 }
 
-#[allow(dead_code)] // used by the families added next (angles covered, fractions wiped)
 fn at_least(name: &str, value: f64, bound: f64) -> Criterion {
     Criterion {
         name: name.into(),
         value,
-        bound: format!("≥ {bound}"),
+        bound: format!("≥ {bound:.1}"),
         pass: value.is_finite() && value >= bound,
     }
 }
@@ -195,8 +198,123 @@ fn placed(
     ));
 }
 
+/// Sample indices within the phases where relation `relation` is active.
+fn active_samples(
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    track: &Track,
+    relation: usize,
+) -> Vec<usize> {
+    let windows: Vec<(f64, f64)> = typed
+        .phases
+        .iter()
+        .zip(phases)
+        .filter(|((_, active), _)| active.contains(&relation))
+        .map(|(_, p)| (p.start, p.end.unwrap_or(f64::INFINITY)))
+        .collect();
+    (0..track.time.len())
+        .filter(|&i| {
+            windows
+                .iter()
+                .any(|(a, b)| (*a..=*b).contains(&track.time[i]))
+        })
+        .collect()
+}
+
+/// A point moved around a circle: distance from the circle's axis and plane while traversing,
+/// the final angle against the stated target, the angle covered.
+fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mut Vec<Criterion>) {
+    let traverse = typed.relations.iter().enumerate().find(|(_, r)| {
+        r.relation == RelationType::TraverseAffordance
+            && r.reference
+                .as_ref()
+                .is_some_and(|b| b.kind == relations::Kind::Circle)
+    });
+    let Some((
+        index,
+        TypedRelation {
+            reference: Some(reference),
+            action: TypedAction::Continuous { params, .. },
+            ..
+        },
+    )) = traverse
+    else {
+        criteria.push(at_most("a traversal along a circle", f64::NAN, 0.0));
+        return;
+    };
+    let target = params.first().copied().unwrap_or(0.0);
+    let entity = &s.catalog.entities[&reference.catalog];
+    let (Some(local @ AnyPrimitive::Circle(_)), Some(body)) = (
+        entity.feature_primitive(reference.feature.as_deref()),
+        entity.body.as_deref(),
+    ) else {
+        criteria.push(at_most("the circle observed", f64::NAN, 0.0));
+        return;
+    };
+    let samples = active_samples(typed, phases, s.track, index);
+    let (mut radial, mut axial, mut first, mut last) = (0f64, 0f64, None, None);
+    for &i in &samples {
+        let Some(pose) = s.track.bodies.get(body).and_then(|p| p.get(i)) else {
+            continue;
+        };
+        let AnyPrimitive::Circle(c) = local.transformed(pose) else {
+            continue;
+        };
+        let d = s.track.tcp[i] - c.center();
+        let h = d.dot(&c.normal());
+        let in_plane = d - c.normal() * h;
+        radial = radial.max((in_plane.norm() - c.radius()).abs());
+        axial = axial.max(h.abs());
+        let theta = in_plane
+            .dot(&c.normal().cross(&c.start()))
+            .atan2(in_plane.dot(&c.start()));
+        first.get_or_insert(theta);
+        last = Some(theta);
+    }
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    let (Some(first), Some(last)) = (first, last) else {
+        criteria.push(at_most("samples while traversing", f64::NAN, 0.0));
+        return;
+    };
+    criteria.push(at_most(
+        "distance from the circle across it while traversing (max mm)",
+        radial * 1e3,
+        2.0,
+    ));
+    criteria.push(at_most(
+        "distance from the circle's plane while traversing (max mm)",
+        axial * 1e3,
+        2.0,
+    ));
+    // The catalog gives the circle no winding: the form's branch picks the sense at grounding,
+    // so the target is reached in whichever sense the run went.
+    let sense = if wrap(last - target).abs() <= wrap(-last - target).abs() {
+        1.0
+    } else {
+        -1.0
+    };
+    let (first, last) = (sense * first, sense * last);
+    criteria.push(at_most(
+        "final angle from the stated target (deg)",
+        wrap(last - target).abs().to_degrees(),
+        1.0,
+    ));
+    criteria.push(at_least(
+        "angle covered (deg)",
+        wrap(last - first).to_degrees(),
+        wrap(target - first).to_degrees() - 2.0,
+    ));
+}
+
 /// The measures of a scene's family; `None` for a scene without a definition.
-pub fn evaluate(catalog: &Catalog, track: &Track) -> Option<Measures> {
+pub fn evaluate(
+    catalog: &Catalog,
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    track: &Track,
+) -> Option<Measures> {
     let s = Scene { catalog, track };
     let mut criteria = Vec::new();
     match catalog.scene.as_str() {
@@ -219,6 +337,15 @@ pub fn evaluate(catalog: &Catalog, track: &Track) -> Option<Measures> {
             let touched =
                 track.contact_time(&s.body_name("cup"), &pole) + track.contact_time(ROBOT, &pole);
             criteria.push(at_most("contact with the pole (s)", touched, 0.0));
+        }
+        "circular_orbit" => {
+            orbit(&s, typed, phases, &mut criteria);
+            let vase = s.body_name("vase");
+            criteria.push(at_most(
+                "contact with the vase (s)",
+                track.contact_time(ROBOT, &vase),
+                0.0,
+            ));
         }
         _ => return None,
     }

@@ -697,7 +697,7 @@ pub fn run(
         }
     }
     let track = observer.finish();
-    let measures = crate::measure::evaluate(catalog, &track);
+    let measures = crate::measure::evaluate(catalog, typed, &reports, &track);
     let mut report = Report {
         measures,
         plot_legend: BTreeMap::new(),

@@ -36,3 +36,8 @@ fn family(scene: &str) {
 fn transfer_places_the_cup_on_the_mat_without_touching_the_pole() {
     family("transfer");
 }
+
+#[test]
+fn circular_orbit_stays_on_the_circle_to_the_stated_angle() {
+    family("circular_orbit");
+}
