@@ -47,6 +47,10 @@ pub struct FrameCoincidence;
 #[relation_form("forms/relative_pose.rel")]
 pub struct RelativePose;
 
+/// An articulation driven to a named state along its swing circle (rank 3).
+#[relation_form("forms/articulation_state.rel")]
+pub struct ArticulationState;
+
 /// Point–line traversal with progress (rank 3).
 #[relation_form("forms/line_traversal.rel")]
 pub struct LineTraversal;

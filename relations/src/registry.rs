@@ -13,7 +13,7 @@ macro_rules! registered {
         )*
 
         /// Every registered form, in the order of `forms list`.
-        pub fn forms() -> [&'static dyn DynForm; 12] {
+        pub fn forms() -> [&'static dyn DynForm; 13] {
             [$(&$stat),*]
         }
 
@@ -37,6 +37,7 @@ registered! {
     FRAME_COINCIDENCE: FrameCoincidence, 6;
     LINE_TRAVERSAL: LineTraversal, 4;
     RELATIVE_POSE: RelativePose, 6;
+    ARTICULATION_STATE: ArticulationState, 3;
 }
 
 /// The form with a given name.
@@ -101,7 +102,7 @@ use Sense::{Equality, Inequality};
 
 /// Every registered signature.
 #[rustfmt::skip] // one row per signature reads as the table it is
-pub static REGISTRY: [Registration; 23] = [
+pub static REGISTRY: [Registration; 24] = [
     row(ReachAffordance, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
     row(ReachAffordance, Point, Point, None, &POINT_COINCIDENCE, Equality),
     row(AlignAffordances, Line, Line, Some("line_parallelism"), &LINE_PARALLELISM, Equality),
@@ -120,11 +121,12 @@ pub static REGISTRY: [Registration; 23] = [
     row(MaintainAffordanceContact, Point, Plane, None, &POINT_PLANE_GAP, Equality),
     row(MaintainAffordanceContact, Point, Circle, None, &CIRCLE_INCIDENCE, Equality),
     row(MaintainAffordanceContact, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
+    row(MaintainAffordanceContact, Line, Line, None, &LINE_COINCIDENCE, Equality),
     row(ClearSupport, Point, Plane, None, &POINT_PLANE_GAP, Inequality),
     row(MaintainRelativePose, Frame, Frame, None, &RELATIVE_POSE, Equality),
     row(TraverseAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),
     row(TraverseAffordance, Point, Line, None, &LINE_TRAVERSAL, Equality),
-    row(ActuateAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),
+    row(ActuateAffordance, Point, Circle, None, &ARTICULATION_STATE, Equality),
 ];
 
 /// Why no form was retrieved.

@@ -218,10 +218,17 @@ pub fn ground(
         )
     };
     let (s, r) = (subject.world(obs)?, reference.world(obs)?);
-    let branch = smaller_branch(registration.form, &s, &r, params).map_err(|e| match e {
-        BranchError::Form(e) => GroundError::Form(relation.id.clone(), e.to_string()),
-        BranchError::NotFinite => GroundError::NotFinite(relation.id.clone()),
-    })?;
+    let branch = if relation.relation == RelationType::ActuateAffordance {
+        // A named state is a joint value, measured right-handed about the swing circle's
+        // normal (the catalog aligns it with the joint axis): the sense is the joint's, not
+        // whichever is nearer, or a door would be driven into its stop.
+        Sign::Plus
+    } else {
+        smaller_branch(registration.form, &s, &r, params).map_err(|e| match e {
+            BranchError::Form(e) => GroundError::Form(relation.id.clone(), e.to_string()),
+            BranchError::NotFinite => GroundError::NotFinite(relation.id.clone()),
+        })?
+    };
     Ok(GroundedRelation {
         id: relation.id.clone(),
         registration,

@@ -31,6 +31,8 @@ pub struct Track {
     pub bodies: BTreeMap<String, Vec<Isometry3<f64>>>,
     /// Seconds of contact between two bodies (names sorted).
     pub contact: BTreeMap<(String, String), f64>,
+    /// Each catalog articulation's joint value at each sample (rad or m).
+    pub joints: BTreeMap<String, Vec<f64>>,
 }
 
 impl Track {
@@ -308,6 +310,52 @@ fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mu
     ));
 }
 
+/// Articulations driven to named states: the joint's final value against the state's.
+fn articulated(s: &Scene, typed: &TypedTopology, criteria: &mut Vec<Criterion>) {
+    for r in typed
+        .relations
+        .iter()
+        .filter(|r| r.relation == RelationType::ActuateAffordance)
+    {
+        let Some(reference) = &r.reference else {
+            continue;
+        };
+        let written = typed.topology.relations.iter().find(|w| w.id == r.id);
+        let Some(state) = written
+            .and_then(|w| w.mode.as_ref())
+            .and_then(|m| m.state.as_deref())
+        else {
+            continue;
+        };
+        let entity = &s.catalog.entities[&reference.catalog];
+        for articulation in entity.articulations.values() {
+            let (Some(target), Some(values)) = (
+                articulation.states.get(state),
+                s.track.joints.get(&articulation.joint),
+            ) else {
+                continue;
+            };
+            let target = target.value * target.unit.to_si();
+            let last = values.last().copied().unwrap_or(f64::NAN);
+            let rotary = target.abs() <= std::f64::consts::TAU
+                && articulation
+                    .states
+                    .values()
+                    .all(|q| q.unit.quantity() == "angle");
+            let (scale, unit, bound) = if rotary {
+                (180.0 / std::f64::consts::PI, "deg", 3.0)
+            } else {
+                (1e3, "mm", 5.0)
+            };
+            criteria.push(at_most(
+                &format!("{} from `{state}` at the end ({unit})", articulation.joint),
+                (last - target).abs() * scale,
+                bound,
+            ));
+        }
+    }
+}
+
 /// The measures of a scene's family; `None` for a scene without a definition.
 pub fn evaluate(
     catalog: &Catalog,
@@ -347,6 +395,15 @@ pub fn evaluate(
                 0.0,
             ));
         }
+        "door_articulation" => {
+            articulated(&s, typed, &mut criteria);
+            let carcass = s.body_name("cabinet");
+            criteria.push(at_most(
+                "contact with the cabinet (s)",
+                track.contact_time(ROBOT, &carcass),
+                0.0,
+            ));
+        }
         _ => return None,
     }
     Some(Measures {
@@ -370,6 +427,8 @@ pub struct Observer {
     catalog_bodies: usize,
     geom_slot: Vec<Option<usize>>,
     hand: usize,
+    /// (joint name, qpos address) of the catalog's articulations.
+    joints: Vec<(String, usize)>,
     touching: Vec<f64>,
     touched_now: Vec<bool>,
     track: Track,
@@ -410,6 +469,15 @@ impl Observer {
         let hand = model
             .name_to_id(MjtObj::mjOBJ_BODY, "panda_hand")
             .ok_or_else(|| crate::mujoco_panda::SimError::Missing("body", "panda_hand".into()))?;
+        let joints: Vec<(String, usize)> = catalog
+            .entities
+            .values()
+            .flat_map(|e| e.articulations.values())
+            .filter_map(|a| {
+                let j = model.name_to_id(MjtObj::mjOBJ_JOINT, &a.joint)?;
+                Some((a.joint.clone(), model.jnt_qposadr()[j] as usize))
+            })
+            .collect();
         let n = bodies.len();
         let mut track = Track {
             time: Vec::with_capacity(RESERVED_SAMPLES),
@@ -421,11 +489,17 @@ impl Observer {
                 .bodies
                 .insert(name.clone(), Vec::with_capacity(RESERVED_SAMPLES));
         }
+        for (name, _) in &joints {
+            track
+                .joints
+                .insert(name.clone(), Vec::with_capacity(RESERVED_SAMPLES));
+        }
         Ok(Observer {
             bodies,
             catalog_bodies,
             geom_slot,
             hand,
+            joints,
             touching: vec![0.0; n * n],
             touched_now: vec![false; n * n],
             track,
@@ -444,6 +518,11 @@ impl Observer {
         for (name, id) in &self.bodies[..self.catalog_bodies] {
             if let Some(poses) = self.track.bodies.get_mut(name) {
                 poses.push(at(*id));
+            }
+        }
+        for (name, adr) in &self.joints {
+            if let Some(values) = self.track.joints.get_mut(name) {
+                values.push(data.qpos()[*adr]);
             }
         }
     }

@@ -137,8 +137,7 @@ pub fn model(extra_bodies: &str) -> String {
     {}
     {extra_bodies}
     {markers}
-    <body name="camera_target" pos="0.45 0.05 0.05"/>
-    <camera name="overview" pos="1.35 -0.85 0.75" mode="targetbody" target="camera_target"/>
+    {camera}
   </worldbody>
   <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2"/></equality>
   <actuator>
@@ -147,6 +146,13 @@ pub fn model(extra_bodies: &str) -> String {
   </actuator>
 </mujoco>"#,
         panda_bodies(),
-        markers = markers()
+        markers = markers(),
+        // A scene may place its own overview camera where its task is best seen.
+        camera = if extra_bodies.contains(r#"name="overview""#) {
+            ""
+        } else {
+            r#"<body name="camera_target" pos="0.45 0.05 0.05"/>
+    <camera name="overview" pos="1.35 -0.85 0.75" mode="targetbody" target="camera_target"/>"#
+        }
     )
 }

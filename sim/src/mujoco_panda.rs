@@ -31,7 +31,15 @@ pub struct MujocoPanda {
 impl MujocoPanda {
     /// Loads an MJCF string containing the Panda built by [`crate::mjcf`].
     pub fn from_xml(xml: &str) -> Result<Self, SimError> {
-        let model = MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
+        Self::from_xml_with(xml, |_| {})
+    }
+
+    /// Like [`Self::from_xml`], letting `adjust` change the model (e.g. place fixtures)
+    /// before the simulation state is made.
+    pub fn from_xml_with(xml: &str, adjust: impl FnOnce(&mut MjModel)) -> Result<Self, SimError> {
+        let mut model =
+            MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
+        adjust(&mut model);
         let body = |name: &str| {
             model
                 .name_to_id(MjtObjBase::mjOBJ_BODY, name)

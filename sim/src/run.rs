@@ -212,6 +212,34 @@ fn perturb(mj: &mut MujocoPanda, seed: u64) {
     }
 }
 
+/// Seeded placement of articulated fixtures (a cabinet), which free-joint perturbation does
+/// not reach: ±2 cm in x, y and ±10° of yaw about their origin.
+fn place_articulated(model: &mut MjModel, catalog: &Catalog, seed: u64) {
+    let mut rng = relations_dsl::sample::Sampler::new(seed ^ 0xa27c_u64);
+    for entity in catalog
+        .entities
+        .values()
+        .filter(|e| !e.articulations.is_empty())
+    {
+        let Some(b) = entity
+            .body
+            .as_deref()
+            .and_then(|b| model.name_to_id(MjtObjBase::mjOBJ_BODY, b))
+        else {
+            continue;
+        };
+        let (dx, dy) = (rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02));
+        let yaw =
+            UnitQuaternion::from_scaled_axis(Vector3::z() * rng.uniform(-10f64, 10.0).to_radians());
+        let pos = &mut model.body_pos_mut()[b];
+        pos[0] += dx;
+        pos[1] += dy;
+        let q = model.body_quat()[b];
+        let turned = yaw * UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]));
+        model.body_quat_mut()[b] = [turned.w, turned.i, turned.j, turned.k];
+    }
+}
+
 /// Runs a validated topology in the scene whose bodies are `scene_xml`.
 pub fn run(
     typed: &TypedTopology,
@@ -220,7 +248,9 @@ pub fn run(
     opts: &RunOptions,
     out: Option<&Path>,
 ) -> Result<Report, RunError> {
-    let mut mj = MujocoPanda::from_xml(&crate::mjcf::model(scene_xml))?;
+    let mut mj = MujocoPanda::from_xml_with(&crate::mjcf::model(scene_xml), |model| {
+        place_articulated(model, catalog, opts.seed)
+    })?;
     let model = mj.data.model();
     let motor: Vec<usize> = (1..=DOF)
         .map(|n| {
@@ -393,9 +423,17 @@ pub fn run(
                     phase: spec.name.clone(),
                     message: e.to_string(),
                 })?;
-                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
-                    // The grasp itself holds the object; MRP monitors slip and only nudges the
-                    // hand after it, so it must not out-weigh the relations that move the object.
+                let maintains_grasp = rel.relation
+                    == relations::vocabulary::RelationType::MaintainRelativePose
+                    || (rel.relation
+                        == relations::vocabulary::RelationType::MaintainAffordanceContact
+                        && rel.subject.as_ref().is_some_and(|b| {
+                            matches!(b.kind, relations::Kind::Frame | relations::Kind::Line)
+                        }));
+                if maintains_grasp {
+                    // The grasp itself holds the object (or handle); MRP, and MAC between grasp
+                    // frames, monitor slip and only nudge the hand after it, so they must not
+                    // out-weigh the relations that move what is held.
                     leaf.policy = runtime::leaf::Policy::Attractor(runtime::rmp::Attractor {
                         w_max: 0.2,
                         w_min: 0.1,

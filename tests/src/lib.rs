@@ -3,7 +3,8 @@
 //!
 //! ```
 //! let forms = taskmap_tests::form_sources();
-//! assert_eq!(forms.len(), 11);
+//! // One `.rel` file per registered form.
+//! assert_eq!(forms.len(), relations::registry::forms().len());
 //! ```
 
 use std::path::PathBuf;
