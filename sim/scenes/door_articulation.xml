@@ -4,18 +4,18 @@
 <body name="table" pos="0 0 0">
   <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>
 </body>
-<body name="cabinet" pos="0.32 -0.5 0.3">
-  <geom type="box" size="0.17 0.12 0.01" pos="0.17 -0.13 -0.29" rgba="0.45 0.35 0.3 1"/>
-  <geom type="box" size="0.17 0.12 0.01" pos="0.17 -0.13 0.11" rgba="0.45 0.35 0.3 1"/>
-  <geom type="box" size="0.17 0.01 0.2" pos="0.17 -0.25 -0.09" rgba="0.45 0.35 0.3 1"/>
-  <geom type="box" size="0.01 0.12 0.2" pos="-0.01 -0.13 -0.09" rgba="0.45 0.35 0.3 1"/>
-  <geom type="box" size="0.01 0.12 0.2" pos="0.35 -0.13 -0.09" rgba="0.45 0.35 0.3 1"/>
+<body name="cabinet" pos="0.38 -0.5 0.35">
+  <geom type="box" size="0.145 0.12 0.01" pos="0.145 -0.13 -0.34" rgba="0.45 0.35 0.3 1"/>
+  <geom type="box" size="0.145 0.12 0.01" pos="0.145 -0.13 0.11" rgba="0.45 0.35 0.3 1"/>
+  <geom type="box" size="0.145 0.01 0.225" pos="0.145 -0.25 -0.115" rgba="0.45 0.35 0.3 1"/>
+  <geom type="box" size="0.01 0.12 0.225" pos="-0.01 -0.13 -0.115" rgba="0.45 0.35 0.3 1"/>
+  <geom type="box" size="0.01 0.12 0.225" pos="0.3 -0.13 -0.115" rgba="0.45 0.35 0.3 1"/>
   <body name="cabinet_door">
     <joint name="door_hinge" type="hinge" axis="0 0 1" range="0 1.8" damping="0.3" armature="0.01"/>
-    <geom type="box" size="0.17 0.008 0.2" pos="0.17 0 -0.09" mass="0.8" rgba="0.7 0.6 0.45 1"/>
-    <geom type="box" size="0.006 0.025 0.006" pos="0.3 0.025 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="box" size="0.006 0.025 0.006" pos="0.3 0.025 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="capsule" fromto="0.3 0.05 -0.066 0.3 0.05 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.05 0.001" condim="4"/>
+    <geom type="box" size="0.145 0.008 0.225" pos="0.145 0 -0.115" mass="0.8" rgba="0.7 0.6 0.45 1"/>
+    <geom type="box" size="0.006 0.025 0.006" pos="0.25 0.025 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="box" size="0.006 0.025 0.006" pos="0.25 0.025 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="capsule" fromto="0.25 0.05 -0.066 0.25 0.05 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.05 0.001" condim="4"/>
   </body>
 </body>
 <body name="camera_target" pos="0.4 -0.3 0.25"/>

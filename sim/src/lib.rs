@@ -22,6 +22,7 @@ pub mod measure;
 pub mod mjcf;
 pub mod mujoco_panda;
 pub mod plot;
+pub mod reuse;
 pub mod run;
 pub mod table;
 pub mod video;

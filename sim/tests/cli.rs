@@ -319,3 +319,27 @@ fn schemas_describe_every_relation_type() {
     let o = taskmap(&["schema", "catalog"]);
     assert!(serde_json::from_str::<serde_json::Value>(&stdout(&o)).is_ok());
 }
+
+#[test]
+fn table_reuse_prints_table_v_from_executions() {
+    let o = taskmap(&["table", "reuse", "--seeds", "1", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 7, "the seven families of Table V");
+    let row = |family: &str| rows.iter().find(|r| r["family"] == family).unwrap();
+    for family in ["stacking", "transfer", "circular_orbit"] {
+        assert_eq!(row(family)["successes"], 1, "{family}: {}", row(family));
+    }
+    assert_eq!(
+        row("stacking")["relations"],
+        serde_json::json!(["RA", "ALN", "EC", "CS", "MRP"])
+    );
+    assert_eq!(
+        row("circular_orbit")["primitives"],
+        serde_json::json!(["Circle", "Point"])
+    );
+    // A family without a scene model is reported, not silently dropped; the exit code says
+    // the table is incomplete.
+    assert!(rows.iter().any(|r| r["skipped"].is_string()));
+    assert_eq!(o.status.code(), Some(1));
+}

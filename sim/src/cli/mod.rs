@@ -57,6 +57,11 @@ enum Command {
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
+    /// The paper's tables from executions.
+    Table {
+        #[command(subcommand)]
+        command: TableCommand,
+    },
     /// Prints a JSON Schema: `topology` or `catalog`.
     Schema {
         #[arg(value_enum)]
@@ -158,6 +163,28 @@ enum E2Command {
         /// Configurations per composition.
         #[arg(long, default_value_t = 5)]
         configurations: usize,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
+}
+
+#[derive(Subcommand, Debug)]
+enum TableCommand {
+    /// Table V: every task family's example topology in MuJoCo for several seeds, in parallel;
+    /// the primitives and relations each used and its successes by its own measures.
+    Reuse {
+        /// Seeds per family.
+        #[arg(long, default_value_t = 5)]
+        seeds: u64,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write each run's report and plot under DIR/FAMILY/seedN.
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Also render each run's video (slow).
+        #[arg(long)]
+        video: bool,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -268,6 +295,94 @@ pub fn scene_xml(catalog: &runtime::catalog::Catalog) -> Result<String, UsageErr
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
         Command::Plan(args) => language::plan_command(args),
+        Command::Table {
+            command:
+                TableCommand::Reuse {
+                    seeds,
+                    jobs,
+                    out,
+                    video,
+                    format,
+                },
+        } => {
+            if seeds == 0 {
+                return usage("--seeds must be at least 1");
+            }
+            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(jobs.unwrap_or(0))
+                .build()
+                .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))?;
+            let bar = if format == Format::Json {
+                indicatif::ProgressBar::hidden()
+            } else {
+                indicatif::ProgressBar::new(crate::reuse::scheduled(&root, seeds))
+            };
+            let started = std::time::Instant::now();
+            let tick = |family: &str| {
+                bar.set_message(family.to_string());
+                bar.inc(1);
+            };
+            let rows =
+                pool.install(|| crate::reuse::sweep(&root, seeds, out.as_deref(), video, &tick));
+            bar.finish_and_clear();
+            let wall = started.elapsed().as_secs_f64();
+            if format == Format::Json {
+                print_json(
+                    &json!({"rows": rows, "wall_seconds": wall, "workers": pool.current_num_threads()}),
+                );
+            } else {
+                let table: Vec<Vec<String>> = rows
+                    .iter()
+                    .map(|r| {
+                        vec![
+                            r.family.clone(),
+                            r.primitives.join(", "),
+                            r.relations.join(", "),
+                            match &r.skipped {
+                                Some(_) => "not run".into(),
+                                None => format!("{}/{}", r.successes, r.seeds),
+                            },
+                        ]
+                    })
+                    .collect();
+                out!(
+                    "Table V: relation reuse across task families (success by each family's own measures)"
+                );
+                out!(
+                    "{}",
+                    render(&["family", "primitives", "relations", "success"], &table)
+                );
+                for r in &rows {
+                    if let Some(why) = &r.skipped {
+                        out!("{}: not run: {why}", r.family);
+                    }
+                    for o in r.outcomes.iter().filter(|o| !o.success) {
+                        out!(
+                            "{} seed {}: {}",
+                            r.family,
+                            o.seed,
+                            o.failure.as_deref().unwrap_or("failed")
+                        );
+                    }
+                }
+                out!(
+                    "{} runs on {} workers in {wall:.1} s wall",
+                    rows.iter().map(|r| r.outcomes.len()).sum::<usize>(),
+                    pool.current_num_threads()
+                );
+            }
+            Ok(
+                if rows
+                    .iter()
+                    .all(|r| r.skipped.is_none() && r.successes == r.seeds)
+                {
+                    ExitCode::SUCCESS
+                } else {
+                    ExitCode::FAILURE
+                },
+            )
+        }
         Command::Prompt { scene, condition } => {
             out_raw!(
                 "{}",
