@@ -356,6 +356,133 @@ fn articulated(s: &Scene, typed: &TypedTopology, criteria: &mut Vec<Criterion>) 
     }
 }
 
+/// A subject feature carried by its body at sample `i`.
+fn carried_at(
+    s: &Scene,
+    binding: &runtime::validate::ResolvedBinding,
+    i: usize,
+) -> Option<AnyPrimitive> {
+    let entity = s.catalog.entities.get(&binding.catalog)?;
+    let local = entity.feature_primitive(binding.feature.as_deref())?;
+    let pose = s.track.bodies.get(entity.body.as_deref()?)?.get(i)?;
+    Some(local.transformed(pose))
+}
+
+/// A tool point moved along a line while held on a surface (cutting, wiping): the length
+/// covered in contact, the share of the traversal spent in contact, and the tool plane's tilt
+/// from the plane it must stay aligned with.
+fn traversal_in_contact(
+    s: &Scene,
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    tool: &str,
+    criteria: &mut Vec<Criterion>,
+) {
+    let find = |pred: &dyn Fn(&TypedRelation) -> bool| {
+        typed.relations.iter().enumerate().find(|(_, r)| pred(r))
+    };
+    let Some((index, traverse)) = find(&|r| {
+        r.relation == RelationType::TraverseAffordance
+            && r.reference
+                .as_ref()
+                .is_some_and(|b| b.kind == relations::Kind::Line)
+    }) else {
+        criteria.push(at_most("a traversal along a line", f64::NAN, 0.0));
+        return;
+    };
+    let (Some(point), Some(path)) = (&traverse.subject, &traverse.reference) else {
+        return;
+    };
+    let distance = match &traverse.action {
+        TypedAction::Continuous { params, .. } => params.first().copied().unwrap_or(0.0),
+        _ => 0.0,
+    };
+    let contact = find(&|r| {
+        matches!(
+            r.relation,
+            RelationType::MaintainAffordanceContact | RelationType::EstablishContact
+        ) && r
+            .subject
+            .as_ref()
+            .is_some_and(|b| b.catalog == point.catalog && b.feature == point.feature)
+            && r.reference
+                .as_ref()
+                .is_some_and(|b| b.kind == relations::Kind::Plane)
+    });
+    let aligned = find(&|r| {
+        r.relation == RelationType::AlignAffordances
+            && r.subject
+                .as_ref()
+                .is_some_and(|b| b.catalog == point.catalog && b.kind == relations::Kind::Plane)
+    });
+    let (Some((_, contact)), Some((_, aligned))) = (contact, aligned) else {
+        criteria.push(at_most(
+            "a contact and an alignment with the traversal",
+            f64::NAN,
+            0.0,
+        ));
+        return;
+    };
+    let samples = active_samples(typed, phases, s.track, index);
+    let (mut lo, mut hi, mut touching, mut tilt, mut height) =
+        (f64::INFINITY, f64::NEG_INFINITY, 0usize, 0f64, 0f64);
+    for &i in &samples {
+        let at = |b: &Option<runtime::validate::ResolvedBinding>| {
+            b.as_ref().and_then(|b| carried_at(s, b, i))
+        };
+        let (
+            Some(AnyPrimitive::Point(p)),
+            Some(AnyPrimitive::Line(l)),
+            Some(AnyPrimitive::Plane(surface)),
+            Some(AnyPrimitive::Plane(own)),
+            Some(AnyPrimitive::Plane(target)),
+        ) = (
+            at(&traverse.subject),
+            at(&traverse.reference),
+            at(&contact.reference),
+            at(&aligned.subject),
+            at(&aligned.reference),
+        )
+        else {
+            continue;
+        };
+        let p = p.position();
+        tilt = tilt.max(
+            angle(own.normal(), target.normal()).min(180.0 - angle(own.normal(), target.normal())),
+        );
+        let h = (p - surface.point()).dot(&surface.normal());
+        height = height.max(h.abs());
+        if h.abs() <= 0.002 {
+            touching += 1;
+            let progress = (p - l.point()).dot(&l.direction());
+            lo = lo.min(progress);
+            hi = hi.max(progress);
+        }
+    }
+    let _ = path;
+    let covered = if touching > 0 { hi - lo } else { 0.0 };
+    criteria.push(at_least(
+        &format!("length along the path with the {tool} in contact (mm)"),
+        covered * 1e3,
+        distance * 1e3 - 10.0,
+    ));
+    criteria.push(at_least(
+        &format!("share of the traversal with the {tool} in contact (%)"),
+        100.0 * touching as f64 / samples.len().max(1) as f64,
+        95.0,
+    ));
+    criteria.push(at_most(
+        &format!("{tool} plane tilt from its target plane (max deg)"),
+        tilt,
+        3.0,
+    ));
+    criteria.push(at_most(
+        &format!("{tool} distance from the surface while traversing (max mm)"),
+        height * 1e3,
+        2.0,
+    ));
+}
+
 /// The measures of a scene's family; `None` for a scene without a definition.
 pub fn evaluate(
     catalog: &Catalog,
@@ -395,6 +522,8 @@ pub fn evaluate(
                 0.0,
             ));
         }
+        "cutting" => traversal_in_contact(&s, typed, phases, "edge", &mut criteria),
+        "surface_wiping" => traversal_in_contact(&s, typed, phases, "pad", &mut criteria),
         "door_articulation" => {
             articulated(&s, typed, &mut criteria);
             let carcass = s.body_name("cabinet");

@@ -142,7 +142,7 @@ pub fn model(extra_bodies: &str) -> String {
   <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2"/></equality>
   <actuator>
     {motors}
-    <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="300" kv="20"/>
+    <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="1500" kv="20" forcelimited="true" forcerange="-40 40"/>
   </actuator>
 </mujoco>"#,
         panda_bodies(),

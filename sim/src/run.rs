@@ -431,12 +431,13 @@ pub fn run(
                             matches!(b.kind, relations::Kind::Frame | relations::Kind::Line)
                         }));
                 if maintains_grasp {
-                    // The grasp itself holds the object (or handle); MRP, and MAC between grasp
-                    // frames, monitor slip and only nudge the hand after it, so they must not
-                    // out-weigh the relations that move what is held.
+                    // The grasp itself holds the object (or handle). Moving the hand moves what
+                    // it holds, so no motion of the robot can undo a slip: MRP, and MAC on a
+                    // grasp, only monitor it (their residuals gate the phases), and pull with no
+                    // weight, else they would bias every relation that moves the held object.
                     leaf.policy = runtime::leaf::Policy::Attractor(runtime::rmp::Attractor {
-                        w_max: 0.2,
-                        w_min: 0.1,
+                        w_max: 0.0,
+                        w_min: 0.0,
                         ..Default::default()
                     });
                 }
