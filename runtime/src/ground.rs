@@ -218,10 +218,15 @@ pub fn ground(
         )
     };
     let (s, r) = (subject.world(obs)?, reference.world(obs)?);
-    let branch = if relation.relation == RelationType::ActuateAffordance {
-        // A named state is a joint value, measured right-handed about the swing circle's
-        // normal (the catalog aligns it with the joint axis): the sense is the joint's, not
-        // whichever is nearer, or a door would be driven into its stop.
+    let branch = if matches!(
+        relation.relation,
+        RelationType::ActuateAffordance | RelationType::TraverseAffordance
+    ) {
+        // Paths are directed: a line from its point along its direction ("start to end"), a
+        // circle right-handed about its normal from its start. A traversal goes the path's
+        // way, not whichever is nearer (which is a coin toss at the start of a stroke); a named
+        // state is a joint value, measured about the swing circle's normal, which the catalog
+        // aligns with the joint axis, so a door is never driven into its stop.
         Sign::Plus
     } else {
         smaller_branch(registration.form, &s, &r, params).map_err(|e| match e {

@@ -290,14 +290,7 @@ fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mu
         axial * 1e3,
         2.0,
     ));
-    // The catalog gives the circle no winding: the form's branch picks the sense at grounding,
-    // so the target is reached in whichever sense the run went.
-    let sense = if wrap(last - target).abs() <= wrap(-last - target).abs() {
-        1.0
-    } else {
-        -1.0
-    };
-    let (first, last) = (sense * first, sense * last);
+    // A traversal goes the circle's way: right-handed about its normal from its start.
     criteria.push(at_most(
         "final angle from the stated target (deg)",
         wrap(last - target).abs().to_degrees(),
@@ -390,7 +383,7 @@ fn traversal_in_contact(
         criteria.push(at_most("a traversal along a line", f64::NAN, 0.0));
         return;
     };
-    let (Some(point), Some(path)) = (&traverse.subject, &traverse.reference) else {
+    let (Some(point), Some(_)) = (&traverse.subject, &traverse.reference) else {
         return;
     };
     let distance = match &traverse.action {
@@ -459,12 +452,16 @@ fn traversal_in_contact(
             hi = hi.max(progress);
         }
     }
-    let _ = path;
-    let covered = if touching > 0 { hi - lo } else { 0.0 };
+    // The marked path runs from its line's point to the stated distance along it.
+    let covered = if touching > 0 && distance > 0.0 {
+        (hi.min(distance) - lo.max(0.0)).max(0.0) / distance
+    } else {
+        0.0
+    };
     criteria.push(at_least(
-        &format!("length along the path with the {tool} in contact (mm)"),
-        covered * 1e3,
-        distance * 1e3 - 10.0,
+        &format!("share of the marked path covered with the {tool} in contact (%)"),
+        covered * 100.0,
+        95.0,
     ));
     criteria.push(at_least(
         &format!("share of the traversal with the {tool} in contact (%)"),

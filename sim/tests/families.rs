@@ -41,3 +41,8 @@ fn transfer_places_the_cup_on_the_mat_without_touching_the_pole() {
 fn circular_orbit_stays_on_the_circle_to_the_stated_angle() {
     family("circular_orbit");
 }
+
+#[test]
+fn surface_wiping_covers_the_stroke_with_the_pad_flat_on_the_table() {
+    family("surface_wiping");
+}
