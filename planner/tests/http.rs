@@ -94,6 +94,17 @@ fn lift(feature: &str) -> String {
     .to_string()
 }
 
+/// One call to `url` with the default endpoint, no repair rounds.
+fn plan_once(url: String) -> planner::plan::Plan {
+    plan(
+        &HttpModel::new(endpoint(url)),
+        &catalog(),
+        "Lift it.",
+        no_repair(),
+        None,
+    )
+}
+
 fn no_repair() -> PlanOptions {
     PlanOptions {
         condition: Condition::R,
@@ -128,13 +139,7 @@ fn a_correct_topology_is_accepted_with_structured_output() {
 #[test]
 fn malformed_json_is_a_diagnostic_not_a_panic() {
     let (url, _) = serve(vec![chat("Sure! {\"entities\": [ {\"id\": ")]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     let checked = planned.checked.as_ref().unwrap();
     assert!(planned.typed().is_none());
     assert_eq!(checked.diagnostics[0].code, "not-json");
@@ -144,13 +149,7 @@ fn malformed_json_is_a_diagnostic_not_a_panic() {
 fn schema_invalid_output_is_rejected_with_pointers() {
     let bad = json!({"entities": "red_block", "relations": [{"id": 3}], "phases": []}).to_string();
     let (url, _) = serve(vec![chat(&bad)]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     let checked = planned.checked.unwrap();
     assert!(checked.typed.is_none());
     let pointers: Vec<&str> = checked
@@ -245,37 +244,19 @@ fn transient_failures_are_retried_with_backoff() {
         status(429, "slow down"),
         chat(&lift("top")),
     ]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     assert!(planned.typed().is_some());
     assert_eq!(planned.calls[0].attempts, 3);
     // Retries are bounded: a persistent failure ends the call.
     let (url, _) = serve((0..3).map(|_| status(502, "bad gateway")).collect());
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     assert!(matches!(
         planned.error,
         Some(CallError::Status { status: 502, .. })
     ));
     // A client error is not retried.
     let (url, _) = serve(vec![status(401, "bad key")]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     assert!(matches!(
         planned.error,
         Some(CallError::Status { status: 401, .. })
@@ -292,13 +273,7 @@ fn endpoints_without_structured_output_get_plain_json_requests() {
         refusal,
         chat(&format!("```json\n{}\n```", lift("top"))),
     ]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     assert!(planned.typed().is_some(), "{planned:?}");
     assert!(!planned.calls[0].structured);
     let seen = seen.lock().unwrap();
@@ -309,13 +284,7 @@ fn endpoints_without_structured_output_get_plain_json_requests() {
 #[test]
 fn a_non_chat_response_is_reported() {
     let (url, _) = serve(vec![status(200, "<html>proxy login</html>")]);
-    let planned = plan(
-        &HttpModel::new(endpoint(url)),
-        &catalog(),
-        "Lift it.",
-        no_repair(),
-        None,
-    );
+    let planned = plan_once(url);
     assert!(
         matches!(planned.error, Some(CallError::Malformed { .. })),
         "{planned:?}"

@@ -44,3 +44,21 @@ pub fn scene_xml(scene: &str) -> Result<String, String> {
         )
     })
 }
+
+/// Names of the scenes with a catalog in [`scenes_dir`], sorted.
+pub fn scene_names() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(scenes_dir())
+        .map(|d| {
+            d.filter_map(|e| {
+                e.ok()?
+                    .file_name()
+                    .to_str()?
+                    .strip_suffix(".catalog.json")
+                    .map(str::to_string)
+            })
+            .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}

@@ -95,26 +95,9 @@ fn refused(message: impl Into<String>) -> Result<CallToolResult, ErrorData> {
     ))
 }
 
-fn scene_names() -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(crate::scenes_dir())
-        .map(|d| {
-            d.filter_map(|e| {
-                e.ok()?
-                    .file_name()
-                    .to_str()?
-                    .strip_suffix(".catalog.json")
-                    .map(str::to_string)
-            })
-            .collect()
-        })
-        .unwrap_or_default();
-    names.sort();
-    names
-}
-
 /// A catalog by name only: no separators, no dots, a known scene.
 fn catalog(scene: &str) -> Result<runtime::catalog::Catalog, String> {
-    let names = scene_names();
+    let names = crate::scene_names();
     if !names.iter().any(|n| n == scene) {
         return Err(format!(
             "no scene `{}`; scenes: {}",
@@ -136,15 +119,27 @@ impl Server {
         }
     }
 
-    fn checked_size(&self, topology: &Value) -> Result<(), String> {
+    /// A topology within the size limit, validated against a named scene; the refusal to
+    /// answer with otherwise.
+    #[allow(clippy::result_large_err)] // the refusal is the tool's answer, built once per call
+    fn validated(
+        &self,
+        scene: &str,
+        topology: &Value,
+    ) -> Result<
+        (runtime::catalog::Catalog, runtime::validate::Validation),
+        Result<CallToolResult, ErrorData>,
+    > {
         let size = topology.to_string().len();
         if size > self.args.max_topology {
-            return Err(format!(
+            return Err(refused(format!(
                 "the topology is {size} bytes; the limit is {}",
                 self.args.max_topology
-            ));
+            )));
         }
-        Ok(())
+        let c = catalog(scene).map_err(refused)?;
+        let v = runtime::validate::validate(topology, &c);
+        Ok((c, v))
     }
 }
 
@@ -190,7 +185,7 @@ impl Server {
         Parameters(_): Parameters<NoArg>,
     ) -> Result<CallToolResult, ErrorData> {
         Ok(CallToolResult::structured(
-            json!({"relations": runtime::world::vocabulary(), "scenes": scene_names()}),
+            json!({"relations": runtime::world::vocabulary(), "scenes": crate::scene_names()}),
         ))
     }
 
@@ -218,14 +213,10 @@ impl Server {
         &self,
         Parameters(arg): Parameters<TopologyArg>,
     ) -> Result<CallToolResult, ErrorData> {
-        if let Err(e) = self.checked_size(&arg.topology) {
-            return refused(e);
-        }
-        let c = match catalog(&arg.scene) {
-            Ok(c) => c,
-            Err(e) => return refused(e),
+        let (_, v) = match self.validated(&arg.scene, &arg.topology) {
+            Ok(checked) => checked,
+            Err(refusal) => return refusal,
         };
-        let v = runtime::validate::validate(&arg.topology, &c);
         Ok(CallToolResult::structured(json!({
             "valid": v.is_valid(),
             "diagnostics": v.diagnostics,
@@ -240,14 +231,10 @@ impl Server {
         &self,
         Parameters(arg): Parameters<ExecuteArg>,
     ) -> Result<CallToolResult, ErrorData> {
-        if let Err(e) = self.checked_size(&arg.topology) {
-            return refused(e);
-        }
-        let c = match catalog(&arg.scene) {
-            Ok(c) => c,
-            Err(e) => return refused(e),
+        let (c, v) = match self.validated(&arg.scene, &arg.topology) {
+            Ok(checked) => checked,
+            Err(refusal) => return refusal,
         };
-        let v = runtime::validate::validate(&arg.topology, &c);
         let Some(typed) = v.typed else {
             return Ok(CallToolResult::structured_error(json!({
                 "error": "the topology is not valid; nothing was executed", "diagnostics": v.diagnostics,

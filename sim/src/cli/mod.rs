@@ -270,18 +270,7 @@ pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> 
         crate::scenes_dir().join(format!("{scene}.catalog.json"))
     };
     if !path.exists() && !scene.contains('/') && !scene.ends_with(".json") {
-        let known: Vec<String> = std::fs::read_dir(crate::scenes_dir())
-            .map(|d| {
-                d.filter_map(|e| {
-                    e.ok()?
-                        .file_name()
-                        .to_str()?
-                        .strip_suffix(".catalog.json")
-                        .map(str::to_string)
-                })
-                .collect()
-            })
-            .unwrap_or_default();
+        let known = crate::scene_names();
         return usage(format!("no scene `{scene}` (scenes: {})", known.join(", ")));
     }
     runtime::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
