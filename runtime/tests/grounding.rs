@@ -148,9 +148,7 @@ fn actuation_targets_the_named_state() {
     else {
         panic!("continuous")
     };
-    assert_eq!(registration.form.info().name, "circle_traversal");
-    assert!(
-        (params[0] - std::f64::consts::FRAC_PI_2).abs() < 1e-15,
-        "{params:?}"
-    );
+    assert_eq!(registration.form.info().name, "articulation_state");
+    // The catalog's `open` state of the door: 75°.
+    assert!((params[0] - 75f64.to_radians()).abs() < 1e-15, "{params:?}");
 }
