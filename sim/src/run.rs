@@ -326,6 +326,7 @@ pub fn run(
     let mut mass = vec![0.0; nv * nv];
     let mut controller = Controller::new();
     let mut observer = crate::measure::Observer::new(&mj.data, catalog)?;
+    let mut configurations: Vec<crate::e2::invariance::Recorded> = Vec::new();
     let mut leaf_index: Vec<usize> = Vec::new();
     let mut avoid_index: Vec<usize> = Vec::new();
     // (MuJoCo body, weight in N) of the objects the hand holds.
@@ -647,6 +648,23 @@ pub fn run(
                 pending = None;
             }
         }
+        if step_count.is_multiple_of(100) {
+            // Configurations met in execution, ten times a second, for E2 from executions.
+            let obs = SimObservation(&mj);
+            for leaf in &controller.relations {
+                let g = &leaf.grounded;
+                if let (Ok(s), Ok(r)) = (g.subject.world(&obs), g.reference.world(&obs)) {
+                    configurations.push(crate::e2::invariance::Recorded {
+                        form: g.registration.form.info().name.to_string(),
+                        relation: g.id.clone(),
+                        time: t,
+                        subject: s.coefficients().to_vec(),
+                        reference: r.coefficients().to_vec(),
+                        params: g.params.clone(),
+                    });
+                }
+            }
+        }
         if ((t / dt).round() as u64).is_multiple_of(10) {
             trace.record(t, k, &q, &qd, &controller, step.interventions);
             observer.sample(&mj.data, t);
@@ -764,6 +782,12 @@ pub fn run(
             std::fs::write(dir.join(name), bytes)
                 .map_err(|e| RunError::Io(dir.join(name).display().to_string(), e))
         };
+        write(
+            "configurations.json",
+            serde_json::to_string(&configurations)
+                .expect("serialisable")
+                .as_bytes(),
+        )?;
         write(
             "report.json",
             serde_json::to_string_pretty(&report)

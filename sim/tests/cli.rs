@@ -343,3 +343,45 @@ fn table_reuse_prints_table_v_from_executions() {
     assert!(rows.iter().any(|r| r["skipped"].is_string()));
     assert_eq!(o.status.code(), Some(1));
 }
+
+#[test]
+fn e2_invariance_takes_its_configurations_from_executions() {
+    let dir = std::env::temp_dir().join(format!("taskmap-e2-runs-{}", std::process::id()));
+    let run_dir = dir.join("stacking");
+    let o = taskmap(&[
+        "run",
+        &repo("examples/stacking.topology.json"),
+        "--scene",
+        "stacking",
+        "--out",
+        run_dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = taskmap(&[
+        "e2",
+        "invariance",
+        "--from-runs",
+        dir.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    let forms: Vec<&str> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["form"].as_str().unwrap())
+        .collect();
+    // Stacking uses two of the paper's eight forms: plane coincidence and the point–plane gap.
+    assert_eq!(forms, ["plane_coincidence", "point_plane_gap"]);
+    for r in rows.as_array().unwrap() {
+        assert_eq!(r["pass"], true, "{r}");
+        assert_eq!(r["configurations"], 8, "{r}");
+    }
+    let none = taskmap(&["e2", "invariance", "--from-runs", "/no/such/dir"]);
+    assert_eq!(none.status.code(), Some(2));
+    std::fs::remove_dir_all(dir).ok();
+}

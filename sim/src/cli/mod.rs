@@ -153,6 +153,10 @@ enum E2Command {
         /// Configurations per form.
         #[arg(long, default_value_t = 8)]
         configurations: usize,
+        /// Take the configurations from executions: every `configurations.json` below DIR
+        /// (written by `taskmap run --out` and `taskmap table reuse --out`).
+        #[arg(long)]
+        from_runs: Option<std::path::PathBuf>,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -574,6 +578,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 E2Command::Invariance {
                     seed,
                     configurations,
+                    from_runs,
                     format,
                 },
         } => {
@@ -581,7 +586,16 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 .iter()
                 .map(|n| registry::form(n).expect("a paper form is registered"))
                 .collect();
-            let rows = invariance::run(&forms, seed, configurations);
+            let rows = match &from_runs {
+                None => invariance::run(&forms, seed, configurations),
+                Some(dir) => {
+                    let recorded = invariance::recorded_in(dir).or_else(usage)?;
+                    if recorded.is_empty() {
+                        return usage(format!("no configurations.json below {}", dir.display()));
+                    }
+                    invariance::from_runs(&forms, &recorded, configurations, seed).or_else(usage)?
+                }
+            };
             if format == Format::Json {
                 print_json(&rows);
             } else {
@@ -605,9 +619,15 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                         ]
                     })
                     .collect();
-                out!(
-                    "E2 invariance: {configurations} seeded configurations per form (seed {seed}); probes 20 mm / 0.1 rad, FD step 1e-5, rank cutoff 1e-8"
-                );
+                match &from_runs {
+                    None => out!(
+                        "E2 invariance: {configurations} seeded configurations per form (seed {seed}); probes 20 mm / 0.1 rad, FD step 1e-5, rank cutoff 1e-8"
+                    ),
+                    Some(dir) => out!(
+                        "E2 invariance: up to {configurations} configurations per form recorded in the executions below {}; probes 20 mm / 0.1 rad, FD step 1e-5, rank cutoff 1e-8; forms no execution used are left out",
+                        dir.display()
+                    ),
+                }
                 out!(
                     "{}",
                     render(

@@ -103,20 +103,39 @@ pub fn default_params(form: &dyn DynForm) -> Vec<f64> {
         .collect()
 }
 
+/// One configuration of a form: subject, reference and parameter values.
+pub type Configuration = (AnyPrimitive, AnyPrimitive, Vec<f64>);
+
 /// Evaluates one form at `configurations` seeded generic configurations.
 pub fn evaluate_form(form: &dyn DynForm, seed: u64, configurations: usize) -> InvarianceRow {
     let info = form.info();
     let mut rng = Sampler::new(seed);
+    let generic: Vec<Configuration> = (0..configurations)
+        .map(|_| {
+            let s = AnyPrimitive::from_coefficients(info.subject, &rng.primitive(info.subject))
+                .expect("valid sample");
+            let r = AnyPrimitive::from_coefficients(info.reference, &rng.primitive(info.reference))
+                .expect("valid sample");
+            (s, r, default_params(form))
+        })
+        .collect();
+    evaluate_at(form, &generic, &mut rng)
+}
+
+/// Evaluates one form at given configurations (e.g. recorded in executions); `rng` draws the
+/// metrics and twists of the differential checks.
+pub fn evaluate_at(
+    form: &dyn DynForm,
+    configurations: &[Configuration],
+    rng: &mut Sampler,
+) -> InvarianceRow {
+    let info = form.info();
     let (mut i_max, mut n_max, mut e_fd, mut e_h) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let (mut rank_lo, mut rank_hi) = (usize::MAX, 0);
     let mut observable_min = f64::INFINITY;
     let zero = Twist::zeros();
-    for _ in 0..configurations {
-        let s = AnyPrimitive::from_coefficients(info.subject, &rng.primitive(info.subject))
-            .expect("valid sample");
-        let r = AnyPrimitive::from_coefficients(info.reference, &rng.primitive(info.reference))
-            .expect("valid sample");
-        let p = default_params(form);
+    for (s, r, p) in configurations {
+        let (s, r, p) = (s.clone(), r.clone(), p.clone());
         let z = ground_branch(form, &s, &r, &p);
         let e = eval(form, &s, &r, z, &p, &zero, &zero);
         let m = info.dim;
@@ -208,7 +227,7 @@ pub fn evaluate_form(form: &dyn DynForm, seed: u64, configurations: usize) -> In
         && observable_min > OBSERVABLE;
     InvarianceRow {
         form: info.name.to_string(),
-        configurations,
+        configurations: configurations.len(),
         i_max,
         n_max,
         e_fd_max: e_fd,
@@ -227,4 +246,83 @@ pub fn run(forms: &[&'static dyn DynForm], seed: u64, configurations: usize) -> 
         .enumerate()
         .map(|(i, f)| evaluate_form(*f, seed.wrapping_add(i as u64), configurations))
         .collect()
+}
+
+/// A configuration recorded in an execution, as `configurations.json` in a run's folder holds it.
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
+pub struct Recorded {
+    /// Form name.
+    pub form: String,
+    /// Relation id.
+    pub relation: String,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Subject primitive's coefficients in the world.
+    pub subject: Vec<f64>,
+    /// Reference primitive's coefficients in the world.
+    pub reference: Vec<f64>,
+    /// Parameter values (SI).
+    pub params: Vec<f64>,
+}
+
+/// Every `configurations.json` below `dir`, in path order.
+pub fn recorded_in(dir: &std::path::Path) -> Result<Vec<Recorded>, String> {
+    let mut files = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let entries =
+            std::fs::read_dir(&d).map_err(|e| format!("cannot read {}: {e}", d.display()))?;
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.file_name().is_some_and(|n| n == "configurations.json") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    let mut all = Vec::new();
+    for f in files {
+        let text =
+            std::fs::read_to_string(&f).map_err(|e| format!("cannot read {}: {e}", f.display()))?;
+        let mut some: Vec<Recorded> =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", f.display()))?;
+        all.append(&mut some);
+    }
+    Ok(all)
+}
+
+/// Table III from executions: per form, up to `per_form` recorded configurations spread
+/// evenly over those available. Forms no execution used are left out.
+pub fn from_runs(
+    forms: &[&'static dyn DynForm],
+    recorded: &[Recorded],
+    per_form: usize,
+    seed: u64,
+) -> Result<Vec<InvarianceRow>, String> {
+    let mut rows = Vec::new();
+    for (i, form) in forms.iter().enumerate() {
+        let info = form.info();
+        let mine: Vec<&Recorded> = recorded.iter().filter(|r| r.form == info.name).collect();
+        if mine.is_empty() {
+            continue;
+        }
+        let take = per_form.min(mine.len()).max(1);
+        let mut configurations = Vec::with_capacity(take);
+        for k in 0..take {
+            let r = mine[k * mine.len() / take];
+            let s = AnyPrimitive::from_coefficients(info.subject, &r.subject)
+                .map_err(|e| format!("{} at {} s: subject: {e}", r.relation, r.time))?;
+            let rr = AnyPrimitive::from_coefficients(info.reference, &r.reference)
+                .map_err(|e| format!("{} at {} s: reference: {e}", r.relation, r.time))?;
+            configurations.push((s, rr, r.params.clone()));
+        }
+        rows.push(evaluate_at(
+            *form,
+            &configurations,
+            &mut Sampler::new(seed.wrapping_add(i as u64)),
+        ));
+    }
+    Ok(rows)
 }
