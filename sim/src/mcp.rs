@@ -121,7 +121,6 @@ impl Server {
 
     /// A topology within the size limit, validated against a named scene; the refusal to
     /// answer with otherwise.
-    #[allow(clippy::result_large_err)] // the refusal is the tool's answer, built once per call
     fn validated(
         &self,
         scene: &str,
