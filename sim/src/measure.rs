@@ -383,7 +383,7 @@ fn traversal_in_contact(
         criteria.push(at_most("a traversal along a line", f64::NAN, 0.0));
         return;
     };
-    let (Some(point), Some(_)) = (&traverse.subject, &traverse.reference) else {
+    let Some(point) = &traverse.subject else {
         return;
     };
     let distance = match &traverse.action {

@@ -58,7 +58,7 @@ pub struct Outcome {
 }
 
 /// A family's inputs, loaded and validated.
-struct Family {
+pub struct Family {
     name: String,
     catalog: runtime::catalog::Catalog,
     typed: runtime::validate::TypedTopology,
@@ -107,19 +107,36 @@ fn describe(typed: &runtime::validate::TypedTopology) -> (Vec<String>, Vec<Strin
     )
 }
 
+/// Every family of [`FAMILIES`], loaded and validated once, or why it cannot run.
+pub struct Families(Vec<Result<Family, (String, String)>>);
+
+impl Families {
+    /// Loads each family's catalog, example topology (validated) and scene model.
+    pub fn load(root: &Path) -> Families {
+        Families(
+            FAMILIES
+                .iter()
+                .map(|f| load(root, f).map_err(|e| (f.to_string(), e)))
+                .collect(),
+        )
+    }
+
+    /// How many runs a sweep of `seeds` seeds makes, for a progress bar.
+    pub fn runs(&self, seeds: u64) -> u64 {
+        self.0.iter().filter(|f| f.is_ok()).count() as u64 * seeds
+    }
+}
+
 /// Runs every family for `seeds` seeds on the rayon pool; `out` gets each run's report and
 /// plot (`out/FAMILY/seedN/`); `tick` is called after each run.
 pub fn sweep(
-    root: &Path,
+    families: &Families,
     seeds: u64,
     out: Option<&Path>,
     video: bool,
     tick: &(dyn Fn(&str) + Sync),
 ) -> Vec<Row> {
-    let families: Vec<Result<Family, (String, String)>> = FAMILIES
-        .iter()
-        .map(|f| load(root, f).map_err(|e| (f.to_string(), e)))
-        .collect();
+    let families = &families.0;
     let jobs: Vec<(usize, u64)> = families
         .iter()
         .enumerate()
@@ -205,9 +222,4 @@ pub fn sweep(
             }
         })
         .collect()
-}
-
-/// Runs scheduled, for a progress bar.
-pub fn scheduled(root: &Path, seeds: u64) -> u64 {
-    FAMILIES.iter().filter(|f| load(root, f).is_ok()).count() as u64 * seeds
 }

@@ -738,6 +738,7 @@ pub fn run(
         .collect();
     // Let what was released come to rest before measuring: the arm holds still under
     // gravity compensation for half a second.
+    let duration = t;
     if finished {
         for _ in 0..500 {
             for i in 0..DOF {
@@ -771,7 +772,7 @@ pub fn run(
         events,
         interventions,
         final_poses,
-        duration: t,
+        duration,
     };
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).map_err(|e| RunError::Io(dir.display().to_string(), e))?;

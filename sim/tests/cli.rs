@@ -205,15 +205,7 @@ fn repo(path: &str) -> String {
 
 #[test]
 fn validate_accepts_the_task_families_and_explains_refusals() {
-    for scene in [
-        "stacking",
-        "nut_insertion",
-        "surface_wiping",
-        "cutting",
-        "circular_orbit",
-        "door_articulation",
-        "transfer",
-    ] {
+    for scene in sim::reuse::FAMILIES {
         let o = taskmap(&[
             "validate",
             &repo(&format!("examples/{scene}.topology.json")),

@@ -306,18 +306,19 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 .num_threads(jobs.unwrap_or(0))
                 .build()
                 .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))?;
+            let families = crate::reuse::Families::load(&root);
             let bar = if format == Format::Json {
                 indicatif::ProgressBar::hidden()
             } else {
-                indicatif::ProgressBar::new(crate::reuse::scheduled(&root, seeds))
+                indicatif::ProgressBar::new(families.runs(seeds))
             };
             let started = std::time::Instant::now();
             let tick = |family: &str| {
                 bar.set_message(family.to_string());
                 bar.inc(1);
             };
-            let rows =
-                pool.install(|| crate::reuse::sweep(&root, seeds, out.as_deref(), video, &tick));
+            let rows = pool
+                .install(|| crate::reuse::sweep(&families, seeds, out.as_deref(), video, &tick));
             bar.finish_and_clear();
             let wall = started.elapsed().as_secs_f64();
             if format == Format::Json {
