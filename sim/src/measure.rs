@@ -303,6 +303,68 @@ fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mu
     ));
 }
 
+/// A bored part seated on a peg: depth above the seat, axis tilt and offset from the peg's
+/// axis, all from the final poses (after the arm let go and the part came to rest).
+fn seated(
+    s: &Scene,
+    part: (&str, &str, &str),
+    peg: (&str, &str, &str),
+    criteria: &mut Vec<Criterion>,
+) {
+    let (obj, bottom_point, bore) = part;
+    let (base, peg_axis, seat) = peg;
+    let line = |entity: &str, feature: &str| {
+        let local = s
+            .catalog
+            .entities
+            .get(entity)?
+            .feature_primitive(Some(feature))?;
+        match local.transformed(&s.body(entity)?) {
+            AnyPrimitive::Line(l) => Some(l),
+            _ => None,
+        }
+    };
+    let (Some(p), Some(n), Some(bore), Some(axis)) = (
+        s.point(obj, bottom_point),
+        s.normal(base, seat),
+        line(obj, bore),
+        line(base, peg_axis),
+    ) else {
+        criteria.push(at_most(&format!("{obj} observed"), f64::NAN, 0.0));
+        return;
+    };
+    let Some(seat_point) = s
+        .catalog
+        .entities
+        .get(base)
+        .and_then(|e| e.feature_primitive(Some(seat)))
+        .zip(s.body(base))
+        .and_then(|(local, pose)| match local.transformed(&pose) {
+            AnyPrimitive::Plane(plane) => Some(plane.point()),
+            _ => None,
+        })
+    else {
+        return;
+    };
+    criteria.push(at_most(
+        &format!("{obj} height above {base}.{seat} (|mm|)"),
+        (p - seat_point).dot(&n).abs() * 1e3,
+        1.5,
+    ));
+    let tilt = angle(bore.direction(), axis.direction());
+    criteria.push(at_most(
+        &format!("{obj} axis tilt from {base}.{peg_axis} (deg)"),
+        tilt.min(180.0 - tilt),
+        2.0,
+    ));
+    let w = p - axis.point();
+    criteria.push(at_most(
+        &format!("{obj} offset from {base}.{peg_axis} (mm)"),
+        (w - axis.direction() * w.dot(&axis.direction())).norm() * 1e3,
+        3.0,
+    ));
+}
+
 /// Articulations driven to named states: the joint's final value against the state's.
 fn articulated(s: &Scene, typed: &TypedTopology, criteria: &mut Vec<Criterion>) {
     for r in typed
@@ -519,6 +581,12 @@ pub fn evaluate(
                 0.0,
             ));
         }
+        "nut_insertion" => seated(
+            &s,
+            ("nut", "bottom_center", "bore_axis"),
+            ("peg_base", "peg_axis", "seat"),
+            &mut criteria,
+        ),
         "cutting" => traversal_in_contact(&s, typed, phases, "edge", &mut criteria),
         "surface_wiping" => traversal_in_contact(&s, typed, phases, "pad", &mut criteria),
         "door_articulation" => {

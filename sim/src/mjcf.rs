@@ -68,14 +68,14 @@ pub fn panda_bodies() -> String {
   <geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1" contype="2" conaffinity="1"/>
   <site name="tcp" pos="0 0 {tcp}" size="0.005"/>
   <body name="panda_left_finger" pos="0 0 0.0584">
-    <joint name="panda_finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="5"/>
+    <joint name="panda_finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="100"/>
     <inertial pos="0 0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
   </body>
   <body name="panda_right_finger" pos="0 0 0.0584">
-    <joint name="panda_finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="5"/>
+    <joint name="panda_finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="100"/>
     <inertial pos="0 -0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1"/>
   </body>
 </body>"#,
         MASS[7],
@@ -120,6 +120,13 @@ fn markers() -> String {
 
 /// A complete model: the Panda, a floor, optional extra world bodies, torque motors on the
 /// seven arm joints and one position actuator driving both fingers together.
+///
+/// The actuator drives the first finger; a stiff joint equality makes the second mirror it.
+/// With MuJoCo's default (soft) equality a 40 N grip left the second finger 17 mm behind
+/// the first, so a squeezed object was pushed off the grasp centre and a thin-walled nut was
+/// pinched through its wall. The fingers are damped (100 N·s/m, so they close at about
+/// 0.3 m/s) and their contacts stiff: a soft contact hit at the undamped 1.6 m/s let a pad
+/// sink about v·τ ≈ 9 mm into what it grasped before it was pushed back out.
 pub fn model(extra_bodies: &str) -> String {
     let l = limits();
     let motors: String = (0..7)
@@ -139,7 +146,7 @@ pub fn model(extra_bodies: &str) -> String {
     {markers}
     {camera}
   </worldbody>
-  <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2"/></equality>
+  <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2" solref="0.002 1" solimp="0.99 0.999 0.001"/></equality>
   <actuator>
     {motors}
     <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="1500" kv="20" forcelimited="true" forcerange="-40 40"/>
