@@ -9,6 +9,6 @@
   <geom type="box" size="0.05 0.012 0.015" mass="0.08" rgba="0.15 0.15 0.15 1" friction="2.0 0.1 0.001" condim="4" solref="0.004 1" solimp="0.95 0.99 0.001"/>
   <geom type="box" size="0.075 0.001 0.0125" pos="0.125 0 -0.0025" mass="0.04" rgba="0.8 0.8 0.85 1" friction="0.1 0.005 0.0001"/>
 </body>
-<body name="board" pos="0.5 0.1 0.02">
+<body name="board" pos="0.62 0.1 0.02">
   <geom type="box" size="0.16 0.1 0.01" pos="0 0 -0.01" rgba="0.8 0.65 0.4 1" friction="0.1 0.005 0.0001"/>
 </body>

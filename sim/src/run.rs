@@ -333,6 +333,15 @@ pub fn run(
     let mut held: Vec<(usize, f64)> = Vec::new();
     // (leaf, is subject, MuJoCo body, free-joint dof address) of operands the robot does not carry.
     let mut observed: Vec<(usize, bool, usize, Option<usize>)> = Vec::new();
+    // (leaf, is subject, object body, holding link body, feature in the object's frame) of
+    // operands carried by a held object.
+    let mut tracked: Vec<(
+        usize,
+        bool,
+        usize,
+        usize,
+        relations::primitive::AnyPrimitive,
+    )> = Vec::new();
     let mut pending: Option<(usize, f64, f64, f64)> = None; // (event, issued, target, last width change)
     let mut last_width = OPEN * 2.0;
     let mut failure = None;
@@ -470,6 +479,35 @@ pub fn run(
                     observed.push((li, is_subject, b, free));
                 }
             }
+            // Features of held objects are carried by the hand at the object's observed pose in
+            // the hand, refreshed every step, so a slip in the grasp is seen and corrected
+            // rather than assumed away at the moment of grasping.
+            tracked.clear();
+            for (li, &i) in leaf_index.iter().enumerate() {
+                let rel = &typed.relations[i];
+                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
+                    continue;
+                }
+                for (is_subject, binding) in [(true, &rel.subject), (false, &rel.reference)] {
+                    let Some(binding) = binding else { continue };
+                    let Some((link, _)) = holds.0.get(&binding.catalog) else {
+                        continue;
+                    };
+                    let model = mj.data.model();
+                    let entity = &catalog.entities[&binding.catalog];
+                    let (Some(object), Some(link), Some(local)) = (
+                        entity
+                            .body
+                            .as_deref()
+                            .and_then(|b| model.name_to_id(MjtObjBase::mjOBJ_BODY, b)),
+                        model.name_to_id(MjtObjBase::mjOBJ_BODY, link),
+                        entity.feature_primitive(binding.feature.as_deref()),
+                    ) else {
+                        continue;
+                    };
+                    tracked.push((li, is_subject, object, link, local));
+                }
+            }
             controller = Controller::new();
             if let Some((id, which)) = &opts.lock
                 && let Some(leaf) = leaves.iter().find(|l| &l.grounded.id == id)
@@ -551,6 +589,16 @@ pub fn run(
                 twist = runtime::robot::Spatial::new(w.x, w.y, w.z, v[d], v[d + 1], v[d + 2]);
             }
             controller.relations[li].set_moving(is_subject, pose, twist);
+        }
+        for (li, is_subject, object, link, local) in &tracked {
+            let at = |b: usize| crate::measure::pose(mj.data.xpos()[b], mj.data.xquat()[b]);
+            let in_hand = local.transformed(&(at(*link).inverse() * at(*object)));
+            let leaf = &mut controller.relations[*li].grounded;
+            if *is_subject {
+                leaf.subject.local = in_hand;
+            } else {
+                leaf.reference.local = in_hand;
+            }
         }
         // Control.
         let (q, qd) = (mj.q(), mj.qd());
