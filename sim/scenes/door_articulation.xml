@@ -1,5 +1,6 @@
 <!-- Bodies of the door scene: a cabinet whose door turns about a vertical hinge and opens
-     toward the robot; a vertical bar handle stands off the door's front. The cabinet frame's
+     toward the robot; a vertical bar handle stands 9 cm off the door's front, so the 20 cm
+     wide hand, which rolls about the bar as the door turns, stays clear of the panel. The cabinet frame's
      origin is on the hinge axis at handle height. The runner wraps them with the Panda. -->
 <body name="table" pos="0 0 0">
   <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>
@@ -13,9 +14,9 @@
   <body name="cabinet_door">
     <joint name="door_hinge" type="hinge" axis="0 0 1" range="0 1.8" damping="0.3" armature="0.01"/>
     <geom type="box" size="0.145 0.008 0.225" pos="0.145 0 -0.115" mass="0.8" rgba="0.7 0.6 0.45 1"/>
-    <geom type="box" size="0.006 0.025 0.006" pos="0.25 0.025 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="box" size="0.006 0.025 0.006" pos="0.25 0.025 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="capsule" fromto="0.25 0.05 -0.066 0.25 0.05 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.05 0.001" condim="4"/>
+    <geom type="box" size="0.006 0.045 0.006" pos="0.25 0.045 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="box" size="0.006 0.045 0.006" pos="0.25 0.045 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="capsule" fromto="0.25 0.09 -0.066 0.25 0.09 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.05 0.001" condim="4"/>
   </body>
 </body>
 <body name="camera_target" pos="0.4 -0.3 0.25"/>

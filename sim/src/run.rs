@@ -433,18 +433,12 @@ pub fn run(
                     phase: spec.name.clone(),
                     message: e.to_string(),
                 })?;
-                let maintains_grasp = rel.relation
-                    == relations::vocabulary::RelationType::MaintainRelativePose
-                    || (rel.relation
-                        == relations::vocabulary::RelationType::MaintainAffordanceContact
-                        && rel.subject.as_ref().is_some_and(|b| {
-                            matches!(b.kind, relations::Kind::Frame | relations::Kind::Line)
-                        }));
-                if maintains_grasp {
-                    // The grasp itself holds the object (or handle). Moving the hand moves what
-                    // it holds, so no motion of the robot can undo a slip: MRP, and MAC on a
-                    // grasp, only monitor it (their residuals gate the phases), and pull with no
-                    // weight, else they would bias every relation that moves the held object.
+                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
+                    // The grasp itself holds the object. Moving the hand moves what it holds, so
+                    // no motion of the robot can undo a slip: MRP only monitors it (its residual
+                    // gates the phases) and pulls with no weight, else it would bias every
+                    // relation that moves the held object. (A grasp on an articulated handle,
+                    // MAC, does pull: the handle moves on its own, so the hand can follow it.)
                     leaf.policy = runtime::leaf::Policy::Attractor(runtime::rmp::Attractor {
                         w_max: 0.0,
                         w_min: 0.0,
