@@ -63,6 +63,15 @@ pub enum LeafError {
     Form(String, String),
 }
 
+/// A leaf's evaluation, J_q, b, and its task-space force and metric.
+type PolicyTerms = (
+    DynEvaluation,
+    SMatrix<f64, 6, DOF>,
+    TaskVector,
+    TaskVector,
+    TaskMetric,
+);
+
 /// A relation RMP leaf.
 #[derive(Clone, Debug)]
 pub struct RelationLeaf {
@@ -170,6 +179,11 @@ impl RelationLeaf {
         })
     }
 
+    /// The reference primitive in the world at the robot's current state.
+    pub fn reference_world(&self, robot: &impl Robot) -> AnyPrimitive {
+        operand(&self.grounded.reference.local, &self.reference, robot).world
+    }
+
     /// Updates the pose and twist of an operand that moves on its own (`subject` or not).
     pub fn set_moving(&mut self, subject: bool, pose: Isometry3<f64>, twist: Spatial) {
         let c = Carrier::Moving(pose, twist);
@@ -224,13 +238,9 @@ impl RelationLeaf {
         Ok((e, jq, b, drift))
     }
 
-    /// Evaluates the leaf and adds its pullback to the root.
-    pub fn pull(
-        &mut self,
-        robot: &impl Robot,
-        qd: &Joints,
-        root: &mut Root,
-    ) -> Result<(), LeafError> {
+    /// The leaf's policy at the robot's current state: evaluation, J_q, b, and the task-space
+    /// force and metric (f, M).
+    fn policy_terms(&self, robot: &impl Robot, qd: &Joints) -> Result<PolicyTerms, LeafError> {
         let (e, jq, b, drift) = self.task_map_with_drift(robot, qd)?;
         let m = e.dim;
         let x = TaskVector::from_fn(|i, _| e.value[i]);
@@ -249,6 +259,26 @@ impl RelationLeaf {
                 (f, metric)
             }
         };
+        Ok((e, jq, b, f, metric))
+    }
+
+    /// The leaf's natural-form force pulled back to configuration space, J_qᵀ(f − M b), without
+    /// recording state: the ablation compares it with a lock's (cosine similarity).
+    pub fn natural_force(&self, robot: &impl Robot, qd: &Joints) -> Result<Joints, LeafError> {
+        let (_, jq, b, f, metric) = self.policy_terms(robot, qd)?;
+        Ok(jq.transpose() * (f - metric * b))
+    }
+
+    /// Evaluates the leaf and adds its pullback to the root.
+    pub fn pull(
+        &mut self,
+        robot: &impl Robot,
+        qd: &Joints,
+        root: &mut Root,
+    ) -> Result<(), LeafError> {
+        let (e, jq, b, f, metric) = self.policy_terms(robot, qd)?;
+        let m = e.dim;
+        let x = TaskVector::from_fn(|i, _| e.value[i]);
         root.pull(&jq, &b, &f, &metric);
         let g = &self.grounded;
         self.state = LeafState {

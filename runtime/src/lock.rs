@@ -4,9 +4,17 @@
 
 use nalgebra::{SMatrix, Vector3};
 
+use relations::primitive::AnyPrimitive;
+
 use crate::leaf::RelationLeaf;
 use crate::rmp::{Attractor, Root, TaskMetric, TaskVector};
 use crate::robot::{BodyId, DOF, Joints, Robot};
+
+/// Metric weight of a lock: ten times an equality relation's peak (the attractor's `w_max`)
+/// and five times a violated barrier's, so the locked coordinate is held fixed, as a full-pose
+/// controller would hold it, rather than traded off against the relations it obstructs. With
+/// the relations' own weight a violated clearance barrier simply overpowered the lock.
+pub const LOCK_WEIGHT: f64 = 100.0;
 
 /// Which coordinate to lock.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,6 +23,10 @@ pub enum LockCoordinate {
     PreservedAxis,
     /// World vertical.
     Vertical,
+    /// The direction of the line a concurrently active line traversal follows (the path
+    /// tangent), for relations such as blade-plane coincidence whose preserved translations
+    /// span a plane.
+    PathTangent,
 }
 
 /// A lock on d·p of a body point.
@@ -33,12 +45,15 @@ pub struct CoordinateLock {
 }
 
 impl CoordinateLock {
-    /// Locks a coordinate of `leaf`'s subject anchor at the robot's current state. `None` when
-    /// the subject is not carried by the robot or the form preserves no translation.
+    /// Locks a coordinate of `leaf`'s subject anchor at the robot's current state; `phase` is
+    /// every leaf of the active phase (where [`LockCoordinate::PathTangent`] finds its path).
+    /// `None` when the subject is not carried by the robot, the form preserves no translation,
+    /// or no line traversal is active.
     pub fn capture(
         leaf: &RelationLeaf,
         robot: &impl Robot,
         which: LockCoordinate,
+        phase: &[RelationLeaf],
     ) -> Option<CoordinateLock> {
         let g = &leaf.grounded;
         let body = robot.body(g.subject.body.as_deref()?)?;
@@ -47,6 +62,13 @@ impl CoordinateLock {
         let anchor = world.anchor()?;
         let direction = match which {
             LockCoordinate::Vertical => Vector3::z(),
+            LockCoordinate::PathTangent => phase.iter().find_map(|l| {
+                let traversal = l.grounded.registration.form.info().name == "line_traversal";
+                match l.reference_world(robot) {
+                    AnyPrimitive::Line(line) if traversal => Some(line.direction()),
+                    _ => None,
+                }
+            })?,
             LockCoordinate::PreservedAxis => {
                 let info = g.registration.form.info();
                 let reference = g.reference.local.clone();
@@ -72,7 +94,11 @@ impl CoordinateLock {
             point,
             direction,
             value: direction.dot(&anchor),
-            policy: Attractor::default(),
+            policy: Attractor {
+                w_max: LOCK_WEIGHT,
+                w_min: LOCK_WEIGHT,
+                ..Attractor::default()
+            },
         })
     }
 
@@ -85,8 +111,13 @@ impl CoordinateLock {
         self.direction.dot(&p) - self.value
     }
 
-    /// Adds the lock's pullback; returns its natural-form force in joint space (for the
-    /// paper's cosine-similarity diagnostic).
+    /// The lock's natural-form force in joint space, J_qᵀ(f − M b), for the paper's
+    /// cosine-similarity diagnostic.
+    pub fn natural_force(&self, robot: &impl Robot, qd: &Joints) -> Joints {
+        self.pull(robot, qd, &mut Root::default())
+    }
+
+    /// Adds the lock's pullback; returns its natural-form force in joint space.
     pub fn pull(&self, robot: &impl Robot, qd: &Joints, root: &mut Root) -> Joints {
         let p = robot
             .pose(self.body)

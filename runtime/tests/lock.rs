@@ -63,7 +63,13 @@ fn run(lock: bool, trace: Option<&mut Trace>) -> (f64, f64) {
         &robot,
     ));
     let locked = lock.then(|| {
-        CoordinateLock::capture(&c.relations[0], &robot, LockCoordinate::PreservedAxis).unwrap()
+        CoordinateLock::capture(
+            &c.relations[0],
+            &robot,
+            LockCoordinate::PreservedAxis,
+            &c.relations,
+        )
+        .unwrap()
     });
     let (mut q, mut qd) = (Joints::from(HOME), Joints::zeros());
     let mut worst_cos = 1.0f64;

@@ -13,6 +13,7 @@
 //! assert_eq!(rows[0].rank, (4, 4));
 //! ```
 
+pub mod ablation;
 pub mod bench;
 pub mod cli;
 pub mod e2;

@@ -411,16 +411,27 @@ fn articulated(s: &Scene, typed: &TypedTopology, criteria: &mut Vec<Criterion>) 
     }
 }
 
-/// A subject feature carried by its body at sample `i`.
+/// A bound feature placed by its body's pose at sample `i` (world-frame features as they are).
+pub fn feature_at(
+    catalog: &Catalog,
+    track: &Track,
+    binding: &runtime::validate::ResolvedBinding,
+    i: usize,
+) -> Option<AnyPrimitive> {
+    let entity = catalog.entities.get(&binding.catalog)?;
+    let local = entity.feature_primitive(binding.feature.as_deref())?;
+    match entity.body.as_deref() {
+        None => Some(local),
+        Some(body) => Some(local.transformed(track.bodies.get(body)?.get(i)?)),
+    }
+}
+
 fn carried_at(
     s: &Scene,
     binding: &runtime::validate::ResolvedBinding,
     i: usize,
 ) -> Option<AnyPrimitive> {
-    let entity = s.catalog.entities.get(&binding.catalog)?;
-    let local = entity.feature_primitive(binding.feature.as_deref())?;
-    let pose = s.track.bodies.get(entity.body.as_deref()?)?.get(i)?;
-    Some(local.transformed(pose))
+    feature_at(s.catalog, s.track, binding, i)
 }
 
 /// A tool point moved along a line while held on a surface (cutting, wiping): the length

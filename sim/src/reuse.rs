@@ -59,17 +59,26 @@ pub struct Outcome {
 
 /// A family's inputs, loaded and validated.
 pub struct Family {
-    name: String,
-    catalog: runtime::catalog::Catalog,
-    typed: runtime::validate::TypedTopology,
-    xml: String,
+    /// Scene name.
+    pub name: String,
+    /// Its catalog.
+    pub catalog: runtime::catalog::Catalog,
+    /// The topology, validated against the catalog.
+    pub typed: runtime::validate::TypedTopology,
+    /// Its MuJoCo bodies.
+    pub xml: String,
 }
 
 fn load(root: &Path, name: &str) -> Result<Family, String> {
+    load_topology(root, name, &format!("examples/{name}.topology.json"))
+}
+
+/// A scene with a topology file (relative to `root`), validated.
+pub fn load_topology(root: &Path, name: &str, topology: &str) -> Result<Family, String> {
     let catalog =
         runtime::catalog::Catalog::load(&crate::scenes_dir().join(format!("{name}.catalog.json")))
             .map_err(|e| e.to_string())?;
-    let path = root.join(format!("examples/{name}.topology.json"));
+    let path = root.join(topology);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let typed = runtime::validate::validate_str(&text, &catalog)?

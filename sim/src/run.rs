@@ -47,12 +47,17 @@ pub struct RunOptions {
     /// Lock a coordinate the named relation leaves free, at its value when the relation's
     /// phase activates (the paper's coordinate-lock ablation).
     pub lock: Option<(String, runtime::lock::LockCoordinate)>,
+    /// Apply the lock only in this phase (every phase with the relation when `None`).
+    pub lock_phase: Option<String>,
     /// Show a progress bar on a terminal.
     pub progress: bool,
     /// Render `run.mp4` into the output directory.
     pub video: bool,
     /// Stop with a failure after this much wall-clock time (a server's execution limit).
     pub wall_limit: Option<std::time::Duration>,
+    /// With a lock: the relation whose progress it obstructs. The cosine similarity of their
+    /// configuration-space natural-form forces is recorded at 100 Hz while both are active.
+    pub probe: Option<String>,
 }
 
 impl Default for RunOptions {
@@ -62,9 +67,11 @@ impl Default for RunOptions {
             phase_timeout: 20.0,
             stall_time: 4.0,
             lock: None,
+            lock_phase: None,
             progress: false,
             video: true,
             wall_limit: None,
+            probe: None,
         }
     }
 }
@@ -128,6 +135,8 @@ pub struct Report {
     pub timing: Timing,
     /// Task success from the simulator's state, for scenes with a definition.
     pub measures: Option<crate::measure::Measures>,
+    /// (time, cosine) of the lock's and the probed relation's natural-form forces.
+    pub probe: Vec<[f64; 2]>,
 }
 
 /// Wall-clock time of a run by part (s).
@@ -248,6 +257,17 @@ pub fn run(
     opts: &RunOptions,
     out: Option<&Path>,
 ) -> Result<Report, RunError> {
+    run_tracked(typed, catalog, scene_xml, opts, out).map(|(report, _)| report)
+}
+
+/// [`run`], also returning what the observer recorded (for measures beyond the family's).
+pub fn run_tracked(
+    typed: &TypedTopology,
+    catalog: &Catalog,
+    scene_xml: &str,
+    opts: &RunOptions,
+    out: Option<&Path>,
+) -> Result<(Report, crate::measure::Track), RunError> {
     let mut mj = MujocoPanda::from_xml_with(&crate::mjcf::model(scene_xml), |model| {
         place_articulated(model, catalog, opts.seed)
     })?;
@@ -342,6 +362,8 @@ pub fn run(
         usize,
         relations::primitive::AnyPrimitive,
     )> = Vec::new();
+    let mut probed: Option<usize> = None;
+    let mut probe: Vec<[f64; 2]> = Vec::new();
     let mut pending: Option<(usize, f64, f64, f64)> = None; // (event, issued, target, last width change)
     let mut last_width = OPEN * 2.0;
     let mut failure = None;
@@ -504,19 +526,21 @@ pub fn run(
             }
             controller = Controller::new();
             if let Some((id, which)) = &opts.lock
+                && opts.lock_phase.as_ref().is_none_or(|p| p == &spec.name)
                 && let Some(leaf) = leaves.iter().find(|l| &l.grounded.id == id)
             {
-                let lock =
-                    runtime::lock::CoordinateLock::capture(leaf, &mj, *which).ok_or_else(|| {
-                        RunError::Ground {
-                            phase: spec.name.clone(),
-                            message: format!(
-                                "relation `{id}` has no lockable coordinate on the robot"
-                            ),
-                        }
+                let lock = runtime::lock::CoordinateLock::capture(leaf, &mj, *which, &leaves)
+                    .ok_or_else(|| RunError::Ground {
+                        phase: spec.name.clone(),
+                        message: format!("relation `{id}` has no lockable coordinate on the robot"),
                     })?;
                 controller.locks.push(lock);
             }
+            probed = opts
+                .probe
+                .as_ref()
+                .and_then(|id| leaves.iter().position(|l| &l.grounded.id == id))
+                .filter(|_| !controller.locks.is_empty());
             bar.set_message(spec.name.clone());
             bar.set_position(k as u64);
             controller.relations = leaves;
@@ -606,6 +630,16 @@ pub fn run(
             }
         };
         interventions.add(&step.interventions);
+        if let (Some(li), Some(lock)) = (probed, controller.locks.first())
+            && step_count.is_multiple_of(10)
+            && let Ok(progress) = controller.relations[li].natural_force(&mj, &qd)
+        {
+            let locked = lock.natural_force(&mj, &qd);
+            let norms = locked.norm() * progress.norm();
+            if norms > 1e-12 {
+                probe.push([t, locked.dot(&progress) / norms]);
+            }
+        }
         mj.data.full_m(&mut mass).expect("buffer sized nv × nv");
         let bias = mj.data.qfrc_bias();
         // A held object's weight, carried by the hand at the object's centre of mass, is fed
@@ -800,6 +834,7 @@ pub fn run(
     let measures = crate::measure::evaluate(catalog, typed, &reports, &track);
     let mut report = Report {
         measures,
+        probe,
         plot_legend: BTreeMap::new(),
         video: video_report,
         timing: Timing {
@@ -843,5 +878,5 @@ pub fn run(
             .map_err(|e| RunError::Io("trace.csv".into(), e))?;
         write("trace.csv", &csv)?;
     }
-    Ok(report)
+    Ok((report, track))
 }

@@ -51,9 +51,13 @@ enum Command {
         #[arg(long, default_value = "out/run")]
         out: std::path::PathBuf,
         /// Lock a coordinate a relation leaves free: `RELATION` (its first preserved translation,
-        /// e.g. the mating axis) or `RELATION:vertical`.
+        /// e.g. the mating axis), `RELATION:vertical`, or `RELATION:tangent` (the path a line
+        /// traversal in the same phase follows).
         #[arg(long)]
         lock: Option<String>,
+        /// Apply `--lock` only in this phase (default: every phase where the relation is active).
+        #[arg(long, requires = "lock")]
+        lock_phase: Option<String>,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -76,6 +80,11 @@ enum Command {
     },
     /// Instruction → topology by a language model → validation (→ MuJoCo with --run).
     Plan(language::PlanArgs),
+    /// The paper's closed-loop ablations.
+    Ablate {
+        #[command(subcommand)]
+        command: ablation::AblateCommand,
+    },
     /// Prints the system prompt a model gets for a scene under condition R or G.
     Prompt {
         /// Scene name or catalog path.
@@ -241,6 +250,7 @@ macro_rules! out_raw {
     }};
 }
 
+mod ablation;
 mod language;
 
 /// A refusal of user input: one line on stderr, exit code 2.
@@ -288,6 +298,7 @@ pub fn scene_xml(catalog: &runtime::catalog::Catalog) -> Result<String, UsageErr
 fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
         Command::Plan(args) => language::plan_command(args),
+        Command::Ablate { command } => ablation::lock_command(command),
         Command::Table {
             command:
                 TableCommand::Reuse {
@@ -392,6 +403,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             seed,
             out,
             lock,
+            lock_phase,
             format,
         } => {
             let catalog = load_scene(&scene)?;
@@ -425,16 +437,28 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     let which = match which {
                         "axis" => runtime::lock::LockCoordinate::PreservedAxis,
                         "vertical" => runtime::lock::LockCoordinate::Vertical,
+                        "tangent" => runtime::lock::LockCoordinate::PathTangent,
                         other => {
-                            return usage(format!("--lock: `{other}` is not `axis` or `vertical`"));
+                            return usage(format!(
+                                "--lock: `{other}` is not `axis`, `vertical` or `tangent`"
+                            ));
                         }
                     };
                     Some((id.to_string(), which))
                 }
             };
+            if let Some(phase) = &lock_phase
+                && !typed.phases.iter().any(|(name, _)| name == phase)
+            {
+                return usage(format!(
+                    "--lock-phase: no phase `{phase}` in {}",
+                    topology.display()
+                ));
+            }
             let options = crate::run::RunOptions {
                 seed,
                 lock,
+                lock_phase,
                 progress: format != Format::Json,
                 ..Default::default()
             };

@@ -1,0 +1,172 @@
+//! `taskmap ablate lock` (Table IV's closed-loop columns) and `taskmap e3` (prompt-conditioned
+//! relation selection in nut insertion).
+
+use std::process::ExitCode;
+
+use clap::{Args, Subcommand};
+use serde_json::json;
+
+use super::{Format, UsageError, print_json, usage};
+use crate::ablation::{CompositionRow, Condition, LOCK_EFFECT, RELATION_BOUND};
+use crate::table::render;
+
+/// `taskmap ablate`.
+#[derive(Subcommand, Debug)]
+pub enum AblateCommand {
+    /// The coordinate-lock ablation: Align–insert, Align–traverse and Directional
+    /// alignment–progress under the relation and the lock condition with matched seeds. Exit 1
+    /// when the lock effect is not reproduced.
+    Lock(LockArgs),
+}
+
+/// `taskmap ablate lock`.
+#[derive(Args, Debug)]
+pub struct LockArgs {
+    /// Seeds per composition and condition.
+    #[arg(long, default_value_t = 5)]
+    seeds: u64,
+    /// Worker threads (default: one per core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Write each run's report under DIR/SCENE/CONDITION/seedN.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+pub(crate) fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, UsageError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))
+}
+
+pub(crate) fn bar(format: Format, runs: u64) -> indicatif::ProgressBar {
+    if format == Format::Json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(runs)
+    }
+}
+
+fn spread(s: &crate::ablation::Spread, digits: usize) -> String {
+    format!(
+        "{:.d$} [{:.d$}, {:.d$}]",
+        s.median,
+        s.min,
+        s.max,
+        d = digits
+    )
+}
+
+pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> {
+    let AblateCommand::Lock(LockArgs {
+        seeds,
+        jobs,
+        out,
+        format,
+    }) = args;
+    if seeds == 0 {
+        return usage("--seeds must be at least 1");
+    }
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let pool = pool(jobs)?;
+    let bar = bar(format, crate::ablation::runs(seeds));
+    let started = std::time::Instant::now();
+    let tick = |name: &str| {
+        bar.set_message(name.to_string());
+        bar.inc(1);
+    };
+    let rows: Vec<CompositionRow> =
+        pool.install(|| crate::ablation::ablate(&root, seeds, out.as_deref(), &tick));
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    let reproduced = rows.iter().all(CompositionRow::reproduces);
+    if format == Format::Json {
+        print_json(&json!({
+            "rows": rows,
+            "reproduced": reproduced,
+            "wall_seconds": wall,
+            "workers": pool.current_num_threads(),
+        }));
+    } else {
+        let mut table = Vec::new();
+        for r in &rows {
+            if let Some(why) = &r.skipped {
+                table.push(vec![r.name.clone(), "not run".into(), why.clone()]);
+                continue;
+            }
+            for c in &r.conditions {
+                let retained = c
+                    .retained
+                    .iter()
+                    .map(|(label, s)| format!("{label} {}", spread(s, 2)))
+                    .collect::<Vec<_>>()
+                    .join("; ");
+                table.push(vec![
+                    if c.condition == Condition::Relation {
+                        r.name.clone()
+                    } else {
+                        String::new()
+                    },
+                    format!("{:?}", c.condition).to_lowercase(),
+                    spread(&c.progress_error, 2),
+                    format!("{}/{}", c.completed, c.trials),
+                    retained,
+                    c.cosine
+                        .as_ref()
+                        .map_or_else(|| "—".into(), |s| spread(s, 3)),
+                ]);
+            }
+        }
+        println!(
+            "Table IV (closed loop): coordinate-lock ablation, {seeds} matched seeds per condition"
+        );
+        println!(
+            "{}",
+            render(
+                &[
+                    "composition",
+                    "condition",
+                    "terminal progress error (mm) median [min, max]",
+                    "phase completed",
+                    "retained relation error median [min, max]",
+                    "cos(lock, progress)",
+                ],
+                &table
+            )
+        );
+        for r in rows.iter().filter(|r| r.skipped.is_none()) {
+            println!(
+                "{}: lock − relation median = {:+.2} mm{}",
+                r.name,
+                r.increase,
+                if r.reproduces() {
+                    ""
+                } else {
+                    "  (effect NOT reproduced)"
+                }
+            );
+            for t in r.trials.iter().filter(|t| t.error.is_some()) {
+                println!(
+                    "  {:?} seed {}: {}",
+                    t.condition,
+                    t.seed,
+                    t.error.as_deref().unwrap_or_default()
+                );
+            }
+        }
+        println!(
+            "{} runs on {} workers in {wall:.1} s wall; the effect holds when every relation trial completes within {RELATION_BOUND} mm and each lock median is ≥ {LOCK_EFFECT} mm worse: {}",
+            crate::ablation::runs(seeds),
+            pool.current_num_threads(),
+            if reproduced { "yes" } else { "no" }
+        );
+    }
+    Ok(if reproduced {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
