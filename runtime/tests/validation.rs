@@ -43,6 +43,20 @@ fn task_family_topologies_validate() {
             v.diagnostics
         );
     }
+    // The experiments' variants: E3's N0 and the ablation's stacking transport.
+    for (scene, file) in [
+        ("nut_insertion", "nut_insertion_n0"),
+        ("stacking", "stacking_transport"),
+    ] {
+        let text =
+            std::fs::read_to_string(repo().join(format!("examples/{file}.topology.json"))).unwrap();
+        let v = runtime::validate::validate_str(&text, &catalog(scene)).unwrap();
+        assert!(
+            v.is_valid() && v.diagnostics.is_empty(),
+            "{file}: {:#?}",
+            v.diagnostics
+        );
+    }
 }
 
 #[test]

@@ -17,6 +17,7 @@ pub mod ablation;
 pub mod bench;
 pub mod cli;
 pub mod e2;
+pub mod e3;
 pub mod geometry;
 pub mod mcp;
 pub mod measure;

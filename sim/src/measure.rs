@@ -418,8 +418,25 @@ pub fn feature_at(
     binding: &runtime::validate::ResolvedBinding,
     i: usize,
 ) -> Option<AnyPrimitive> {
-    let entity = catalog.entities.get(&binding.catalog)?;
-    let local = entity.feature_primitive(binding.feature.as_deref())?;
+    entity_feature_at(
+        catalog,
+        track,
+        &binding.catalog,
+        binding.feature.as_deref(),
+        i,
+    )
+}
+
+/// A catalog entity's feature placed by its body's pose at sample `i`.
+pub fn entity_feature_at(
+    catalog: &Catalog,
+    track: &Track,
+    entity: &str,
+    feature: Option<&str>,
+    i: usize,
+) -> Option<AnyPrimitive> {
+    let entity = catalog.entities.get(entity)?;
+    let local = entity.feature_primitive(feature)?;
     match entity.body.as_deref() {
         None => Some(local),
         Some(body) => Some(local.transformed(track.bodies.get(body)?.get(i)?)),

@@ -330,10 +330,63 @@ fn table_reuse_prints_table_v_from_executions() {
         row("circular_orbit")["primitives"],
         serde_json::json!(["Circle", "Point"])
     );
-    // A family without a scene model is reported, not silently dropped; the exit code says
-    // the table is incomplete.
-    assert!(rows.iter().any(|r| r["skipped"].is_string()));
-    assert_eq!(o.status.code(), Some(1));
+    for family in ["nut_insertion", "cutting", "surface_wiping"] {
+        assert_eq!(row(family)["successes"], 1, "{family}: {}", row(family));
+    }
+    // Every family has a scene model; the exit code says whether every seed succeeded.
+    assert!(rows.iter().all(|r| r["skipped"].is_null()));
+    let all = rows.iter().all(|r| r["successes"] == r["seeds"]);
+    assert_eq!(o.status.code(), Some(if all { 0 } else { 1 }));
+}
+
+#[test]
+fn ablate_lock_reproduces_the_lock_effect_with_opposing_forces() {
+    let o = taskmap(&["ablate", "lock", "--seeds", "1", "--format", "json"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert_eq!(v["reproduced"], true);
+    let rows = v["rows"].as_array().unwrap();
+    let names: Vec<&str> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "Align–insert",
+            "Align–traverse",
+            "Directional alignment–progress"
+        ]
+    );
+    for r in rows {
+        let [relation, lock] = r["conditions"].as_array().unwrap().as_slice() else {
+            panic!("two conditions: {r}");
+        };
+        assert_eq!(relation["completed"], 1, "{r}");
+        assert_eq!(lock["completed"], 0, "{r}");
+        let error = |c: &serde_json::Value| c["progress_error"]["median"].as_f64().unwrap();
+        assert!(error(relation) <= 1.0, "{r}");
+        assert!(error(lock) - error(relation) >= 20.0, "{r}");
+        assert!(relation["cosine"].is_null(), "no lock, no cosine: {r}");
+        let cosine = lock["cosine"]["median"].as_f64().unwrap();
+        assert!(cosine < -0.99, "the lock opposes progress: {r}");
+    }
+}
+
+#[test]
+fn e3_compares_release_after_entry_with_release_after_seating() {
+    let o = taskmap(&["e3", "--format", "json"]);
+    assert!(o.status.success(), "{}{}", stdout(&o), stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
+    assert_eq!(v["only_in_n1"], serde_json::json!(["seat_align", "seat"]));
+    let [n0, n1] = v["executions"].as_array().unwrap().as_slice() else {
+        panic!("N0 and N1: {v}");
+    };
+    assert_eq!(n0["release"][0], "entry");
+    assert_eq!(n1["release"][0], "insert");
+    let released = |e: &serde_json::Value| e["release"][1].as_f64().unwrap();
+    assert!(released(n1) > released(n0), "N1 holds the nut longer: {v}");
+    // N1 releases a seated nut; N0 lets go of it above the peg.
+    assert!(n1["height_at_release"].as_f64().unwrap() <= 1.0, "{v}");
+    assert!(n0["height_at_release"].as_f64().unwrap() > 10.0, "{v}");
+    assert!(n1["final_height"].as_f64().unwrap().abs() <= 1.5, "{v}");
 }
 
 #[test]

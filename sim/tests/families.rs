@@ -46,3 +46,13 @@ fn circular_orbit_stays_on_the_circle_to_the_stated_angle() {
 fn surface_wiping_covers_the_stroke_with_the_pad_flat_on_the_table() {
     family("surface_wiping");
 }
+
+#[test]
+fn nut_insertion_seats_the_nut_on_the_keyed_peg() {
+    family("nut_insertion");
+}
+
+#[test]
+fn cutting_draws_the_edge_along_the_cut_line_in_contact() {
+    family("cutting");
+}

@@ -80,6 +80,9 @@ enum Command {
     },
     /// Instruction → topology by a language model → validation (→ MuJoCo with --run).
     Plan(language::PlanArgs),
+    /// The paper's E3: N0 and N1 nut-insertion topologies in one scene, compared by relation
+    /// sets, phase boundaries and release times.
+    E3(ablation::E3Args),
     /// The paper's closed-loop ablations.
     Ablate {
         #[command(subcommand)]
@@ -299,6 +302,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
     match cli.command {
         Command::Plan(args) => language::plan_command(args),
         Command::Ablate { command } => ablation::lock_command(command),
+        Command::E3(args) => ablation::e3_command(args),
         Command::Table {
             command:
                 TableCommand::Reuse {
