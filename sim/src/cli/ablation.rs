@@ -35,6 +35,7 @@ pub struct LockArgs {
     format: Format,
 }
 
+/// A rayon pool of `jobs` workers (one per core by default) for a sweep of runs.
 pub(crate) fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, UsageError> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
@@ -42,6 +43,7 @@ pub(crate) fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, UsageError>
         .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))
 }
 
+/// A progress bar over `runs` runs, hidden when the output is JSON.
 pub(crate) fn bar(format: Format, runs: u64) -> indicatif::ProgressBar {
     if format == Format::Json {
         indicatif::ProgressBar::hidden()

@@ -317,16 +317,9 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 return usage("--seeds must be at least 1");
             }
             let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(jobs.unwrap_or(0))
-                .build()
-                .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))?;
+            let pool = ablation::pool(jobs)?;
             let families = crate::reuse::Families::load(&root);
-            let bar = if format == Format::Json {
-                indicatif::ProgressBar::hidden()
-            } else {
-                indicatif::ProgressBar::new(families.runs(seeds))
-            };
+            let bar = ablation::bar(format, families.runs(seeds));
             let started = std::time::Instant::now();
             let tick = |family: &str| {
                 bar.set_message(family.to_string());
