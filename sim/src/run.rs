@@ -599,13 +599,18 @@ pub fn run_tracked(
                 Translation3::new(p[0], p[1], p[2]),
                 UnitQuaternion::from_quaternion(Quaternion::new(r[0], r[1], r[2], r[3])),
             );
-            let mut twist = runtime::robot::Spatial::zeros();
-            if let Some(d) = free {
+            let twist = if let Some(d) = free {
                 let v = mj.data.qvel();
                 // A free joint's qvel: linear velocity of the body origin (world), angular velocity (body frame).
                 let w = pose.rotation * Vector3::new(v[d + 3], v[d + 4], v[d + 5]);
-                twist = runtime::robot::Spatial::new(w.x, w.y, w.z, v[d], v[d + 1], v[d + 2]);
-            }
+                runtime::robot::Spatial::new(w.x, w.y, w.z, v[d], v[d + 1], v[d + 2])
+            } else {
+                // Articulated parts (a door on its hinge): the body frame's velocity from the
+                // last forward pass, [ω; v] in world axes at the body origin. Treating a door as
+                // still made a grasp relation on its handle brake every motion that opened it.
+                let v = mj.data.object_velocity(MjtObjBase::mjOBJ_XBODY, b, false);
+                runtime::robot::Spatial::new(v[0], v[1], v[2], v[3], v[4], v[5])
+            };
             controller.relations[li].set_moving(is_subject, pose, twist);
         }
         for (li, is_subject, object, link, local) in &tracked {
