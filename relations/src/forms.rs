@@ -47,7 +47,11 @@ pub struct FrameCoincidence;
 #[relation_form("forms/relative_pose.rel")]
 pub struct RelativePose;
 
-/// An articulation driven to a named state along its swing circle (rank 3).
+/// A grasp on a bar handle held, with a grasp-tolerance completion predicate (rank 4).
+#[relation_form("forms/handle_grasp.rel")]
+pub struct HandleGrasp;
+
+/// An articulation driven to a named state along its swing circle (rank 1: arc progress).
 #[relation_form("forms/articulation_state.rel")]
 pub struct ArticulationState;
 

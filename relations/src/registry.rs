@@ -13,7 +13,7 @@ macro_rules! registered {
         )*
 
         /// Every registered form, in the order of `forms list`.
-        pub fn forms() -> [&'static dyn DynForm; 13] {
+        pub fn forms() -> [&'static dyn DynForm; 14] {
             [$(&$stat),*]
         }
 
@@ -37,7 +37,8 @@ registered! {
     FRAME_COINCIDENCE: FrameCoincidence, 6;
     LINE_TRAVERSAL: LineTraversal, 4;
     RELATIVE_POSE: RelativePose, 6;
-    ARTICULATION_STATE: ArticulationState, 3;
+    ARTICULATION_STATE: ArticulationState, 1;
+    HANDLE_GRASP: HandleGrasp, 6;
 }
 
 /// The form with a given name.
@@ -121,7 +122,7 @@ pub static REGISTRY: [Registration; 24] = [
     row(MaintainAffordanceContact, Point, Plane, None, &POINT_PLANE_GAP, Equality),
     row(MaintainAffordanceContact, Point, Circle, None, &CIRCLE_INCIDENCE, Equality),
     row(MaintainAffordanceContact, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
-    row(MaintainAffordanceContact, Line, Line, None, &LINE_COINCIDENCE, Equality),
+    row(MaintainAffordanceContact, Line, Line, None, &HANDLE_GRASP, Equality),
     row(ClearSupport, Point, Plane, None, &POINT_PLANE_GAP, Inequality),
     row(MaintainRelativePose, Frame, Frame, None, &RELATIVE_POSE, Equality),
     row(TraverseAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),

@@ -212,10 +212,21 @@ pub fn ground(
         }
         (subject, reference)
     } else {
-        (
-            carried(sb, catalog, obs, holds)?,
-            carried(rb, catalog, obs, holds)?,
-        )
+        let mut subject = carried(sb, catalog, obs, holds)?;
+        let reference = carried(rb, catalog, obs, holds)?;
+        if registration.form.info().name == "handle_grasp"
+            && let Some(body) = &subject.body
+        {
+            // A grasp on a bar is maintained as it was made: the grip axis is re-anchored on the
+            // bar's axis as the fingers hold it now. Parallel pads leave the bar a millimetre or
+            // so off the catalog's grip axis, and pulling the hand onto it only dragged against
+            // the motion that turns the handle.
+            let pose = obs
+                .pose(body)
+                .ok_or_else(|| GroundError::Unobserved(body.clone()))?;
+            subject.local = reference.world(obs)?.transformed(&pose.inverse());
+        }
+        (subject, reference)
     };
     let (s, r) = (subject.world(obs)?, reference.world(obs)?);
     let branch = if matches!(

@@ -152,3 +152,57 @@ fn actuation_targets_the_named_state() {
     // The catalog's `open` state of the door: 75°.
     assert!((params[0] - 75f64.to_radians()).abs() < 1e-15, "{params:?}");
 }
+
+#[test]
+fn a_handle_grasp_is_held_as_it_was_made() {
+    let (catalog, t) = load("door_articulation");
+    let keep = relation(&t, "keep_grasp");
+    let TypedAction::Continuous { registration, .. } = &keep.action else {
+        panic!("continuous")
+    };
+    assert_eq!(registration.form.info().name, "handle_grasp");
+    // The hand holds the bar 1.5 mm off its catalog grip axis and tilted by 1°.
+    let cabinet = pose(0.38, -0.5, 0.35, UnitQuaternion::identity());
+    let door = cabinet;
+    let bar = Isometry3::from_parts(
+        Translation3::new(0.38 + 0.25, -0.5 + 0.09, 0.35),
+        UnitQuaternion::identity(),
+    );
+    // The grip axis runs along the hand's x at 0.0834 along its z; put it on the bar, then
+    // displace the hand.
+    let grip_on_bar = bar
+        * UnitQuaternion::from_euler_angles(0.0, -std::f64::consts::FRAC_PI_2, 0.0)
+        * Translation3::new(0.0, 0.0, -0.0834);
+    let hand = grip_on_bar
+        * Translation3::new(0.0, 0.0, 0.0015)
+        * UnitQuaternion::from_euler_angles(0.0, 1f64.to_radians(), 0.0);
+    let obs: HashMap<String, Isometry3<f64>> = [
+        ("cabinet".to_string(), cabinet),
+        ("cabinet_door".to_string(), door),
+        ("panda_hand".to_string(), hand),
+    ]
+    .into_iter()
+    .collect();
+    let g = ground(keep, &catalog, &obs, &mut Holds::default()).unwrap();
+    // Re-anchored on the bar as gripped: no residual at activation...
+    let x = g.evaluate(&obs).unwrap();
+    assert!(x.value().iter().all(|v| v.abs() < 1e-12), "{:?}", x.value());
+    // ...and a later turn of the hand on the bar is seen: 2° is within the grasp tolerance
+    // (3°), 5° is a grasp that no longer holds.
+    let turned = |deg: f64| {
+        let mut o = obs.clone();
+        o.insert(
+            "panda_hand".into(),
+            hand * UnitQuaternion::from_euler_angles(0.0, deg.to_radians(), 0.0),
+        );
+        o
+    };
+    let tilt = g.evaluate(&turned(2.0)).unwrap();
+    assert!(
+        tilt.value()[..3].iter().any(|v| v.abs() > 1e-2),
+        "{:?}",
+        tilt.value()
+    );
+    assert!(g.complete(&turned(2.0)).unwrap());
+    assert!(!g.complete(&turned(5.0)).unwrap());
+}

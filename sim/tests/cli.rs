@@ -21,7 +21,7 @@ const LINE_Z: &str = r#"{"line":{"point":[0,0,0],"direction":[0,0,1]}}"#;
 const LINE_OFF: &str = r#"{"line":{"point":[0.01,0,0.3],"direction":[0,0,-2]}}"#;
 
 #[test]
-fn forms_list_shows_thirteen_forms_with_their_ranks() {
+fn forms_list_shows_fourteen_forms_with_their_ranks() {
     let o = taskmap(&["forms", "list", "--format", "json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let list: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
@@ -31,7 +31,7 @@ fn forms_list_shows_thirteen_forms_with_their_ranks() {
         .iter()
         .map(|f| f["rank"].as_u64().unwrap())
         .collect();
-    assert_eq!(ranks, vec![2, 4, 2, 3, 2, 1, 2, 3, 3, 6, 3, 6, 3]);
+    assert_eq!(ranks, vec![2, 4, 2, 3, 2, 1, 2, 3, 3, 6, 3, 6, 1, 4]);
     let table = stdout(&taskmap(&["forms", "list"]));
     assert!(
         table.contains("line_coincidence") && table.contains("translate(axis(S)), rotate(axis(S))"),

@@ -56,3 +56,8 @@ fn nut_insertion_seats_the_nut_on_the_keyed_peg() {
 fn cutting_draws_the_edge_along_the_cut_line_in_contact() {
     family("cutting");
 }
+
+#[test]
+fn door_articulation_opens_the_door_to_its_named_state() {
+    family("door_articulation");
+}

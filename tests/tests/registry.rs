@@ -1,4 +1,4 @@
-//! The registry: thirteen forms with their ranks, C_type lookups, and diagnostics for
+//! The registry: fourteen forms with their ranks, C_type lookups, and diagnostics for
 //! signatures that are not registered.
 
 use relations::registry::{LookupError, forms, lookup};
@@ -6,7 +6,7 @@ use relations::vocabulary::RelationType;
 use relations::{Kind, Sense};
 
 #[test]
-fn thirteen_forms_with_their_registered_ranks() {
+fn fourteen_forms_with_their_registered_ranks() {
     let ranks: Vec<(&str, usize)> = forms()
         .iter()
         .map(|f| (f.info().name, f.info().rank))
@@ -26,7 +26,8 @@ fn thirteen_forms_with_their_registered_ranks() {
             ("frame_coincidence", 6),
             ("line_traversal", 3),
             ("relative_pose", 6),
-            ("articulation_state", 3),
+            ("articulation_state", 1),
+            ("handle_grasp", 4),
         ]
     );
 }
