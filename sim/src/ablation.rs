@@ -13,7 +13,7 @@ use runtime::lock::LockCoordinate;
 use runtime::validate::{ResolvedBinding, TypedAction, TypedRelation};
 use serde::Serialize;
 
-use crate::measure::{Track, feature_at};
+use crate::measure::{Track, feature_at, undirected_angle};
 use crate::reuse::{Family, load_topology};
 use crate::run::{Report, RunOptions, run_tracked};
 
@@ -236,10 +236,6 @@ fn bindings(r: &TypedRelation) -> Result<(&ResolvedBinding, &ResolvedBinding), S
         .ok_or_else(|| format!("relation `{}` has no subject and reference", r.id))
 }
 
-fn last_sample(track: &Track, t: f64) -> Option<usize> {
-    track.time.iter().rposition(|&s| s <= t + 1e-9)
-}
-
 /// The progress relation's terminal error (mm): its residual when the phase ended, as the
 /// paper reports it ("the residuals recorded before the completion check"). Held objects'
 /// features are placed by the object's observed pose every step, so the residual is the
@@ -273,10 +269,6 @@ fn retained_error(
     let Ok((s, rb)) = bindings(r) else {
         return f64::NAN;
     };
-    let angle = |a: nalgebra::Vector3<f64>, b: nalgebra::Vector3<f64>| {
-        let deg = a.dot(&b).clamp(-1.0, 1.0).acos().to_degrees();
-        deg.min(180.0 - deg)
-    };
     let (mut worst, mut touching, mut samples) = (0f64, 0usize, 0usize);
     for i in window {
         let (Some(subject), Some(reference)) = (
@@ -293,7 +285,7 @@ fn retained_error(
                 worst = worst.max(off.norm() * 1e3);
             }
             (Retained::PlaneAngle, AnyPrimitive::Plane(a), AnyPrimitive::Plane(b)) => {
-                worst = worst.max(angle(a.normal(), b.normal()));
+                worst = worst.max(undirected_angle(a.normal(), b.normal()));
             }
             (Retained::Contact, AnyPrimitive::Point(p), AnyPrimitive::Plane(b)) => {
                 if (p.position() - b.point()).dot(&b.normal()).abs() <= 0.002 {
@@ -307,7 +299,7 @@ fn retained_error(
                     _ => None,
                 };
                 if let (Some(a), Some(b)) = (dir(&a), dir(&b)) {
-                    worst = worst.max(angle(a, b));
+                    worst = worst.max(undirected_angle(a, b));
                 }
             }
             _ => return f64::NAN,
@@ -334,8 +326,7 @@ fn measure(
         .find(|p| p.name == c.phase)
         .ok_or_else(|| format!("phase `{}` never began", c.phase))?;
     let end = phase.end.unwrap_or(report.duration);
-    let (Some(first), Some(last)) = (last_sample(track, phase.start), last_sample(track, end))
-    else {
+    let (Some(first), Some(last)) = (track.sample_at(phase.start), track.sample_at(end)) else {
         return Err("no samples in the phase".into());
     };
     let progress = relation(family, c.progress)?;

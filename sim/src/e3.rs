@@ -8,7 +8,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::measure::{Track, entity_feature_at};
+use crate::measure::{Track, seating};
 use crate::reuse::load_topology;
 use crate::run::{RunOptions, run_tracked};
 
@@ -94,34 +94,16 @@ pub struct Comparison {
     pub only_in_n0: Vec<String>,
 }
 
+/// The nut's (height above the seat, tilt from the peg axis) at sample `i`.
 fn height(catalog: &runtime::catalog::Catalog, track: &Track, i: usize) -> (f64, f64) {
-    use relations::primitive::AnyPrimitive;
-    let at =
-        |entity: &str, feature: &str| entity_feature_at(catalog, track, entity, Some(feature), i);
-    let (
-        Some(AnyPrimitive::Point(p)),
-        Some(AnyPrimitive::Plane(seat)),
-        Some(AnyPrimitive::Line(bore)),
-        Some(AnyPrimitive::Line(peg)),
-    ) = (
-        at("nut", "bottom_center"),
-        at("peg_base", "seat"),
-        at("nut", "bore_axis"),
-        at("peg_base", "peg_axis"),
+    seating(
+        catalog,
+        track,
+        ("nut", "bottom_center", "bore_axis"),
+        ("peg_base", "peg_axis", "seat"),
+        i,
     )
-    else {
-        return (f64::NAN, f64::NAN);
-    };
-    let tilt = bore
-        .direction()
-        .dot(&peg.direction())
-        .clamp(-1.0, 1.0)
-        .acos()
-        .to_degrees();
-    (
-        (p.position() - seat.point()).dot(&seat.normal()) * 1e3,
-        tilt.min(180.0 - tilt),
-    )
+    .map_or((f64::NAN, f64::NAN), |s| (s.height, s.tilt))
 }
 
 fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Execution, String> {
@@ -186,10 +168,9 @@ fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Ex
                 .unwrap_or_default();
             (before, e.issued, e.acknowledged)
         });
-    let sample = |t: f64| track.time.iter().rposition(|&s| s <= t + 1e-9);
     let at_release = release
         .as_ref()
-        .and_then(|(_, t, _)| sample(*t))
+        .and_then(|(_, t, _)| track.sample_at(*t))
         .map_or(f64::NAN, |i| height(&family.catalog, &track, i).0);
     let (final_height, final_tilt) = track
         .time

@@ -36,6 +36,11 @@ pub struct Track {
 }
 
 impl Track {
+    /// The last sample at or before time `t`.
+    pub fn sample_at(&self, t: f64) -> Option<usize> {
+        self.time.iter().rposition(|&s| s <= t + 1e-9)
+    }
+
     /// The last pose of a body.
     pub fn last(&self, body: &str) -> Option<Isometry3<f64>> {
         self.bodies.get(body).and_then(|p| p.last().copied())
@@ -160,6 +165,12 @@ impl Scene<'_> {
 /// Angle between two unit vectors (degrees).
 fn angle(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
     a.dot(&b).clamp(-1.0, 1.0).acos().to_degrees()
+}
+
+/// Angle between two axes regardless of their sense (degrees, 0–90).
+pub fn undirected_angle(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
+    let deg = angle(a, b);
+    deg.min(180.0 - deg)
 }
 
 /// One object resting on a support point: lateral and height error, tilt of its bottom.
@@ -303,6 +314,50 @@ fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mu
     ));
 }
 
+/// Where a bored part sits on a peg at one sample.
+#[derive(Clone, Copy, Debug)]
+pub struct Seating {
+    /// Signed height of the part's bottom point above the seat (mm).
+    pub height: f64,
+    /// Tilt of the bore axis from the peg axis (deg).
+    pub tilt: f64,
+    /// Distance of the part's bottom point from the peg axis (mm).
+    pub offset: f64,
+}
+
+/// The seating of `part` (entity, bottom point, bore axis) on `peg` (entity, peg axis, seat
+/// plane) at sample `i`; `None` when a feature is missing or of another kind.
+pub fn seating(
+    catalog: &Catalog,
+    track: &Track,
+    part: (&str, &str, &str),
+    peg: (&str, &str, &str),
+    i: usize,
+) -> Option<Seating> {
+    let at =
+        |entity: &str, feature: &str| entity_feature_at(catalog, track, entity, Some(feature), i);
+    let (
+        Some(AnyPrimitive::Point(p)),
+        Some(AnyPrimitive::Line(bore)),
+        Some(AnyPrimitive::Line(axis)),
+        Some(AnyPrimitive::Plane(seat)),
+    ) = (
+        at(part.0, part.1),
+        at(part.0, part.2),
+        at(peg.0, peg.1),
+        at(peg.0, peg.2),
+    )
+    else {
+        return None;
+    };
+    let w = p.position() - axis.point();
+    Some(Seating {
+        height: (p.position() - seat.point()).dot(&seat.normal()) * 1e3,
+        tilt: undirected_angle(bore.direction(), axis.direction()),
+        offset: (w - axis.direction() * w.dot(&axis.direction())).norm() * 1e3,
+    })
+}
+
 /// A bored part seated on a peg: depth above the seat, axis tilt and offset from the peg's
 /// axis, all from the final poses (after the arm let go and the part came to rest).
 fn seated(
@@ -311,56 +366,31 @@ fn seated(
     peg: (&str, &str, &str),
     criteria: &mut Vec<Criterion>,
 ) {
-    let (obj, bottom_point, bore) = part;
+    let (obj, _, _) = part;
     let (base, peg_axis, seat) = peg;
-    let line = |entity: &str, feature: &str| {
-        let local = s
-            .catalog
-            .entities
-            .get(entity)?
-            .feature_primitive(Some(feature))?;
-        match local.transformed(&s.body(entity)?) {
-            AnyPrimitive::Line(l) => Some(l),
-            _ => None,
-        }
-    };
-    let (Some(p), Some(n), Some(bore), Some(axis)) = (
-        s.point(obj, bottom_point),
-        s.normal(base, seat),
-        line(obj, bore),
-        line(base, peg_axis),
-    ) else {
-        criteria.push(at_most(&format!("{obj} observed"), f64::NAN, 0.0));
-        return;
-    };
-    let Some(seat_point) = s
-        .catalog
-        .entities
-        .get(base)
-        .and_then(|e| e.feature_primitive(Some(seat)))
-        .zip(s.body(base))
-        .and_then(|(local, pose)| match local.transformed(&pose) {
-            AnyPrimitive::Plane(plane) => Some(plane.point()),
-            _ => None,
-        })
+    let Some(seating) = s
+        .track
+        .time
+        .len()
+        .checked_sub(1)
+        .and_then(|last| seating(s.catalog, s.track, part, peg, last))
     else {
+        criteria.push(at_most(&format!("{obj} observed"), f64::NAN, 0.0));
         return;
     };
     criteria.push(at_most(
         &format!("{obj} height above {base}.{seat} (|mm|)"),
-        (p - seat_point).dot(&n).abs() * 1e3,
+        seating.height.abs(),
         1.5,
     ));
-    let tilt = angle(bore.direction(), axis.direction());
     criteria.push(at_most(
         &format!("{obj} axis tilt from {base}.{peg_axis} (deg)"),
-        tilt.min(180.0 - tilt),
+        seating.tilt,
         2.0,
     ));
-    let w = p - axis.point();
     criteria.push(at_most(
         &format!("{obj} offset from {base}.{peg_axis} (mm)"),
-        (w - axis.direction() * w.dot(&axis.direction())).norm() * 1e3,
+        seating.offset,
         3.0,
     ));
 }
@@ -530,9 +560,7 @@ fn traversal_in_contact(
             continue;
         };
         let p = p.position();
-        tilt = tilt.max(
-            angle(own.normal(), target.normal()).min(180.0 - angle(own.normal(), target.normal())),
-        );
+        tilt = tilt.max(undirected_angle(own.normal(), target.normal()));
         let h = (p - surface.point()).dot(&surface.normal());
         height = height.max(h.abs());
         if h.abs() <= 0.002 {
