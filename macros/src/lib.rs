@@ -1,12 +1,16 @@
-//! `#[relation_form("forms/NAME.rel")]`: expands a relation form into an
-//! `impl relations::RelationForm<M>` on the annotated unit struct.
+//! The relation compiler's proc-macros, a thin shim over `relations-dsl`:
 //!
-//! The shim has no logic of its own: it resolves the path from `CARGO_MANIFEST_DIR` (or,
-//! when no such file exists there, from the directory of the invoking source file, as
-//! `include_str!` does — which is what trybuild's generated projects need), hands
-//! the text to [`relations_dsl::expand`], and turns diagnostics into one `compile_error!`
-//! with a rendered `file:line:col` snippet, attached to the path literal. On error the struct
-//! is still emitted, so one mistake in a `.rel` file gives one error.
+//! - `relation_forms!("forms")` expands every `.rel` file of a folder: a unit struct per file
+//!   (named from the file) with its `impl relations::RelationForm<M>`, its dynamic handle,
+//!   `forms()`, `visit_forms` and the registry `REGISTRY` from the files' `register` items.
+//!   This is how `relations` gets its forms; adding a file is all it takes to add a form.
+//! - `#[relation_form("forms/NAME.rel")]` expands one file onto the annotated unit struct.
+//!
+//! Paths resolve from `CARGO_MANIFEST_DIR` (or, when nothing exists there, from the directory
+//! of the invoking source file, as `include_str!` does — which is what trybuild's generated
+//! projects need). Diagnostics become one `compile_error!` with rendered `file:line:col`
+//! snippets, attached to the path literal. Each file is read through `include_str!`, so Cargo
+//! rebuilds when one changes; `relations`' build script watches the folder for added files.
 //!
 //! ```
 //! use relations::{RelationForm, relation_form};
@@ -23,6 +27,46 @@ use proc_macro::TokenStream;
 use quote::quote;
 use syn::{ItemStruct, LitStr, parse_macro_input};
 
+/// Expands every `.rel` file of the folder named by the literal (see the crate doc).
+#[proc_macro]
+pub fn relation_forms(input: TokenStream) -> TokenStream {
+    let path = parse_macro_input!(input as LitStr);
+    expand_folder(&path).into()
+}
+
+fn expand_folder(path: &LitStr) -> proc_macro2::TokenStream {
+    let relative = path.value();
+    let dir = resolve(&relative);
+    let library = match relations_dsl::Library::load(&dir) {
+        Ok(l) => l,
+        Err(message) => return syn::Error::new(path.span(), message).into_compile_error(),
+    };
+    let includes = library.entries.iter().map(|e| e.path.display().to_string());
+    let watch = quote!(#(const _: &str = include_str!(#includes);)*);
+    if !library.is_ok() {
+        let rendered = library.render_errors(relative.trim_end_matches('/'));
+        // rustc prints its own `error:` before the message.
+        let rendered = rendered.strip_prefix("error: ").unwrap_or(&rendered);
+        let err = syn::Error::new(path.span(), rendered).into_compile_error();
+        return quote!(#watch #err);
+    }
+    relations_dsl::emit::emit_library(&library, &|e| e.path.display().to_string())
+}
+
+/// The file or folder a literal names: below the invoking crate's manifest, else beside the
+/// invoking source file.
+fn resolve(relative: &str) -> std::path::PathBuf {
+    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
+    let from_manifest = std::path::Path::new(&root).join(relative);
+    let from_caller = proc_macro::Span::call_site()
+        .local_file()
+        .and_then(|f| f.parent().map(|d| d.join(relative)));
+    match from_caller {
+        Some(candidate) if !from_manifest.exists() && candidate.exists() => candidate,
+        _ => from_manifest,
+    }
+}
+
 /// Expands the `.rel` file named by the attribute into a `RelationForm` impl.
 #[proc_macro_attribute]
 pub fn relation_form(attr: TokenStream, item: TokenStream) -> TokenStream {
@@ -37,15 +81,7 @@ fn expand(path: &LitStr, item: &ItemStruct) -> proc_macro2::TokenStream {
         #item
     };
     let relative = path.value();
-    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_default();
-    let from_manifest = std::path::Path::new(&root).join(&relative);
-    let from_caller = proc_macro::Span::call_site()
-        .local_file()
-        .and_then(|f| f.parent().map(|d| d.join(&relative)));
-    let full = match from_caller {
-        Some(candidate) if !from_manifest.exists() && candidate.exists() => candidate,
-        _ => from_manifest,
-    };
+    let full = resolve(&relative);
     let source = match std::fs::read_to_string(&full) {
         Ok(s) => s,
         Err(e) => {

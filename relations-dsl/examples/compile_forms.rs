@@ -3,7 +3,8 @@ fn main() {
     for path in std::env::args().skip(1) {
         let src = std::fs::read_to_string(&path).expect("readable file");
         let t = std::time::Instant::now();
-        match relations_dsl::compile(&src) {
+        let dir = std::path::Path::new(&path).parent();
+        match relations_dsl::compile_with(&src, &|base| relations_dsl::library::sibling(dir, base)) {
             Ok(c) => {
                 let r = &c.roots;
                 let p = &c.program;

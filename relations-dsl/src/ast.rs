@@ -31,6 +31,21 @@ pub struct Operand {
     pub kind: Ident,
 }
 
+/// What follows a form's name: its operands, or the form whose map it takes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Header {
+    /// `form NAME(S: Kind, R: Kind)`: the form defines its own map.
+    Map {
+        /// The subject operand.
+        subject: Operand,
+        /// The reference operand.
+        reference: Operand,
+    },
+    /// `form NAME = BASE`: the map, operands, rank and freedoms are `BASE`'s; the file
+    /// declares only its predicate, registrations and behaviour.
+    Derived(Ident),
+}
+
 /// A whole `.rel` file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Form {
@@ -38,10 +53,8 @@ pub struct Form {
     pub docs: Vec<String>,
     /// The form's name.
     pub name: Ident,
-    /// The subject operand.
-    pub subject: Operand,
-    /// The reference operand.
-    pub reference: Operand,
+    /// Operands or base.
+    pub header: Header,
     /// Body items in order.
     pub items: Vec<Item>,
     /// The closing brace.
@@ -205,4 +218,39 @@ pub enum Item {
     Preserves(Vec<Generator>, Span),
     /// `complete [sense:] atom and atom;`.
     Complete(Option<Ident>, Vec<Atom>, Span),
+    /// `register TYPE [mode NAME] [default p = q, …];`.
+    Register(Registration),
+    /// `monitor;`: the relation gates phases but pulls with no weight.
+    Monitor(Span),
+    /// `capture reference = subject;` or `capture subject = reference;`.
+    Capture {
+        /// The operand replaced at activation.
+        target: Ident,
+        /// The operand it is captured from.
+        source: Ident,
+        /// The whole item.
+        span: Span,
+    },
+    /// `progress x[i];`: the component that measures progress along the preserved path.
+    Progress {
+        /// The output name.
+        output: Ident,
+        /// The component.
+        index: usize,
+        /// The whole term.
+        span: Span,
+    },
+}
+
+/// One registration of a form for a relation signature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Registration {
+    /// The relation type (`ALIGN_AFFORDANCES`).
+    pub relation: Ident,
+    /// The alignment condition that selects the form (`mode line_coincidence`).
+    pub mode: Option<Ident>,
+    /// Parameter defaults this registration sets (`default gap = 5 cm`).
+    pub defaults: Vec<(Ident, Quantity)>,
+    /// The `register` keyword.
+    pub keyword: Span,
 }

@@ -14,24 +14,26 @@ use crate::units::{self, Dimension};
 
 const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos, wrap";
 
-/// Checks a parsed form.
+/// Checks a parsed form that defines its own map. A derived form (`form NAME = BASE`) is
+/// checked by [`check_derived`] against its base.
 pub fn check(form: &ast::Form, source: &str) -> Result<Ir, Diagnostics> {
-    let mut cx = Checker {
-        source,
-        errors: Vec::new(),
-        nodes: Vec::new(),
-        names: HashMap::new(),
+    let mut cx = Checker::new(source);
+    let ir = match &form.header {
+        ast::Header::Map { subject, reference } => cx.form(form, subject, reference),
+        ast::Header::Derived(base) => {
+            cx.err(
+                base.span,
+                format!("`{}` takes the map of `{}`, which is not at hand", form.name.name, base.name),
+                "a derived form is compiled with its base",
+            );
+            None
+        }
     };
-    let ir = cx.form(form);
-    if cx.errors.is_empty() {
-        Ok(ir.expect("a form without errors is complete"))
-    } else {
-        Err(Diagnostics(cx.errors))
-    }
+    cx.finish(ir)
 }
 
 #[derive(Clone, Copy)]
-enum Name {
+pub(crate) enum Name {
     Operand(Side, Kind),
     Param(usize),
     Branch,
@@ -40,11 +42,11 @@ enum Name {
     Poisoned,
 }
 
-struct Checker<'s> {
-    source: &'s str,
-    errors: Vec<Diagnostic>,
+pub(crate) struct Checker<'s> {
+    pub(crate) source: &'s str,
+    pub(crate) errors: Vec<Diagnostic>,
     nodes: Vec<Typed>,
-    names: HashMap<String, Name>,
+    pub(crate) names: HashMap<String, Name>,
 }
 
 fn once<T>(slot: &mut Option<T>, value: T, span: Span, what: &str, errors: &mut Vec<Diagnostic>) {
@@ -59,8 +61,25 @@ fn once<T>(slot: &mut Option<T>, value: T, span: Span, what: &str, errors: &mut 
     }
 }
 
-impl Checker<'_> {
-    fn err(&mut self, span: Span, message: impl Into<String>, label: impl Into<String>) {
+impl<'s> Checker<'s> {
+    pub(crate) fn new(source: &'s str) -> Self {
+        Checker {
+            source,
+            errors: Vec::new(),
+            nodes: Vec::new(),
+            names: HashMap::new(),
+        }
+    }
+
+    pub(crate) fn finish(self, ir: Option<Ir>) -> Result<Ir, Diagnostics> {
+        if self.errors.is_empty() {
+            Ok(ir.expect("a form without errors is complete"))
+        } else {
+            Err(Diagnostics(self.errors))
+        }
+    }
+
+    pub(crate) fn err(&mut self, span: Span, message: impl Into<String>, label: impl Into<String>) {
         self.errors.push(Diagnostic::new(span, message, label));
     }
 
@@ -69,7 +88,7 @@ impl Checker<'_> {
         self.nodes.len() - 1
     }
 
-    fn operand(&mut self, op: &ast::Operand, side: Side) -> Option<Kind> {
+    pub(crate) fn operand(&mut self, op: &ast::Operand, side: Side) -> Option<Kind> {
         let Some(kind) = Kind::parse(&op.kind.name) else {
             self.errors.push(
                 Diagnostic::new(
@@ -86,7 +105,7 @@ impl Checker<'_> {
         Some(kind)
     }
 
-    fn declare(&mut self, id: &ast::Ident, name: Name) {
+    pub(crate) fn declare(&mut self, id: &ast::Ident, name: Name) {
         if blade::parse_blade(&id.name).is_some() || blade::named_part(&id.name).is_some() {
             self.err(
                 id.span,
@@ -102,9 +121,15 @@ impl Checker<'_> {
         }
     }
 
-    fn form(&mut self, form: &ast::Form) -> Option<Ir> {
-        let subject = self.operand(&form.subject, Side::Subject);
-        let reference = self.operand(&form.reference, Side::Reference);
+    fn form(
+        &mut self,
+        form: &ast::Form,
+        subject_op: &ast::Operand,
+        reference_op: &ast::Operand,
+    ) -> Option<Ir> {
+        let subject = self.operand(subject_op, Side::Subject);
+        let reference = self.operand(reference_op, Side::Reference);
+        let mut declarations = Vec::new();
         let mut branch = None;
         let mut params = Vec::new();
         let mut output: Option<(String, Vec<Component>, Span)> = None;
@@ -202,6 +227,10 @@ impl Checker<'_> {
                     );
                 }
                 Item::Complete(sense, atoms, span) => completes.push((sense.clone(), atoms, *span)),
+                Item::Register(_)
+                | Item::Monitor(_)
+                | Item::Capture { .. }
+                | Item::Progress { .. } => declarations.push(item),
             }
         }
         let end = form.end;
@@ -237,14 +266,27 @@ impl Checker<'_> {
             &params,
             end,
         );
+        let operands = [
+            (subject_op.name.name.as_str(), subject?),
+            (reference_op.name.name.as_str(), reference?),
+        ];
+        let shape = crate::declare::Shape {
+            name: &form.name.name,
+            operands,
+            output: &output_name,
+            dim: output.len(),
+            params: &params,
+            senses: &senses,
+        };
+        let (registrations, behaviour) = self.declarations(&declarations, &shape);
         if !self.errors.is_empty() {
             return None;
         }
         Some(Ir {
             name: form.name.name.clone(),
             docs: form.docs.clone(),
-            subject: (form.subject.name.name.clone(), subject?),
-            reference: (form.reference.name.name.clone(), reference?),
+            subject: (subject_op.name.name.clone(), operands[0].1),
+            reference: (reference_op.name.name.clone(), operands[1].1),
             branch,
             params,
             nodes: std::mem::take(&mut self.nodes),
@@ -255,10 +297,13 @@ impl Checker<'_> {
             rank: rank?,
             preserves: preserves?,
             completions,
+            base: None,
+            registrations,
+            behaviour,
         })
     }
 
-    fn quantity(&mut self, q: &ast::Quantity, expected: Option<Dimension>) -> Option<f64> {
+    pub(crate) fn quantity(&mut self, q: &ast::Quantity, expected: Option<Dimension>) -> Option<f64> {
         let (dim, factor) = match &q.unit {
             Some(u) => units::unit(&u.name).expect("lexer only accepts known units"),
             None => (Dimension::None, 1.0),
@@ -352,7 +397,7 @@ impl Checker<'_> {
         })
     }
 
-    fn completions(
+    pub(crate) fn completions(
         &mut self,
         completes: &[(Option<ast::Ident>, &Vec<ast::Atom>, Span)],
         senses: &[Sense],

@@ -55,31 +55,40 @@ impl Diagnostic {
 
     /// Renders the diagnostic against the source it points into.
     pub fn render(&self, file: &str, source: &str) -> String {
-        let start = self.span.start.min(source.len());
-        let line_start = source[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = source[start..]
-            .find('\n')
-            .map_or(source.len(), |i| start + i);
-        let line_no = source[..start].matches('\n').count() + 1;
-        let col = source[line_start..start].chars().count() + 1;
-        let text = &source[line_start..line_end];
-        let width = source[start..self.span.end.clamp(start, line_end)]
-            .chars()
-            .count()
-            .max(1);
-        let gutter = " ".repeat(line_no.to_string().len());
-        let mut out = format!(
-            "error: {}\n{gutter}--> {file}:{line_no}:{col}\n{gutter} |\n{line_no} | {text}\n{gutter} | {}{} {}",
-            self.message,
-            " ".repeat(col - 1),
-            "^".repeat(width),
-            self.label
-        );
+        let mut out = format!("error: {}\n", self.message);
+        out.push_str(&snippet(self.span, &self.label, file, source));
         if let Some(note) = &self.note {
+            let gutter = " ".repeat(line_of(source, self.span.start).to_string().len());
             out.push_str(&format!("\n{gutter} = note: {note}"));
         }
         out
     }
+}
+
+fn line_of(source: &str, at: usize) -> usize {
+    source[..at.min(source.len())].matches('\n').count() + 1
+}
+
+/// `--> file:line:col`, the source line and a caret under `span` with `label`.
+pub fn snippet(span: Span, label: &str, file: &str, source: &str) -> String {
+    let start = span.start.min(source.len());
+    let line_start = source[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = source[start..]
+        .find('\n')
+        .map_or(source.len(), |i| start + i);
+    let line_no = line_of(source, start);
+    let col = source[line_start..start].chars().count() + 1;
+    let text = &source[line_start..line_end];
+    let width = source[start..span.end.clamp(start, line_end)]
+        .chars()
+        .count()
+        .max(1);
+    let gutter = " ".repeat(line_no.to_string().len());
+    format!(
+        "{gutter}--> {file}:{line_no}:{col}\n{gutter} |\n{line_no} | {text}\n{gutter} | {}{} {label}",
+        " ".repeat(col - 1),
+        "^".repeat(width),
+    )
 }
 
 impl fmt::Display for Diagnostic {
@@ -123,6 +132,17 @@ impl fmt::Display for Diagnostics {
 }
 
 impl std::error::Error for Diagnostics {}
+
+/// The candidate closest to `given` by edit distance, if it is plausibly a typo.
+pub fn closest<'a>(given: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let lower = given.to_lowercase();
+    candidates
+        .into_iter()
+        .map(|c| (strsim::damerau_levenshtein(&lower, &c.to_lowercase()), c))
+        .filter(|(d, c)| *d <= 2.max(c.len() / 3))
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
 
 #[cfg(test)]
 mod tests {

@@ -193,8 +193,87 @@ fn completion(c: &Compiled, s: Sense) -> TokenStream {
     quote!(Some(true #(&& #atoms)*))
 }
 
-/// The `impl RelationForm<M> for #name` block of a compiled form.
-pub fn emit(c: &Compiled, name: &Ident, include_path: &str) -> TokenStream {
+fn params_of(params: &[crate::ir::Param]) -> TokenStream {
+    let params = params.iter().map(|p| {
+        let (n, q) = (&p.name, p.dimension.name());
+        let default = match p.default {
+            Some(v) => {
+                let v = float(v);
+                quote!(Some(#v))
+            }
+            None => quote!(None),
+        };
+        quote!(::relations::ParamSpec { name: #n, quantity: #q, default: #default })
+    });
+    quote!(&[#(#params),*])
+}
+
+fn relation_type(t: crate::vocabulary::RelationType) -> TokenStream {
+    let variant = Ident::new(&format!("{t:?}"), Span::call_site());
+    quote!(::relations::vocabulary::RelationType::#variant)
+}
+
+fn option_str(v: Option<&str>) -> TokenStream {
+    match v {
+        Some(s) => quote!(Some(#s)),
+        None => quote!(None),
+    }
+}
+
+fn behaviour(b: &crate::spec::Behaviour) -> TokenStream {
+    let drives = b.drives;
+    let capture = Ident::new(&format!("{:?}", b.capture), Span::call_site());
+    let progress = match b.progress {
+        Some(i) => quote!(Some(#i)),
+        None => quote!(None),
+    };
+    quote!(::relations::Behaviour {
+        drives: #drives,
+        capture: ::relations::Capture::#capture,
+        progress: #progress,
+    })
+}
+
+fn registrations(c: &Compiled) -> TokenStream {
+    let rows = c.ir.registrations.iter().map(|r| {
+        let relation = relation_type(r.relation);
+        let mode = option_str(r.mode.as_deref());
+        let params = params_of(&r.params);
+        quote!(::relations::RegistrationSpec { relation: #relation, mode: #mode, params: #params })
+    });
+    quote!(&[#(#rows),*])
+}
+
+/// The registry rows of one form, each `(relation type, row)`, for the folder expansion;
+/// `handle` is the static holding the form's dynamic handle.
+pub fn registry_rows(c: &Compiled, handle: &Ident) -> Vec<(crate::vocabulary::RelationType, TokenStream)> {
+    let (_, subject) = kind(c.ir.subject.1);
+    let (_, reference) = kind(c.ir.reference.1);
+    c.ir.registrations
+        .iter()
+        .map(|r| {
+            let relation = relation_type(r.relation);
+            let mode = option_str(r.mode.as_deref());
+            let sense = sense(r.relation.spec().sense);
+            let params = params_of(&r.params);
+            let row = quote!(::relations::registry::Registration {
+                relation: #relation,
+                subject: #subject,
+                reference: #reference,
+                mode: #mode,
+                form: &#handle,
+                sense: #sense,
+                params: #params,
+            });
+            (r.relation, row)
+        })
+        .collect()
+}
+
+/// The `impl RelationForm<M> for #name` block of a compiled form. With `base`, the type of
+/// the form a derived form takes its map from, the map's functions call the base's instead of
+/// repeating its code.
+pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>) -> TokenStream {
     let ir = &c.ir;
     let m = ir.dim();
     let np = ir.params.len();
@@ -208,17 +287,7 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str) -> TokenStream {
         Some(b) => quote!(Some(#b)),
         None => quote!(None),
     };
-    let params = ir.params.iter().map(|p| {
-        let (n, q) = (&p.name, p.dimension.name());
-        let default = match p.default {
-            Some(v) => {
-                let v = float(v);
-                quote!(Some(#v))
-            }
-            None => quote!(None),
-        };
-        quote!(::relations::ParamSpec { name: #n, quantity: #q, default: #default })
-    });
+    let params = params_of(&ir.params);
     let preserved = ir.preserves.iter().map(|g| {
         let motion = match g.motion {
             Motion::Translate => quote!(Translate),
@@ -256,7 +325,63 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str) -> TokenStream {
     let ops_jac = counts(c.program.counts(&jac));
     let ops_curv = counts(c.program.counts(&roots.curvature));
     let ops_all = counts(c.program.counts(&roots.all()));
+    let complete_eq = completion(c, Sense::Equality);
+    let complete_in = completion(c, Sense::Inequality);
+    let sig = quote!(s: &Self::Subject, r: &Self::Reference, z: ::relations::Sign, p: &[f64; #np]);
+    let twists = quote!(vs: &::relations::Twist, vr: &::relations::Twist);
+    let base_name = option_str(ir.base.as_deref());
+    let behaviour = behaviour(&ir.behaviour);
+    let registered = registrations(c);
+    let functions = match base {
+        Some(base) => delegated(base, m, &sig, &twists),
+        None => generated(c, &sig, &twists),
+    };
+    quote! {
+        impl ::relations::RelationForm<#m> for #name {
+            type Subject = #subject_ty;
+            type Reference = #reference_ty;
+            type Params = [f64; #np];
+            const NAME: &'static str = #form_name;
+            const DOC: &'static str = #doc;
+            const RANK: usize = #rank;
+            const SUBJECT_KIND: ::relations::Kind = #subject_kind;
+            const REFERENCE_KIND: ::relations::Kind = #reference_kind;
+            const SENSES: &'static [::relations::Sense] = &[#(#senses),*];
+            const BRANCH: Option<&'static str> = #branch;
+            const PARAMS: &'static [::relations::ParamSpec] = #params;
+            const PRESERVED: &'static [::relations::GeneratorSpec] = &[#(#preserved),*];
+            const LABELS: [&'static str; #m] = [#(#labels),*];
+            const PREDICATES: &'static [(::relations::Sense, &'static str)] = &[#(#predicates),*];
+            const SOURCE: &'static str = include_str!(#include_path);
+            const BASE: Option<&'static str> = #base_name;
+            const BEHAVIOUR: ::relations::Behaviour = #behaviour;
+            const REGISTRATIONS: &'static [::relations::RegistrationSpec] = #registered;
+            const OPS: ::relations::FormOps = ::relations::FormOps {
+                eval: #ops_eval,
+                jacobians: #ops_jac,
+                curvature: #ops_curv,
+                evaluate: #ops_all,
+            };
 
+            #functions
+
+            fn complete(x: &::relations::nalgebra::SVector<f64, #m>, p: &[f64; #np], sense: ::relations::Sense) -> Option<bool> {
+                let _ = (x, p);
+                match sense {
+                    ::relations::Sense::Equality => #complete_eq,
+                    ::relations::Sense::Inequality => #complete_in,
+                }
+            }
+        }
+    }
+}
+
+/// The map's functions as straight-line code.
+fn generated(c: &Compiled, sig: &TokenStream, twists: &TokenStream) -> TokenStream {
+    let m = c.ir.dim();
+    let roots = &c.roots;
+    let js = Roots::flat(&roots.jac_subject);
+    let jr = Roots::flat(&roots.jac_reference);
     let eval = body(c, &roots.value);
     let (eval_stmts, eval_res) = (&eval.statements, &eval.results);
     let jsb = body(c, &js);
@@ -271,81 +396,130 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str) -> TokenStream {
     let all_js = matrix(&all.results[m..m + 6 * m], m);
     let all_jr = matrix(&all.results[m + 6 * m..m + 12 * m], m);
     let all_curv = &all.results[m + 12 * m..];
-    let complete_eq = completion(c, Sense::Equality);
-    let complete_in = completion(c, Sense::Inequality);
-    let sig = quote!(s: &Self::Subject, r: &Self::Reference, z: ::relations::Sign, p: &[f64; #np]);
-    let twists = quote!(vs: &::relations::Twist, vr: &::relations::Twist);
     quote! {
-        impl ::relations::RelationForm<#m> for #name {
-            type Subject = #subject_ty;
-            type Reference = #reference_ty;
-            type Params = [f64; #np];
-            const NAME: &'static str = #form_name;
-            const DOC: &'static str = #doc;
-            const RANK: usize = #rank;
-            const SUBJECT_KIND: ::relations::Kind = #subject_kind;
-            const REFERENCE_KIND: ::relations::Kind = #reference_kind;
-            const SENSES: &'static [::relations::Sense] = &[#(#senses),*];
-            const BRANCH: Option<&'static str> = #branch;
-            const PARAMS: &'static [::relations::ParamSpec] = &[#(#params),*];
-            const PRESERVED: &'static [::relations::GeneratorSpec] = &[#(#preserved),*];
-            const LABELS: [&'static str; #m] = [#(#labels),*];
-            const PREDICATES: &'static [(::relations::Sense, &'static str)] = &[#(#predicates),*];
-            const SOURCE: &'static str = include_str!(#include_path);
-            const OPS: ::relations::FormOps = ::relations::FormOps {
-                eval: #ops_eval,
-                jacobians: #ops_jac,
-                curvature: #ops_curv,
-                evaluate: #ops_all,
-            };
+        #[inline]
+        fn eval(#sig) -> ::relations::nalgebra::SVector<f64, #m> {
+            let _ = (s, r, z, p);
+            #eval_stmts
+            ::relations::nalgebra::SVector::<f64, #m>::from([#(#eval_res),*])
+        }
 
-            #[inline]
-            fn eval(#sig) -> ::relations::nalgebra::SVector<f64, #m> {
-                let _ = (s, r, z, p);
-                #eval_stmts
-                ::relations::nalgebra::SVector::<f64, #m>::from([#(#eval_res),*])
-            }
+        #[inline]
+        fn jac_subject(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+            let _ = (s, r, z, p);
+            #js_stmts
+            #js_mat
+        }
 
-            #[inline]
-            fn jac_subject(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
-                let _ = (s, r, z, p);
-                #js_stmts
-                #js_mat
-            }
+        #[inline]
+        fn jac_reference(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+            let _ = (s, r, z, p);
+            #jr_stmts
+            #jr_mat
+        }
 
-            #[inline]
-            fn jac_reference(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
-                let _ = (s, r, z, p);
-                #jr_stmts
-                #jr_mat
-            }
+        #[inline]
+        fn curvature(#sig, #twists) -> ::relations::nalgebra::SVector<f64, #m> {
+            let _ = (s, r, z, p, vs, vr);
+            #curv_stmts
+            ::relations::nalgebra::SVector::<f64, #m>::from([#(#curv_res),*])
+        }
 
-            #[inline]
-            fn curvature(#sig, #twists) -> ::relations::nalgebra::SVector<f64, #m> {
-                let _ = (s, r, z, p, vs, vr);
-                #curv_stmts
-                ::relations::nalgebra::SVector::<f64, #m>::from([#(#curv_res),*])
-            }
-
-            #[inline]
-            fn evaluate(#sig, #twists) -> ::relations::Evaluation<#m> {
-                let _ = (s, r, z, p, vs, vr);
-                #all_stmts
-                ::relations::Evaluation {
-                    value: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_value),*]),
-                    jac_subject: #all_js,
-                    jac_reference: #all_jr,
-                    curvature: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_curv),*]),
-                }
-            }
-
-            fn complete(x: &::relations::nalgebra::SVector<f64, #m>, p: &[f64; #np], sense: ::relations::Sense) -> Option<bool> {
-                let _ = (x, p);
-                match sense {
-                    ::relations::Sense::Equality => #complete_eq,
-                    ::relations::Sense::Inequality => #complete_in,
-                }
+        #[inline]
+        fn evaluate(#sig, #twists) -> ::relations::Evaluation<#m> {
+            let _ = (s, r, z, p, vs, vr);
+            #all_stmts
+            ::relations::Evaluation {
+                value: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_value),*]),
+                jac_subject: #all_js,
+                jac_reference: #all_jr,
+                curvature: ::relations::nalgebra::SVector::<f64, #m>::from([#(#all_curv),*]),
             }
         }
+    }
+}
+
+fn delegated(base: &Ident, m: usize, sig: &TokenStream, twists: &TokenStream) -> TokenStream {
+    let form = quote!(<#base as ::relations::RelationForm<#m>>);
+    quote! {
+        #[inline]
+        fn eval(#sig) -> ::relations::nalgebra::SVector<f64, #m> {
+            #form::eval(s, r, z, p)
+        }
+
+        #[inline]
+        fn jac_subject(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+            #form::jac_subject(s, r, z, p)
+        }
+
+        #[inline]
+        fn jac_reference(#sig) -> ::relations::nalgebra::SMatrix<f64, #m, 6> {
+            #form::jac_reference(s, r, z, p)
+        }
+
+        #[inline]
+        fn curvature(#sig, #twists) -> ::relations::nalgebra::SVector<f64, #m> {
+            #form::curvature(s, r, z, p, vs, vr)
+        }
+
+        #[inline]
+        fn evaluate(#sig, #twists) -> ::relations::Evaluation<#m> {
+            #form::evaluate(s, r, z, p, vs, vr)
+        }
+    }
+}
+
+/// Everything a folder of forms expands to: per file, a unit struct named from the file with
+/// its `impl RelationForm` and a static dynamic handle; then `forms()`, `visit_forms` and the
+/// registry, `REGISTRY`, ordered by relation type (Table I), then file, then registration.
+/// `include(entry)` is the absolute path `include_str!` reads, which keeps Cargo watching it.
+/// The library must be [`Library::is_ok`](crate::Library::is_ok).
+pub fn emit_library(lib: &crate::Library, include: &dyn Fn(&crate::library::Entry) -> String) -> TokenStream {
+    let mut items = TokenStream::new();
+    let mut handles = Vec::new();
+    let mut visits = Vec::new();
+    let mut rows = Vec::new();
+    for (index, entry) in lib.entries.iter().enumerate() {
+        let Ok(c) = &entry.result else { continue };
+        let ty = Ident::new(&crate::library::type_name(&c.ir.name), Span::call_site());
+        let handle = Ident::new(&crate::library::handle_name(&c.ir.name), Span::call_site());
+        let base = c.ir.base.as_ref().map(|b| Ident::new(&crate::library::type_name(b), Span::call_site()));
+        let docs = &c.ir.docs;
+        let m = c.ir.dim();
+        let implementation = emit(c, &ty, &include(entry), base.as_ref());
+        let handle_doc = format!("The dynamic handle of [`{ty}`].");
+        items.extend(quote! {
+            #(#[doc = #docs])*
+            #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+            pub struct #ty;
+            #implementation
+            #[doc = #handle_doc]
+            pub static #handle: ::relations::dynamic::Registered<#ty, #m> = ::relations::dynamic::Registered::new();
+        });
+        handles.push(handle.clone());
+        visits.push(quote!(visitor.visit::<#ty, #m>();));
+        for (order, (relation, row)) in registry_rows(c, &handle).into_iter().enumerate() {
+            rows.push(((relation, index, order), row));
+        }
+    }
+    rows.sort_by_key(|(key, _)| *key);
+    let n = handles.len();
+    let k = rows.len();
+    let rows = rows.into_iter().map(|(_, row)| row);
+    quote! {
+        #items
+
+        /// Every form of the folder, in file-name order.
+        pub fn forms() -> [&'static dyn ::relations::dynamic::DynForm; #n] {
+            [#(&#handles),*]
+        }
+
+        /// Calls `visitor.visit::<F, M>()` for every form, in `forms()` order.
+        pub fn visit_forms(visitor: &mut impl ::relations::registry::FormVisitor) {
+            #(#visits)*
+        }
+
+        /// Every registered signature, as the forms' `register` items declare them.
+        pub static REGISTRY: [::relations::registry::Registration; #k] = [#(#rows),*];
     }
 }

@@ -3,7 +3,8 @@
 use crate::blade::Product;
 use crate::diagnostic::Span;
 use crate::kind::Kind;
-use crate::spec::{Feature, Motion, Sense, Side};
+use crate::spec::{Behaviour, Feature, Motion, Sense, Side};
+use crate::vocabulary::RelationType;
 use crate::units::Dimension;
 
 /// Index of an expression node in [`Ir::nodes`].
@@ -293,6 +294,19 @@ pub struct Completion {
     pub text: String,
 }
 
+/// A checked `register` item: the signature a form serves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Registration {
+    /// The relation type.
+    pub relation: RelationType,
+    /// The alignment condition that selects the form, if the type selects by mode.
+    pub mode: Option<String>,
+    /// The form's parameters as this registration binds them (its defaults applied).
+    pub params: Vec<Param>,
+    /// The relation type's token.
+    pub span: Span,
+}
+
 /// A checked relation form.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ir {
@@ -324,6 +338,12 @@ pub struct Ir {
     pub preserves: Vec<Generator>,
     /// Completion predicates, one per sense.
     pub completions: Vec<Completion>,
+    /// The form whose map this one takes (`form NAME = BASE`), if any.
+    pub base: Option<String>,
+    /// The signatures the form serves.
+    pub registrations: Vec<Registration>,
+    /// How the runtime treats it.
+    pub behaviour: Behaviour,
 }
 
 impl Ir {

@@ -1,7 +1,7 @@
 //! Primitive kinds, their coefficient layouts, and how local displacements move them.
 
 /// A geometric primitive a relation form takes as subject or reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Kind {
     /// A point `p`.
     Point,

@@ -36,6 +36,7 @@ pub mod ast;
 pub mod blade;
 pub mod check;
 pub mod compiled;
+pub mod declare;
 pub mod derivative;
 pub mod diagnostic;
 pub mod emit;
@@ -43,6 +44,7 @@ pub mod generator;
 pub mod ir;
 pub mod kind;
 pub mod lexer;
+pub mod library;
 pub mod parser;
 pub mod poly;
 pub mod program;
@@ -52,14 +54,52 @@ pub mod sample;
 pub mod spec;
 pub mod symbolic;
 pub mod units;
+pub mod vocabulary;
 
 pub use compiled::{Compiled, Outputs};
 pub use diagnostic::{Diagnostic, Diagnostics, Span};
+pub use library::Library;
 
 /// Runs the whole pipeline on one `.rel` source: parse, check, build the symbolic task map,
 /// differentiate, lower with CSE, and prove rank and null directions on generic samples.
+/// A derived form (`form NAME = BASE`) needs its base: see [`compile_with`].
 pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
+    compile_with(source, &|base| {
+        Err(format!(
+            "`{base}` is compiled beside this form: expand the folder, or use `compile_with`"
+        ))
+    })
+}
+
+/// [`compile`], with `base(NAME)` giving the compiled form a derived form takes its map from
+/// (or why there is none). A derived form shares its base's program: only its predicate,
+/// registrations and behaviour are its own, so there is nothing new to prove.
+pub fn compile_with(
+    source: &str,
+    base: &dyn Fn(&str) -> Result<Compiled, String>,
+) -> Result<Compiled, Diagnostics> {
     let ast = parser::parse(source)?;
+    if let ast::Header::Derived(name) = &ast.header {
+        let found = base(&name.name).map_err(|why| {
+            Diagnostic::new(
+                name.span,
+                format!("no form `{}` to take the map from", name.name),
+                "unknown base form",
+            )
+            .with_note(why)
+        })?;
+        if let Some(grand) = &found.ir.base {
+            return Err(Diagnostic::new(
+                name.span,
+                format!("`{}` itself takes its map from `{grand}`", name.name),
+                "a base must define its map",
+            )
+            .with_note(format!("write `form {} = {grand}`", ast.name.name))
+            .into());
+        }
+        let ir = declare::check_derived(&ast, source, &found.ir)?;
+        return Ok(Compiled { ir, ..found });
+    }
     let ir = check::check(&ast, source)?;
     let mut cas = poly::Cas::new();
     let symbols = symbolic::Symbols::declare(&mut cas, &ir);
@@ -70,15 +110,18 @@ pub fn compile(source: &str) -> Result<Compiled, Diagnostics> {
 }
 
 /// Compiles a source and emits the `impl RelationForm` block for the type `name`, returning
-/// it with the form's doc lines; `include_path` is the absolute path `include_str!` reads.
+/// it with the form's doc lines; `include_path` is the absolute path `include_str!` reads. A
+/// derived form's base is read from the file `BASE.rel` beside it and its code is emitted in
+/// full (the folder expansion, [`library`], shares it instead).
 pub fn expand(
     name: &proc_macro2::Ident,
     source: &str,
     include_path: &str,
 ) -> Result<(Vec<String>, proc_macro2::TokenStream), Diagnostics> {
-    let compiled = compile(source)?;
+    let dir = std::path::Path::new(include_path).parent();
+    let compiled = compile_with(source, &|base| library::sibling(dir, base))?;
     Ok((
         compiled.ir.docs.clone(),
-        emit::emit(&compiled, name, include_path),
+        emit::emit(&compiled, name, include_path, None),
     ))
 }

@@ -128,11 +128,19 @@ impl Parser {
         }
         self.keyword("form")?;
         let name = self.ident("the form's name")?;
-        self.expect_punct("(")?;
-        let subject = self.operand()?;
-        self.expect_punct(",")?;
-        let reference = self.operand()?;
-        self.expect_punct(")")?;
+        let header = if self.eat_punct("=") {
+            Header::Derived(self.ident("the name of the form whose map this form takes")?)
+        } else {
+            if !self.is_punct("(") {
+                return self.error("`(` and the operands, or `= BASE` to take another form's map");
+            }
+            self.expect_punct("(")?;
+            let subject = self.operand()?;
+            self.expect_punct(",")?;
+            let reference = self.operand()?;
+            self.expect_punct(")")?;
+            Header::Map { subject, reference }
+        };
         self.expect_punct("{")?;
         let mut items = Vec::new();
         while !self.is_punct("}") {
@@ -148,8 +156,7 @@ impl Parser {
         Ok(Form {
             docs,
             name,
-            subject,
-            reference,
+            header,
             items,
             end,
         })
@@ -240,6 +247,29 @@ impl Parser {
                 }
                 Item::Complete(sense, atoms, start.to(self.prev_span()))
             }
+            "register" => Item::Register(self.registration(head.span)?),
+            "monitor" => Item::Monitor(head.span),
+            "capture" => {
+                let target = self.ident("`subject` or `reference`, the operand captured")?;
+                self.expect_punct("=")?;
+                let source = self.ident("the operand it is captured from")?;
+                Item::Capture {
+                    span: head.span.to(source.span),
+                    target,
+                    source,
+                }
+            }
+            "progress" => {
+                let output = self.ident("the output's name")?;
+                self.expect_punct("[")?;
+                let (index, _) = self.integer("a component index")?;
+                let end = self.expect_punct("]")?;
+                Item::Progress {
+                    span: output.span.to(end),
+                    output,
+                    index,
+                }
+            }
             other => {
                 return Err(Diagnostic::new(
                     head.span,
@@ -247,12 +277,40 @@ impl Parser {
                     "not an item of a relation form",
                 )
                 .with_note(
-                    "items are `branch`, `param`, `let`, `output`, `sense`, `rank`, `preserves`, `complete`",
+                    "items are `branch`, `param`, `let`, `output`, `sense`, `rank`, `preserves`, `complete`, `register`, `monitor`, `capture`, `progress`",
                 ));
             }
         };
         self.expect_punct(";")?;
         Ok(item)
+    }
+
+    fn registration(&mut self, keyword: Span) -> Result<Registration, Diagnostic> {
+        let relation = self.ident("a relation type (`ALIGN_AFFORDANCES`, …)")?;
+        let mode = if self.is_keyword("mode") {
+            self.pos += 1;
+            Some(self.ident("the alignment condition that selects this form")?)
+        } else {
+            None
+        };
+        let mut defaults = Vec::new();
+        if self.is_keyword("default") {
+            self.pos += 1;
+            loop {
+                let name = self.ident("a parameter name")?;
+                self.expect_punct("=")?;
+                defaults.push((name, self.quantity()?));
+                if !self.eat_punct(",") {
+                    break;
+                }
+            }
+        }
+        Ok(Registration {
+            relation,
+            mode,
+            defaults,
+            keyword,
+        })
     }
 
     fn quantity(&mut self) -> Result<Quantity, Diagnostic> {

@@ -91,3 +91,67 @@ impl OpCounts {
         self.add + self.mul + self.div_sqrt + self.trig
     }
 }
+
+/// What a relation captures from the scene when it activates, as its `.rel` file declares.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Capture {
+    /// Nothing: both operands are grounded as the catalog gives them.
+    #[default]
+    Nothing,
+    /// `capture reference = subject;`: the reference becomes the subject as it is at
+    /// activation, carried by the reference's body, and the subject's entity rides with that
+    /// body while it is held (a grasp keeps the relative pose it was made with). Such a
+    /// relation is grounded before the others of its phase, so their features of the held
+    /// entity ride with the body too.
+    ReferenceFromSubject,
+    /// `capture subject = reference;`: the subject becomes the reference as it is at
+    /// activation, carried by the subject's body (a grasp on a bar is kept as it was made,
+    /// not pulled onto the catalog's grip axis).
+    SubjectFromReference,
+}
+
+impl Capture {
+    /// The declaration as written, for listings.
+    pub fn text(self) -> &'static str {
+        match self {
+            Capture::Nothing => "nothing",
+            Capture::ReferenceFromSubject => "reference = subject",
+            Capture::SubjectFromReference => "subject = reference",
+        }
+    }
+}
+
+/// How the runtime treats a form, as its `.rel` file declares: the runner, grounding, the
+/// lock and the experiments ask this, never a form's name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Behaviour {
+    /// Whether the relation pulls on the robot (`false` for `monitor;`: its residual gates
+    /// phases, but it adds no force — moving the hand cannot undo a slip of what it carries).
+    pub drives: bool,
+    /// What is captured at activation.
+    pub capture: Capture,
+    /// The output component that measures progress along the path the relation preserves
+    /// (`progress x[i];`): what a lock obstructs, what a stall falls short in.
+    pub progress: Option<usize>,
+}
+
+impl Default for Behaviour {
+    fn default() -> Self {
+        Behaviour {
+            drives: true,
+            capture: Capture::Nothing,
+            progress: None,
+        }
+    }
+}
+
+/// One `register TYPE [mode NAME] [default p = q, …];` of a form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RegistrationSpec {
+    /// The relation type served.
+    pub relation: crate::vocabulary::RelationType,
+    /// The alignment condition that selects the form, for types that select by mode.
+    pub mode: Option<&'static str>,
+    /// The parameters as this registration binds them: the form's, with defaults overridden.
+    pub params: &'static [ParamSpec],
+}

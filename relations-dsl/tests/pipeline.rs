@@ -5,28 +5,22 @@ use relations_dsl::proof::samples;
 use relations_dsl::reference::reference;
 use relations_dsl::sample::Sampler;
 
-fn forms() -> Vec<(String, String)> {
+/// Every registered form, compiled as the folder macro compiles them (derived forms with their
+/// bases' programs).
+fn forms() -> Vec<(String, relations_dsl::Compiled)> {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../relations/forms");
-    let mut out: Vec<_> = std::fs::read_dir(dir)
-        .expect("forms directory")
-        .map(|e| e.expect("entry").path())
-        .filter(|p| p.extension().is_some_and(|e| e == "rel"))
-        .map(|p| {
-            (
-                p.display().to_string(),
-                std::fs::read_to_string(&p).expect("readable"),
-            )
-        })
-        .collect();
-    out.sort();
-    out
+    let library = relations_dsl::Library::load(&dir).expect("forms directory");
+    assert!(library.is_ok(), "{}", library.render_errors("forms"));
+    library
+        .entries
+        .into_iter()
+        .map(|e| (e.name, e.result.expect("checked above")))
+        .collect()
 }
 
 #[test]
 fn compiled_program_matches_reference_evaluator() {
-    for (path, src) in forms() {
-        let c =
-            relations_dsl::compile(&src).unwrap_or_else(|e| panic!("{}", e.render(&path, &src)));
+    for (path, c) in forms() {
         let mut rng = Sampler::new(42);
         for s in samples(&c, 7, 16) {
             let (vs, vr) = (rng.twist(), rng.twist());

@@ -13,7 +13,7 @@ struct Benches<'a>(&'a mut Criterion);
 
 impl FormVisitor for Benches<'_> {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
-        let ir = relations_dsl::compile(F::SOURCE)
+        let ir = relations::registry::compile_source(F::SOURCE)
             .expect("registered forms compile")
             .ir;
         let mut rng = Sampler::new(0xbe4c);

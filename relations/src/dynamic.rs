@@ -6,7 +6,7 @@ use std::marker::PhantomData;
 
 use crate::form::{RelationForm, Sign, Twist};
 use crate::primitive::{AnyPrimitive, Primitive};
-use crate::{FormOps, GeneratorSpec, Kind, ParamSpec, Sense};
+use crate::{Behaviour, FormOps, GeneratorSpec, Kind, ParamSpec, RegistrationSpec, Sense};
 
 /// Largest output dimension of any form.
 pub const MAX_DIM: usize = 6;
@@ -40,6 +40,12 @@ pub struct FormInfo {
     pub predicates: &'static [(Sense, &'static str)],
     /// DSL source.
     pub source: &'static str,
+    /// The form whose map this one takes, if any.
+    pub base: Option<&'static str>,
+    /// How the runtime treats it.
+    pub behaviour: Behaviour,
+    /// The signatures it claims.
+    pub registrations: &'static [RegistrationSpec],
     /// Op counts.
     pub ops: FormOps,
 }
@@ -179,6 +185,9 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
             labels: const { &F::LABELS },
             predicates: F::PREDICATES,
             source: F::SOURCE,
+            base: F::BASE,
+            behaviour: F::BEHAVIOUR,
+            registrations: F::REGISTRATIONS,
             ops: F::OPS,
         }
     }

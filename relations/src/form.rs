@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::primitive::Primitive;
-use crate::{GeneratorSpec, Kind, OpCounts, ParamSpec, Sense};
+use crate::{Behaviour, GeneratorSpec, Kind, OpCounts, ParamSpec, RegistrationSpec, Sense};
 
 /// A local twist (ωx, ωy, ωz, vx, vy, vz): rotation about the primitive's anchor, then
 /// translation, world-aligned axes.
@@ -92,6 +92,12 @@ pub trait RelationForm<const M: usize>: Copy + Default + Send + Sync + 'static {
     const PREDICATES: &'static [(Sense, &'static str)];
     /// The DSL source.
     const SOURCE: &'static str;
+    /// The form whose map this one takes (`form NAME = BASE`), if any.
+    const BASE: Option<&'static str>;
+    /// How the runtime treats the form (drives or monitors, captures, progress).
+    const BEHAVIOUR: Behaviour;
+    /// The signatures the form's `register` items claim.
+    const REGISTRATIONS: &'static [RegistrationSpec];
     /// Operation counts of the generated code.
     const OPS: FormOps;
 

@@ -1,6 +1,6 @@
 //! The registered relation forms of taskmap.
 //!
-//! Each form is a `.rel` file under `forms/` expanded by [`relation_form`] into a zero-sized
+//! Each form is a `.rel` file under `forms/`, expanded by [`relation_forms`] into a zero-sized
 //! type implementing [`RelationForm`]: straight-line `f64` code for x, both local Jacobians
 //! and the curvature, proven at compile time to have the declared rank and null directions.
 //! [`registry::lookup`] is C_type; [`primitive`] holds the numeric primitives grounding builds.
@@ -35,5 +35,8 @@ pub mod vocabulary;
 pub use form::{Evaluation, FormOps, RelationForm, Sign, Twist};
 pub use nalgebra;
 pub use relations_dsl::kind::Kind;
-pub use relations_dsl::spec::{Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, Sense, Side};
-pub use taskmap_macros::relation_form;
+pub use relations_dsl::spec::{
+    Behaviour, Capture, Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, RegistrationSpec, Sense,
+    Side,
+};
+pub use taskmap_macros::{relation_form, relation_forms};

@@ -1,45 +1,10 @@
 //! C_type's table: `(relation type, subject kind, reference kind, mode) → form`.
 
-use crate::dynamic::{DynForm, Registered};
-use crate::forms::*;
+use crate::dynamic::DynForm;
 use crate::vocabulary::RelationType;
-use crate::{Kind, Sense};
+use crate::{Kind, ParamSpec, Sense};
 
-macro_rules! registered {
-    ($($stat:ident: $ty:ident, $m:literal;)*) => {
-        $(
-            #[doc = concat!("The dynamic handle of [`", stringify!($ty), "`].")]
-            pub static $stat: Registered<$ty, $m> = Registered::new();
-        )*
-
-        /// Every registered form, in the order of `forms list`.
-        pub fn forms() -> [&'static dyn DynForm; 14] {
-            [$(&$stat),*]
-        }
-
-        /// Calls `visitor.visit::<F, M>()` for every registered form, in `forms()` order.
-        pub fn visit_forms(visitor: &mut impl FormVisitor) {
-            $(visitor.visit::<$ty, $m>();)*
-        }
-    };
-}
-
-registered! {
-    LINE_PARALLELISM: LineParallelism, 3;
-    LINE_COINCIDENCE: LineCoincidence, 6;
-    PLANE_NORMAL_ALIGNMENT: PlaneNormalAlignment, 3;
-    PLANE_COINCIDENCE: PlaneCoincidence, 4;
-    DIRECTIONAL_ALIGNMENT: DirectionalAlignment, 3;
-    POINT_PLANE_GAP: PointPlaneGap, 1;
-    CIRCLE_INCIDENCE: CircleIncidence, 2;
-    CIRCLE_TRAVERSAL: CircleTraversal, 3;
-    POINT_COINCIDENCE: PointCoincidence, 3;
-    FRAME_COINCIDENCE: FrameCoincidence, 6;
-    LINE_TRAVERSAL: LineTraversal, 4;
-    RELATIVE_POSE: RelativePose, 6;
-    ARTICULATION_STATE: ArticulationState, 1;
-    HANDLE_GRASP: HandleGrasp, 6;
-}
+pub use crate::forms::{REGISTRY, forms, visit_forms};
 
 /// The form with a given name.
 pub fn form(name: &str) -> Option<&'static dyn DynForm> {
@@ -59,8 +24,10 @@ pub struct Registration {
     pub mode: Option<&'static str>,
     /// The form.
     pub form: &'static dyn DynForm,
-    /// How the form's output is used.
+    /// How the form's output is used (the relation type's sense).
     pub sense: Sense,
+    /// The form's parameters as this signature binds them (its registration's defaults).
+    pub params: &'static [ParamSpec],
 }
 
 impl std::fmt::Debug for Registration {
@@ -78,57 +45,6 @@ impl std::fmt::Debug for Registration {
         write!(f, " → {} [{}]", self.form.info().name, self.sense.name())
     }
 }
-
-const fn row(
-    relation: RelationType,
-    subject: Kind,
-    reference: Kind,
-    mode: Option<&'static str>,
-    form: &'static dyn DynForm,
-    sense: Sense,
-) -> Registration {
-    Registration {
-        relation,
-        subject,
-        reference,
-        mode,
-        form,
-        sense,
-    }
-}
-
-use Kind::{Circle, Direction, Frame, Line, Plane, Point};
-use RelationType::*;
-use Sense::{Equality, Inequality};
-
-/// Every registered signature.
-#[rustfmt::skip] // one row per signature reads as the table it is
-pub static REGISTRY: [Registration; 24] = [
-    row(ReachAffordance, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
-    row(ReachAffordance, Point, Point, None, &POINT_COINCIDENCE, Equality),
-    row(AlignAffordances, Line, Line, Some("line_parallelism"), &LINE_PARALLELISM, Equality),
-    row(AlignAffordances, Line, Line, Some("line_coincidence"), &LINE_COINCIDENCE, Equality),
-    row(AlignAffordances, Plane, Plane, Some("plane_normal_alignment"), &PLANE_NORMAL_ALIGNMENT, Equality),
-    row(AlignAffordances, Plane, Plane, Some("plane_coincidence"), &PLANE_COINCIDENCE, Equality),
-    row(AlignAffordances, Line, Direction, Some("directional_alignment"), &DIRECTIONAL_ALIGNMENT, Equality),
-    row(AlignAffordances, Point, Circle, Some("circle_incidence"), &CIRCLE_INCIDENCE, Equality),
-    row(AlignAffordances, Point, Point, Some("point_coincidence"), &POINT_COINCIDENCE, Equality),
-    row(AlignAffordances, Frame, Frame, Some("frame_coincidence"), &FRAME_COINCIDENCE, Equality),
-    row(MaintainDirection, Line, Direction, None, &DIRECTIONAL_ALIGNMENT, Equality),
-    row(MaintainDirection, Line, Line, None, &LINE_PARALLELISM, Equality),
-    row(MaintainDirection, Plane, Plane, None, &PLANE_NORMAL_ALIGNMENT, Equality),
-    row(EstablishContact, Point, Plane, None, &POINT_PLANE_GAP, Equality),
-    row(EstablishContact, Plane, Plane, None, &PLANE_COINCIDENCE, Equality),
-    row(MaintainAffordanceContact, Point, Plane, None, &POINT_PLANE_GAP, Equality),
-    row(MaintainAffordanceContact, Point, Circle, None, &CIRCLE_INCIDENCE, Equality),
-    row(MaintainAffordanceContact, Frame, Frame, None, &FRAME_COINCIDENCE, Equality),
-    row(MaintainAffordanceContact, Line, Line, None, &HANDLE_GRASP, Equality),
-    row(ClearSupport, Point, Plane, None, &POINT_PLANE_GAP, Inequality),
-    row(MaintainRelativePose, Frame, Frame, None, &RELATIVE_POSE, Equality),
-    row(TraverseAffordance, Point, Circle, None, &CIRCLE_TRAVERSAL, Equality),
-    row(TraverseAffordance, Point, Line, None, &LINE_TRAVERSAL, Equality),
-    row(ActuateAffordance, Point, Circle, None, &ARTICULATION_STATE, Equality),
-];
 
 /// Why no form was retrieved.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -188,22 +104,21 @@ pub fn lookup(
     reference: Kind,
     mode: Option<&str>,
 ) -> Result<&'static Registration, LookupError> {
-    match relation {
-        GripperCommand => {
-            return Err(LookupError::NotGeometric(
-                relation.name(),
-                "a discrete event for the event executor",
-            ));
-        }
-        AvoidCollision => {
-            return Err(LookupError::NotGeometric(
-                relation.name(),
-                "realised by the runtime's collision leaves",
-            ));
-        }
-        _ => {}
+    lookup_in(&REGISTRY, relation, subject, reference, mode)
+}
+
+/// [`lookup`] in another registry (a folder of forms expanded by `relation_forms!`).
+pub fn lookup_in(
+    registry: &'static [Registration],
+    relation: RelationType,
+    subject: Kind,
+    reference: Kind,
+    mode: Option<&str>,
+) -> Result<&'static Registration, LookupError> {
+    if let Some(why) = relation.spec().not_geometric {
+        return Err(LookupError::NotGeometric(relation.name(), why));
     }
-    let of_type: Vec<&Registration> = REGISTRY.iter().filter(|r| r.relation == relation).collect();
+    let of_type: Vec<&Registration> = registry.iter().filter(|r| r.relation == relation).collect();
     let rows: Vec<&&Registration> = of_type
         .iter()
         .filter(|r| r.subject == subject && r.reference == reference)
@@ -261,4 +176,13 @@ pub fn lookup(
 pub trait FormVisitor {
     /// Called once per form.
     fn visit<F: crate::RelationForm<M>, const M: usize>(&mut self);
+}
+
+/// Compiles a form's source again at run time (for the reference evaluator, benches and
+/// tools), resolving a derived form's base among the registered forms.
+pub fn compile_source(source: &str) -> Result<relations_dsl::Compiled, relations_dsl::Diagnostics> {
+    relations_dsl::compile_with(source, &|base| {
+        let found = form(base).ok_or_else(|| format!("no registered form `{base}`"))?;
+        relations_dsl::compile(found.info().source).map_err(|e| e.to_string())
+    })
 }

@@ -698,7 +698,7 @@ impl Validator<'_> {
         let params = self.constraints(
             m.get("constraints"),
             &format!("{at}/constraints"),
-            registration.form.info().params,
+            registration.params,
             state_target,
         )?;
         Some(TypedRelation {

@@ -69,7 +69,7 @@ pub fn vocabulary() -> Vec<Value> {
                         "reference": r.reference.name(),
                         "mode": r.mode,
                         "form": info.name,
-                        "constraints": info.params.iter().map(|p| json!({"name": p.name, "quantity": p.quantity, "optional": p.default.is_some()})).collect::<Vec<_>>(),
+                        "constraints": r.params.iter().map(|p| json!({"name": p.name, "quantity": p.quantity, "optional": p.default.is_some()})).collect::<Vec<_>>(),
                     })
                 })
                 .collect();
@@ -128,8 +128,6 @@ pub fn describe_text(catalog: &Catalog) -> String {
             .filter(|r| r.relation == t)
             .map(|r| {
                 let params: Vec<String> = r
-                    .form
-                    .info()
                     .params
                     .iter()
                     .map(|p| {

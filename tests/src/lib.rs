@@ -14,6 +14,13 @@ pub fn forms_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../relations/forms")
 }
 
+/// The registered forms' folder, compiled at run time as the folder macro compiles it.
+pub fn library() -> relations_dsl::Library {
+    let library = relations_dsl::Library::load(&forms_dir()).expect("forms directory");
+    assert!(library.is_ok(), "{}", library.render_errors("forms"));
+    library
+}
+
 /// `(name, source)` of every registered `.rel` file, sorted by name.
 pub fn form_sources() -> Vec<(String, String)> {
     let mut out: Vec<_> = std::fs::read_dir(forms_dir())

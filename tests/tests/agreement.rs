@@ -28,7 +28,7 @@ struct Agreement;
 
 impl FormVisitor for Agreement {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
-        let ir = relations_dsl::compile(F::SOURCE)
+        let ir = relations::registry::compile_source(F::SOURCE)
             .expect("registered forms compile")
             .ir;
         let strategy = (

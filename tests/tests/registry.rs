@@ -1,35 +1,78 @@
-//! The registry: fourteen forms with their ranks, C_type lookups, and diagnostics for
-//! signatures that are not registered.
+//! The registry is what the `.rel` files declare: one form per file with the rank the file
+//! proves, one row per `register` item, C_type lookups, and diagnostics for signatures that
+//! are not registered.
 
-use relations::registry::{LookupError, forms, lookup};
+use relations::registry::{LookupError, REGISTRY, forms, lookup};
 use relations::vocabulary::RelationType;
 use relations::{Kind, Sense};
 
 #[test]
-fn fourteen_forms_with_their_registered_ranks() {
-    let ranks: Vec<(&str, usize)> = forms()
+fn one_form_per_file_with_the_rank_it_declares() {
+    let library = taskmap_tests::library();
+    let built: Vec<(&str, usize, usize)> = forms()
         .iter()
-        .map(|f| (f.info().name, f.info().rank))
+        .map(|f| (f.info().name, f.info().dim, f.info().rank))
         .collect();
-    assert_eq!(
-        ranks,
-        vec![
-            ("line_parallelism", 2),
-            ("line_coincidence", 4),
-            ("plane_normal_alignment", 2),
-            ("plane_coincidence", 3),
-            ("directional_alignment", 2),
-            ("point_plane_gap", 1),
-            ("circle_incidence", 2),
-            ("circle_traversal", 3),
-            ("point_coincidence", 3),
-            ("frame_coincidence", 6),
-            ("line_traversal", 3),
-            ("relative_pose", 6),
-            ("articulation_state", 1),
-            ("handle_grasp", 4),
-        ]
-    );
+    let files: Vec<(&str, usize, usize)> = library
+        .entries
+        .iter()
+        .map(|e| {
+            let c = e.result.as_ref().expect("checked by library()");
+            (e.name.as_str(), c.ir.dim(), c.ir.rank.0)
+        })
+        .collect();
+    assert_eq!(built, files);
+}
+
+#[test]
+fn the_registry_is_the_files_registrations() {
+    let library = taskmap_tests::library();
+    let mut declared: Vec<String> = Vec::new();
+    for e in &library.entries {
+        let c = e.result.as_ref().expect("checked by library()");
+        for r in &c.ir.registrations {
+            declared.push(format!(
+                "{} {}–{} {:?} → {} [{}]",
+                r.relation.abbreviation(),
+                c.ir.subject.1.name(),
+                c.ir.reference.1.name(),
+                r.mode,
+                e.name,
+                r.relation.spec().sense.name()
+            ));
+        }
+    }
+    let mut built: Vec<String> = REGISTRY
+        .iter()
+        .map(|r| {
+            format!(
+                "{} {}–{} {:?} → {} [{}]",
+                r.relation.abbreviation(),
+                r.subject.name(),
+                r.reference.name(),
+                r.mode.map(str::to_string),
+                r.form.info().name,
+                r.sense.name()
+            )
+        })
+        .collect();
+    declared.sort();
+    built.sort();
+    assert_eq!(built, declared);
+    // Rows are grouped by relation type in Table I order.
+    let order: Vec<RelationType> = REGISTRY.iter().map(|r| r.relation).collect();
+    assert!(order.is_sorted());
+}
+
+#[test]
+fn a_registration_sets_its_own_defaults() {
+    let cs = lookup(RelationType::ClearSupport, Kind::Point, Kind::Plane, None).unwrap();
+    let ec = lookup(RelationType::EstablishContact, Kind::Point, Kind::Plane, None).unwrap();
+    assert_eq!(cs.form.info().name, ec.form.info().name);
+    assert_eq!(cs.params[0].name, "gap");
+    assert_eq!(cs.params[0].default, Some(0.05));
+    assert_eq!(ec.params[0].default, Some(0.0));
+    assert_eq!(cs.form.info().params[0].default, Some(0.0));
 }
 
 #[test]
@@ -75,6 +118,22 @@ fn the_stacking_topology_resolves() {
         ),
         Ok(("point_plane_gap", Sense::Equality))
     );
+}
+
+#[test]
+fn derived_forms_share_their_base_map() {
+    let info = |n| relations::registry::form(n).unwrap().info();
+    for (derived, base) in [
+        ("relative_pose", "frame_coincidence"),
+        ("handle_grasp", "line_coincidence"),
+    ] {
+        assert_eq!(info(derived).base, Some(base));
+        assert_eq!(info(derived).ops, info(base).ops);
+        assert_eq!(info(derived).rank, info(base).rank);
+        assert_ne!(info(derived).predicates, info(base).predicates);
+    }
+    assert!(!info("relative_pose").behaviour.drives);
+    assert!(info("handle_grasp").behaviour.drives);
 }
 
 #[test]

@@ -6,7 +6,6 @@ use nalgebra::{DMatrix, Matrix6, UnitQuaternion, Vector3};
 use relations::Twist;
 use relations::dynamic::{DynEvaluation, DynForm};
 use relations::primitive::{AnyPrimitive, Direction, Line, Plane, Point};
-use relations::registry;
 use relations_dsl::sample::Sampler;
 use serde::Serialize;
 
@@ -168,7 +167,7 @@ fn align_insert(rng: &mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist) {
     let nut_axis = tilt(rng, 1f64.to_radians()) * Vector3::z();
     let nut = Line::new(nut_point, nut_axis).expect("unit");
     let terms = vec![Term::new(
-        &registry::LINE_COINCIDENCE,
+        &relations::forms::LINE_COINCIDENCE,
         AnyPrimitive::Line(nut),
         AnyPrimitive::Line(peg),
         vec![],
@@ -187,13 +186,13 @@ fn align_traverse(rng: &mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist) {
     let blade = Plane::new(blade_center, rot * Vector3::y()).expect("unit");
     let terms = vec![
         Term::new(
-            &registry::PLANE_COINCIDENCE,
+            &relations::forms::PLANE_COINCIDENCE,
             AnyPrimitive::Plane(blade.clone()),
             AnyPrimitive::Plane(cut),
             vec![0.0],
         ),
         Term::new(
-            &registry::POINT_PLANE_GAP,
+            &relations::forms::POINT_PLANE_GAP,
             AnyPrimitive::Point(Point::new(edge).expect("finite")),
             AnyPrimitive::Plane(board.clone()),
             vec![0.0],
@@ -216,13 +215,13 @@ fn direction_progress(rng: &mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist) {
     let bottom = center + rot * Vector3::new(0.0, 0.0, -0.025);
     let terms = vec![
         Term::new(
-            &registry::DIRECTIONAL_ALIGNMENT,
+            &relations::forms::DIRECTIONAL_ALIGNMENT,
             AnyPrimitive::Line(axis),
             AnyPrimitive::Direction(Direction::new(Vector3::z()).expect("unit")),
             vec![],
         ),
         Term::new(
-            &registry::POINT_PLANE_GAP,
+            &relations::forms::POINT_PLANE_GAP,
             AnyPrimitive::Point(Point::new(bottom).expect("finite")),
             AnyPrimitive::Plane(table),
             vec![0.05],
@@ -239,7 +238,7 @@ fn plane_contact(rng: &mut Sampler) -> (Vec<Term>, Vector3<f64>, Twist) {
     bottom.z = 0.0;
     let plane = Plane::new(bottom, rot * -Vector3::z()).expect("unit");
     let terms = vec![Term::new(
-        &registry::PLANE_NORMAL_ALIGNMENT,
+        &relations::forms::PLANE_NORMAL_ALIGNMENT,
         AnyPrimitive::Plane(plane),
         AnyPrimitive::Plane(table),
         vec![],
@@ -322,7 +321,7 @@ pub fn run(seed: u64, configurations: usize) -> Vec<CompositionRow> {
                     // through the feasible tangent condition Dg·v ≥ 0.
                     let bottom = terms[0].subject.anchor().expect("plane anchor");
                     let contact = Term::new(
-                        &registry::POINT_PLANE_GAP,
+                        &relations::forms::POINT_PLANE_GAP,
                         AnyPrimitive::Point(Point::new(bottom).expect("finite")),
                         terms[0].reference.clone(),
                         vec![0.0],
