@@ -4,7 +4,8 @@ fn main() {
         let src = std::fs::read_to_string(&path).expect("readable file");
         let t = std::time::Instant::now();
         let dir = std::path::Path::new(&path).parent();
-        match relations_dsl::compile_with(&src, &|base| relations_dsl::library::sibling(dir, base)) {
+        match relations_dsl::compile_with(&src, &|base| relations_dsl::library::sibling(dir, base))
+        {
             Ok(c) => {
                 let r = &c.roots;
                 let p = &c.program;

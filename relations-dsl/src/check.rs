@@ -23,7 +23,10 @@ pub fn check(form: &ast::Form, source: &str) -> Result<Ir, Diagnostics> {
         ast::Header::Derived(base) => {
             cx.err(
                 base.span,
-                format!("`{}` takes the map of `{}`, which is not at hand", form.name.name, base.name),
+                format!(
+                    "`{}` takes the map of `{}`, which is not at hand",
+                    form.name.name, base.name
+                ),
                 "a derived form is compiled with its base",
             );
             None
@@ -303,7 +306,11 @@ impl<'s> Checker<'s> {
         })
     }
 
-    pub(crate) fn quantity(&mut self, q: &ast::Quantity, expected: Option<Dimension>) -> Option<f64> {
+    pub(crate) fn quantity(
+        &mut self,
+        q: &ast::Quantity,
+        expected: Option<Dimension>,
+    ) -> Option<f64> {
         let (dim, factor) = match &q.unit {
             Some(u) => units::unit(&u.name).expect("lexer only accepts known units"),
             None => (Dimension::None, 1.0),

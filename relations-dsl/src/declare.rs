@@ -106,7 +106,11 @@ impl Checker<'_> {
 
     fn first(&mut self, slot: &mut Option<Span>, span: Span, what: &str) -> bool {
         if slot.is_some() {
-            self.err(span, format!("{what} is declared twice"), "second declaration");
+            self.err(
+                span,
+                format!("{what} is declared twice"),
+                "second declaration",
+            );
             return false;
         }
         *slot = Some(span);
@@ -146,7 +150,10 @@ impl Checker<'_> {
             (Some(mode), false) => {
                 self.err(
                     mode.span,
-                    format!("{} takes no mode: one form serves each of its signatures", relation.name()),
+                    format!(
+                        "{} takes no mode: one form serves each of its signatures",
+                        relation.name()
+                    ),
                     "remove `mode …`",
                 );
                 return None;
@@ -175,11 +182,12 @@ impl Checker<'_> {
                     format!("`{}` is not a parameter of this form", name.name),
                     "unknown parameter",
                 );
-                self.errors.push(match closest(&name.name, names.iter().copied()) {
-                    Some(c) => d.with_note(format!("did you mean `{c}`?")),
-                    None if names.is_empty() => d.with_note("this form has no parameters"),
-                    None => d.with_note(format!("its parameters are {}", names.join(", "))),
-                });
+                self.errors
+                    .push(match closest(&name.name, names.iter().copied()) {
+                        Some(c) => d.with_note(format!("did you mean `{c}`?")),
+                        None if names.is_empty() => d.with_note("this form has no parameters"),
+                        None => d.with_note(format!("its parameters are {}", names.join(", "))),
+                    });
                 continue;
             };
             let dimension = param.dimension;
@@ -227,10 +235,20 @@ impl Checker<'_> {
                 .operands
                 .iter()
                 .position(|(n, _)| *n == id.name)
-                .map(|i| if i == 0 { Side::Subject } else { Side::Reference })
+                .map(|i| {
+                    if i == 0 {
+                        Side::Subject
+                    } else {
+                        Side::Reference
+                    }
+                })
         };
         let (Some(t), Some(s)) = (side(target), side(source)) else {
-            let bad = if side(target).is_none() { target } else { source };
+            let bad = if side(target).is_none() {
+                target
+            } else {
+                source
+            };
             self.err(
                 bad.span,
                 format!("`{}` is not an operand of this form", bad.name),
@@ -254,8 +272,12 @@ impl Checker<'_> {
                 target.span.to(source.span),
                 format!(
                     "a {} cannot be captured from a {}: capture takes operands of one kind",
-                    shape.operands[if t == Side::Subject { 0 } else { 1 }].1.name(),
-                    shape.operands[if s == Side::Subject { 0 } else { 1 }].1.name()
+                    shape.operands[if t == Side::Subject { 0 } else { 1 }]
+                        .1
+                        .name(),
+                    shape.operands[if s == Side::Subject { 0 } else { 1 }]
+                        .1
+                        .name()
                 ),
                 "operands of different kinds",
             );

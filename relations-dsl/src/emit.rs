@@ -246,7 +246,10 @@ fn registrations(c: &Compiled) -> TokenStream {
 
 /// The registry rows of one form, each `(relation type, row)`, for the folder expansion;
 /// `handle` is the static holding the form's dynamic handle.
-pub fn registry_rows(c: &Compiled, handle: &Ident) -> Vec<(crate::vocabulary::RelationType, TokenStream)> {
+pub fn registry_rows(
+    c: &Compiled,
+    handle: &Ident,
+) -> Vec<(crate::vocabulary::RelationType, TokenStream)> {
     let (_, subject) = kind(c.ir.subject.1);
     let (_, reference) = kind(c.ir.reference.1);
     c.ir.registrations
@@ -332,6 +335,7 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
     let base_name = option_str(ir.base.as_deref());
     let behaviour = behaviour(&ir.behaviour);
     let registered = registrations(c);
+    let [subject_features, reference_features] = ir.features();
     let functions = match base {
         Some(base) => delegated(base, m, &sig, &twists),
         None => generated(c, &sig, &twists),
@@ -356,6 +360,7 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
             const BASE: Option<&'static str> = #base_name;
             const BEHAVIOUR: ::relations::Behaviour = #behaviour;
             const REGISTRATIONS: &'static [::relations::RegistrationSpec] = #registered;
+            const FEATURES: [&'static [&'static str]; 2] = [&[#(#subject_features),*], &[#(#reference_features),*]];
             const OPS: ::relations::FormOps = ::relations::FormOps {
                 eval: #ops_eval,
                 jacobians: #ops_jac,
@@ -474,7 +479,10 @@ fn delegated(base: &Ident, m: usize, sig: &TokenStream, twists: &TokenStream) ->
 /// registry, `REGISTRY`, ordered by relation type (Table I), then file, then registration.
 /// `include(entry)` is the absolute path `include_str!` reads, which keeps Cargo watching it.
 /// The library must be [`Library::is_ok`](crate::Library::is_ok).
-pub fn emit_library(lib: &crate::Library, include: &dyn Fn(&crate::library::Entry) -> String) -> TokenStream {
+pub fn emit_library(
+    lib: &crate::Library,
+    include: &dyn Fn(&crate::library::Entry) -> String,
+) -> TokenStream {
     let mut items = TokenStream::new();
     let mut handles = Vec::new();
     let mut visits = Vec::new();
@@ -483,7 +491,10 @@ pub fn emit_library(lib: &crate::Library, include: &dyn Fn(&crate::library::Entr
         let Ok(c) = &entry.result else { continue };
         let ty = Ident::new(&crate::library::type_name(&c.ir.name), Span::call_site());
         let handle = Ident::new(&crate::library::handle_name(&c.ir.name), Span::call_site());
-        let base = c.ir.base.as_ref().map(|b| Ident::new(&crate::library::type_name(b), Span::call_site()));
+        let base =
+            c.ir.base
+                .as_ref()
+                .map(|b| Ident::new(&crate::library::type_name(b), Span::call_site()));
         let docs = &c.ir.docs;
         let m = c.ir.dim();
         let implementation = emit(c, &ty, &include(entry), base.as_ref());

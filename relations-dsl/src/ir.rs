@@ -4,8 +4,8 @@ use crate::blade::Product;
 use crate::diagnostic::Span;
 use crate::kind::Kind;
 use crate::spec::{Behaviour, Feature, Motion, Sense, Side};
-use crate::vocabulary::RelationType;
 use crate::units::Dimension;
+use crate::vocabulary::RelationType;
 
 /// Index of an expression node in [`Ir::nodes`].
 pub type NodeId = usize;
@@ -54,6 +54,23 @@ impl Accessor {
             "rotor" => Accessor::Rotor,
             _ => return None,
         })
+    }
+
+    /// The feature's name in `.rel` files (`anchor` for `anchor` and `center`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Accessor::Point => "point",
+            Accessor::Line => "line",
+            Accessor::Plane => "plane",
+            Accessor::Sphere => "sphere",
+            Accessor::Circle => "circle",
+            Accessor::Anchor => "anchor",
+            Accessor::Direction => "direction",
+            Accessor::Normal => "normal",
+            Accessor::Radius => "radius",
+            Accessor::Start => "start",
+            Accessor::Rotor => "rotor",
+        }
     }
 
     /// Kinds that have this accessor.
@@ -350,5 +367,60 @@ impl Ir {
     /// Output dimension m.
     pub fn dim(&self) -> usize {
         self.output.len()
+    }
+}
+
+impl Ir {
+    /// The completion predicate for `sense` evaluated on `x` (`None`: not a sense of the
+    /// form), as the generated `complete` evaluates it.
+    pub fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Option<bool> {
+        let pred = self.completions.iter().find(|c| c.sense == sense)?;
+        Some(pred.atoms.iter().all(|a| {
+            let lhs = match a.measure {
+                Measure::Norm(lo, hi) => x[lo..hi].iter().map(|v| v * v).sum::<f64>().sqrt(),
+                Measure::Component(i) => x[i],
+            };
+            let rhs = match a.bound {
+                Bound::Const(v) => v,
+                Bound::Param(k) => params[k],
+            };
+            match a.cmp {
+                crate::ast::Cmp::Lt => lhs < rhs,
+                crate::ast::Cmp::Le => lhs <= rhs,
+                crate::ast::Cmp::Gt => lhs > rhs,
+                crate::ast::Cmp::Ge => lhs >= rhs,
+            }
+        }))
+    }
+}
+
+impl Ir {
+    /// The features of each operand (subject, reference) that the output depends on, sorted:
+    /// what a caller must supply for the value and Jacobians to mean what they say.
+    pub fn features(&self) -> [Vec<&'static str>; 2] {
+        let mut seen = vec![false; self.nodes.len()];
+        let mut stack: Vec<NodeId> = self.output.iter().map(|c| c.node).collect();
+        let mut out = [Vec::new(), Vec::new()];
+        while let Some(n) = stack.pop() {
+            if std::mem::replace(&mut seen[n], true) {
+                continue;
+            }
+            match &self.nodes[n].node {
+                Node::Access(acc, side) => out[*side as usize].push(acc.name()),
+                Node::Neg(a) | Node::Reverse(a) | Node::Coeff(a, ..) | Node::Hold(a) => {
+                    stack.push(*a)
+                }
+                Node::Add(a, b) | Node::Sub(a, b) | Node::Product(_, a, b) | Node::Div(a, b) => {
+                    stack.extend([*a, *b])
+                }
+                Node::Call(_, args) => stack.extend(args),
+                Node::Const(_) | Node::Blade(..) | Node::Param(_) | Node::Branch => {}
+            }
+        }
+        for list in &mut out {
+            list.sort_unstable();
+            list.dedup();
+        }
+        out
     }
 }

@@ -141,7 +141,12 @@ impl Library {
         let mut out: Vec<String> = self
             .entries
             .iter()
-            .filter_map(|e| e.result.as_ref().err().map(|d| d.render(&shown(e), &e.source)))
+            .filter_map(|e| {
+                e.result
+                    .as_ref()
+                    .err()
+                    .map(|d| d.render(&shown(e), &e.source))
+            })
             .collect();
         for c in &self.conflicts {
             let (a, b) = (&self.entries[c.first.0], &self.entries[c.second.0]);

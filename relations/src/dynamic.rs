@@ -46,6 +46,8 @@ pub struct FormInfo {
     pub behaviour: Behaviour,
     /// The signatures it claims.
     pub registrations: &'static [RegistrationSpec],
+    /// The features of the subject and the reference that the output depends on.
+    pub features: [&'static [&'static str]; 2],
     /// Op counts.
     pub ops: FormOps,
 }
@@ -188,6 +190,7 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
             base: F::BASE,
             behaviour: F::BEHAVIOUR,
             registrations: F::REGISTRATIONS,
+            features: F::FEATURES,
             ops: F::OPS,
         }
     }

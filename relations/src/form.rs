@@ -98,6 +98,8 @@ pub trait RelationForm<const M: usize>: Copy + Default + Send + Sync + 'static {
     const BEHAVIOUR: Behaviour;
     /// The signatures the form's `register` items claim.
     const REGISTRATIONS: &'static [RegistrationSpec];
+    /// The features of the subject and the reference that the output depends on.
+    const FEATURES: [&'static [&'static str]; 2];
     /// Operation counts of the generated code.
     const OPS: FormOps;
 

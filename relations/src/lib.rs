@@ -27,6 +27,7 @@ pub mod configuration;
 pub mod dynamic;
 pub mod form;
 pub mod forms;
+pub mod interpreted;
 pub mod motion;
 pub mod primitive;
 pub mod registry;
@@ -36,7 +37,7 @@ pub use form::{Evaluation, FormOps, RelationForm, Sign, Twist};
 pub use nalgebra;
 pub use relations_dsl::kind::Kind;
 pub use relations_dsl::spec::{
-    Behaviour, Capture, Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, RegistrationSpec, Sense,
-    Side,
+    Behaviour, Capture, Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, RegistrationSpec,
+    Sense, Side,
 };
 pub use taskmap_macros::{relation_form, relation_forms};

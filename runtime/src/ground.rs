@@ -3,8 +3,9 @@
 //!
 //! Each operand becomes a primitive in the local frame of the body that carries it. A held
 //! object's features are carried by the hand that holds it, with the relative pose captured
-//! when MAINTAIN_RELATIVE_POSE activates, so relations on them act through the arm. The
-//! branch z is the one with the smaller initial residual, held for the interval.
+//! when a relation whose form declares `capture R = S` activates, so relations on them act
+//! through the arm. The branch z is the one with the smaller initial residual, held for the
+//! interval, except on directed paths (the vocabulary's `directed`), which go their own way.
 
 use std::collections::HashMap;
 
@@ -12,8 +13,7 @@ use nalgebra::Isometry3;
 use relations::dynamic::{DynEvaluation, DynForm, FormError};
 use relations::primitive::{AnyPrimitive, Frame};
 use relations::registry::Registration;
-use relations::vocabulary::RelationType;
-use relations::{Sign, Twist};
+use relations::{Capture, Sign, Twist};
 
 use crate::catalog::Catalog;
 use crate::validate::{ResolvedBinding, TypedAction, TypedRelation};
@@ -159,8 +159,9 @@ fn carried(
     }
 }
 
-/// Grounds one continuous relation at activation. MAINTAIN_RELATIVE_POSE also records the
-/// hold in `holds`, so later groundings carry the object's features with the link.
+/// Grounds one continuous relation at activation, capturing what its form declares. A form
+/// that captures its reference from its subject (a grasp kept) also records the hold in
+/// `holds`, so later groundings carry the object's features with the link.
 pub fn ground(
     relation: &TypedRelation,
     catalog: &Catalog,
@@ -177,9 +178,11 @@ pub fn ground(
     let (Some(sb), Some(rb)) = (&relation.subject, &relation.reference) else {
         return Err(GroundError::NotGeometric(relation.id.clone()));
     };
-    let (subject, reference) = if relation.relation == RelationType::MaintainRelativePose {
+    let capture = registration.form.info().behaviour.capture;
+    let (subject, reference) = if capture == Capture::ReferenceFromSubject {
         // The subject stays on its own body (its residual measures slip); the reference is the
-        // subject's pose at activation, expressed in and carried by the reference's body.
+        // subject as it is at activation, expressed in and carried by the reference's body,
+        // and the subject's entity is held by that body from now on.
         let mut unheld = holds.clone();
         unheld.0.remove(&sb.catalog);
         let subject = carried(sb, catalog, obs, &unheld)?;
@@ -214,13 +217,11 @@ pub fn ground(
     } else {
         let mut subject = carried(sb, catalog, obs, holds)?;
         let reference = carried(rb, catalog, obs, holds)?;
-        if registration.form.info().name == "handle_grasp"
+        if capture == Capture::SubjectFromReference
             && let Some(body) = &subject.body
         {
-            // A grasp on a bar is maintained as it was made: the grip axis is re-anchored on the
-            // bar's axis as the fingers hold it now. Parallel pads leave the bar a millimetre or
-            // so off the catalog's grip axis, and pulling the hand onto it only dragged against
-            // the motion that turns the handle.
+            // The subject is the reference as it is now, carried by the subject's body: a grasp
+            // is maintained as it was made.
             let pose = obs
                 .pose(body)
                 .ok_or_else(|| GroundError::Unobserved(body.clone()))?;
@@ -229,15 +230,11 @@ pub fn ground(
         (subject, reference)
     };
     let (s, r) = (subject.world(obs)?, reference.world(obs)?);
-    let branch = if matches!(
-        relation.relation,
-        RelationType::ActuateAffordance | RelationType::TraverseAffordance
-    ) {
-        // Paths are directed: a line from its point along its direction ("start to end"), a
-        // circle right-handed about its normal from its start. A traversal goes the path's
-        // way, not whichever is nearer (which is a coin toss at the start of a stroke); a named
-        // state is a joint value, measured about the swing circle's normal, which the catalog
-        // aligns with the joint axis, so a door is never driven into its stop.
+    let branch = if relation.relation.spec().directed {
+        // A directed path is followed its own way, not whichever is nearer (a coin toss at
+        // the start of a stroke); a named state is a joint value, measured about the swing
+        // circle's normal, which the catalog aligns with the joint axis, so a door is never
+        // driven into its stop.
         Sign::Plus
     } else {
         smaller_branch(registration.form, &s, &r, params).map_err(|e| match e {

@@ -23,9 +23,9 @@ pub enum LockCoordinate {
     PreservedAxis,
     /// World vertical.
     Vertical,
-    /// The direction of the line a concurrently active line traversal follows (the path
-    /// tangent), for relations such as blade-plane coincidence whose preserved translations
-    /// span a plane.
+    /// The direction of the line a concurrently active relation progresses along (one whose
+    /// form declares `progress` and whose reference is a line: the path tangent), for
+    /// relations such as blade-plane coincidence whose preserved translations span a plane.
     PathTangent,
 }
 
@@ -48,7 +48,7 @@ impl CoordinateLock {
     /// Locks a coordinate of `leaf`'s subject anchor at the robot's current state; `phase` is
     /// every leaf of the active phase (where [`LockCoordinate::PathTangent`] finds its path).
     /// `None` when the subject is not carried by the robot, the form preserves no translation,
-    /// or no line traversal is active.
+    /// or no relation of the phase progresses along a line.
     pub fn capture(
         leaf: &RelationLeaf,
         robot: &impl Robot,
@@ -63,9 +63,16 @@ impl CoordinateLock {
         let direction = match which {
             LockCoordinate::Vertical => Vector3::z(),
             LockCoordinate::PathTangent => phase.iter().find_map(|l| {
-                let traversal = l.grounded.registration.form.info().name == "line_traversal";
+                let progresses = l
+                    .grounded
+                    .registration
+                    .form
+                    .info()
+                    .behaviour
+                    .progress
+                    .is_some();
                 match l.reference_world(robot) {
-                    AnyPrimitive::Line(line) if traversal => Some(line.direction()),
+                    AnyPrimitive::Line(line) if progresses => Some(line.direction()),
                     _ => None,
                 }
             })?,

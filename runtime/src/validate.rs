@@ -60,6 +60,26 @@ pub struct TypedRelation {
     pub action: TypedAction,
 }
 
+impl TypedRelation {
+    /// How the runtime treats the relation, as its form declares (`None` for events and
+    /// collision avoidance, which have no form).
+    pub fn behaviour(&self) -> Option<relations::Behaviour> {
+        match &self.action {
+            TypedAction::Continuous { registration, .. } => {
+                Some(registration.form.info().behaviour)
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether the relation holds its subject's entity on the reference's body once active
+    /// (its form captures the reference from the subject: a grasp kept).
+    pub fn holds_subject(&self) -> bool {
+        self.behaviour()
+            .is_some_and(|b| b.capture == relations::Capture::ReferenceFromSubject)
+    }
+}
+
 /// A validated topology.
 #[derive(Clone, Debug)]
 pub struct TypedTopology {

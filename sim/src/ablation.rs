@@ -245,16 +245,15 @@ fn progress_error(progress: &TypedRelation, residual: Option<&Vec<f64>>) -> f64 
     else {
         return f64::NAN;
     };
-    let component = |i: usize| x.get(i).copied().unwrap_or(f64::NAN);
-    match registration.form.info().name {
-        // A clearance: what is left to rise; a contact: the remaining gap.
-        "point_plane_gap" if registration.sense == relations::Sense::Inequality => {
-            (-component(0)).max(0.0) * 1e3
-        }
-        "point_plane_gap" => component(0).abs() * 1e3,
-        // The path endpoint: progress along the line against the stated distance.
-        "line_traversal" => component(3).abs() * 1e3,
-        _ => f64::NAN,
+    // What is left of the progress coordinate the form declares: for a margin (a clearance)
+    // what is left to rise, for an equality (a contact, a path endpoint) its distance.
+    let Some(progress) = registration.form.info().behaviour.progress else {
+        return f64::NAN;
+    };
+    let value = x.get(progress).copied().unwrap_or(f64::NAN);
+    match registration.sense {
+        relations::Sense::Inequality => (-value).max(0.0) * 1e3,
+        relations::Sense::Equality => value.abs() * 1e3,
     }
 }
 

@@ -69,7 +69,8 @@ struct Bench {
 
 impl FormVisitor for Bench {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
-        let compiled = relations::registry::compile_source(F::SOURCE).expect("a registered form compiles");
+        let compiled =
+            relations::registry::compile_source(F::SOURCE).expect("a registered form compiles");
         let mut rng = Sampler::new(0xbe4c);
         let Configuration {
             subject: s,

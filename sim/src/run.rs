@@ -8,7 +8,6 @@ use std::path::Path;
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use relations::Sense;
 use runtime::catalog::Catalog;
 use runtime::collision::CollisionSphere;
 use runtime::executor::{
@@ -27,9 +26,6 @@ use serde::Serialize;
 
 use crate::mujoco_panda::{MujocoPanda, SimError};
 
-/// Clearance CLEAR_SUPPORT keeps when the user states none (m): resolved at grounding, as the
-/// paper leaves scene-dependent clearances to the compiler.
-pub const DEFAULT_CLEARANCE: f64 = 0.05;
 /// Standard gravity (m/s²), as in the generated MJCF's default option.
 const GRAVITY: f64 = 9.81;
 /// Finger opening per finger when open (m).
@@ -415,12 +411,9 @@ pub fn run_tracked(
                 residuals: BTreeMap::new(),
             });
             let obs = SimObservation(&mj);
-            // MRP first, so held objects' features ride with the hand in this phase.
+            // Holds first, so held objects' features ride with the hand in this phase.
             let mut order = spec.relations.clone();
-            order.sort_by_key(|&i| {
-                typed.relations[i].relation
-                    != relations::vocabulary::RelationType::MaintainRelativePose
-            });
+            order.sort_by_key(|&i| !typed.relations[i].holds_subject());
             let mut leaves = Vec::new();
             let mut avoid = Vec::new();
             leaf_index.clear();
@@ -439,28 +432,17 @@ pub fn run_tracked(
                     avoid_index.push(i);
                     continue;
                 }
-                let mut g =
-                    ground(rel, catalog, &obs, &mut holds).map_err(|e| RunError::Ground {
-                        phase: spec.name.clone(),
-                        message: e.to_string(),
-                    })?;
-                if rel.relation == relations::vocabulary::RelationType::ClearSupport
-                    && g.registration.sense == Sense::Inequality
-                    && g.params.first() == Some(&0.0)
-                {
-                    g.params[0] = DEFAULT_CLEARANCE;
-                }
+                let g = ground(rel, catalog, &obs, &mut holds).map_err(|e| RunError::Ground {
+                    phase: spec.name.clone(),
+                    message: e.to_string(),
+                })?;
                 let poses = |b: &str| obs.pose(b);
                 let mut leaf = RelationLeaf::new(g, &mj, &poses).map_err(|e| RunError::Ground {
                     phase: spec.name.clone(),
                     message: e.to_string(),
                 })?;
-                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
-                    // The grasp itself holds the object. Moving the hand moves what it holds, so
-                    // no motion of the robot can undo a slip: MRP only monitors it (its residual
-                    // gates the phases) and pulls with no weight, else it would bias every
-                    // relation that moves the held object. (A grasp on an articulated handle,
-                    // MAC, does pull: the handle moves on its own, so the hand can follow it.)
+                if !leaf.grounded.registration.form.info().behaviour.drives {
+                    // A monitor's residual gates the phases, but it pulls with no weight.
                     leaf.policy = runtime::leaf::Policy::Attractor(runtime::rmp::Attractor {
                         w_max: 0.0,
                         w_min: 0.0,
@@ -501,7 +483,7 @@ pub fn run_tracked(
             tracked.clear();
             for (li, &i) in leaf_index.iter().enumerate() {
                 let rel = &typed.relations[i];
-                if rel.relation == relations::vocabulary::RelationType::MaintainRelativePose {
+                if rel.holds_subject() {
                     continue;
                 }
                 for (is_subject, binding) in [(true, &rel.subject), (false, &rel.reference)] {

@@ -21,17 +21,35 @@ const LINE_Z: &str = r#"{"line":{"point":[0,0,0],"direction":[0,0,1]}}"#;
 const LINE_OFF: &str = r#"{"line":{"point":[0.01,0,0.3],"direction":[0,0,-2]}}"#;
 
 #[test]
-fn forms_list_shows_fourteen_forms_with_their_ranks() {
+fn forms_list_shows_every_form_with_its_rank_and_registrations() {
     let o = taskmap(&["forms", "list", "--format", "json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let list: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("JSON");
-    let ranks: Vec<u64> = list
+    let listed: Vec<(String, u64)> = list
         .as_array()
         .unwrap()
         .iter()
-        .map(|f| f["rank"].as_u64().unwrap())
+        .map(|f| {
+            (
+                f["name"].as_str().unwrap().to_string(),
+                f["rank"].as_u64().unwrap(),
+            )
+        })
         .collect();
-    assert_eq!(ranks, vec![2, 4, 2, 3, 2, 1, 2, 3, 3, 6, 3, 6, 1, 4]);
+    let built: Vec<(String, u64)> = relations::registry::forms()
+        .iter()
+        .map(|f| (f.info().name.to_string(), f.info().rank as u64))
+        .collect();
+    assert_eq!(listed, built);
+    let gap = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["name"] == "point_plane_gap")
+        .unwrap();
+    assert_eq!(gap["registrations"][2]["type"], "CLEAR_SUPPORT");
+    assert_eq!(gap["registrations"][2]["params"][0]["default"], 0.05);
+    assert_eq!(gap["behaviour"]["progress"], 0);
     let table = stdout(&taskmap(&["forms", "list"]));
     assert!(
         table.contains("line_coincidence") && table.contains("translate(axis(S)), rotate(axis(S))"),

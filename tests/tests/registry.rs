@@ -67,7 +67,13 @@ fn the_registry_is_the_files_registrations() {
 #[test]
 fn a_registration_sets_its_own_defaults() {
     let cs = lookup(RelationType::ClearSupport, Kind::Point, Kind::Plane, None).unwrap();
-    let ec = lookup(RelationType::EstablishContact, Kind::Point, Kind::Plane, None).unwrap();
+    let ec = lookup(
+        RelationType::EstablishContact,
+        Kind::Point,
+        Kind::Plane,
+        None,
+    )
+    .unwrap();
     assert_eq!(cs.form.info().name, ec.form.info().name);
     assert_eq!(cs.params[0].name, "gap");
     assert_eq!(cs.params[0].default, Some(0.05));

@@ -12,7 +12,11 @@ fn generated_code_of_every_form() {
     for entry in &library.entries {
         let compiled = entry.result.as_ref().expect("registered forms compile");
         let ident = format_ident!("{}", type_name(&entry.name));
-        let base = compiled.ir.base.as_deref().map(|b| format_ident!("{}", type_name(b)));
+        let base = compiled
+            .ir
+            .base
+            .as_deref()
+            .map(|b| format_ident!("{}", type_name(b)));
         // A fixed include path keeps the snapshot independent of where the repository lives.
         let include = format!("forms/{}.rel", entry.name);
         let tokens = relations_dsl::emit::emit(compiled, &ident, &include, base.as_ref());

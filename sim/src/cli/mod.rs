@@ -4,9 +4,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use relations::dynamic::DynForm;
-use relations::primitive::AnyPrimitive;
 use relations::registry;
-use relations::{Sign, Twist};
 use serde_json::json;
 
 use crate::e2::{composition, invariance};
@@ -25,7 +23,7 @@ enum Command {
     /// Inspect and evaluate the registered relation forms.
     Forms {
         #[command(subcommand)]
-        command: FormsCommand,
+        command: forms::FormsCommand,
     },
     /// The paper's E2 experiments.
     E2 {
@@ -130,33 +128,6 @@ pub(crate) enum Format {
 }
 
 #[derive(Subcommand, Debug)]
-enum FormsCommand {
-    /// Name, inputs, output dimension, rank and preserved freedoms of every form.
-    List {
-        #[arg(long, value_enum, default_value = "table")]
-        format: Format,
-    },
-    /// A form's DSL source and the op counts of its generated code.
-    Show { name: String },
-    /// Evaluates a form on two primitives given as JSON and prints JSON.
-    Eval {
-        name: String,
-        /// Subject primitive, e.g. '{"line":{"point":[0,0,0],"direction":[0,0,1]}}'.
-        #[arg(long)]
-        subject: String,
-        /// Reference primitive.
-        #[arg(long)]
-        reference: String,
-        /// Branch sign: `auto` picks the one with the smaller residual.
-        #[arg(long, default_value = "auto")]
-        branch: String,
-        /// Parameter from U, e.g. `gap=5mm` or `target=90deg` (SI without a unit).
-        #[arg(long = "param")]
-        params: Vec<String>,
-    },
-}
-
-#[derive(Subcommand, Debug)]
 enum E2Command {
     /// Table III: invariance and differential consistency of the eight forms.
     Invariance {
@@ -254,6 +225,8 @@ macro_rules! out_raw {
 }
 
 mod ablation;
+mod check;
+mod forms;
 mod language;
 
 /// A refusal of user input: one line on stderr, exit code 2.
@@ -594,7 +567,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 ExitCode::FAILURE
             })
         }
-        Command::Forms { command } => forms(command),
+        Command::Forms { command } => forms::forms(command),
         Command::E2 {
             command:
                 E2Command::Invariance {
@@ -870,214 +843,4 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
             Ok(ExitCode::SUCCESS)
         }
     }
-}
-
-fn forms(command: FormsCommand) -> Result<ExitCode, UsageError> {
-    match command {
-        FormsCommand::List { format } => {
-            let infos: Vec<_> = registry::forms().iter().map(|f| f.info()).collect();
-            if format == Format::Json {
-                let list: Vec<_> = infos
-                    .iter()
-                    .map(|i| {
-                        json!({
-                            "name": i.name,
-                            "subject": i.subject.name(),
-                            "reference": i.reference.name(),
-                            "m": i.dim,
-                            "rank": i.rank,
-                            "senses": i.senses.iter().map(|s| s.name()).collect::<Vec<_>>(),
-                            "branch": i.branch,
-                            "params": i.params.iter().map(|p| json!({"name": p.name, "quantity": p.quantity, "default": p.default})).collect::<Vec<_>>(),
-                            "preserves": i.preserved.iter().map(|g| g.text).collect::<Vec<_>>(),
-                        })
-                    })
-                    .collect();
-                print_json(&list);
-            } else {
-                let body: Vec<Vec<String>> = infos
-                    .iter()
-                    .map(|i| {
-                        let preserved = if i.preserved.is_empty() {
-                            "nothing".to_string()
-                        } else {
-                            i.preserved
-                                .iter()
-                                .map(|g| g.text)
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        };
-                        vec![
-                            i.name.into(),
-                            format!("{}–{}", i.subject.name(), i.reference.name()),
-                            i.dim.to_string(),
-                            i.rank.to_string(),
-                            preserved,
-                        ]
-                    })
-                    .collect();
-                out!(
-                    "{}",
-                    render(
-                        &["form", "inputs", "m", "rank", "preserved freedoms"],
-                        &body
-                    )
-                );
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-        FormsCommand::Show { name } => {
-            let Some(form) = registry::form(&name) else {
-                return usage(format!(
-                    "no form named `{name}`; `taskmap forms list` shows them"
-                ));
-            };
-            let i = form.info();
-            out!("{}", i.source.trim_end());
-            out!();
-            for (what, c) in [
-                ("eval", i.ops.eval),
-                ("jac_subject + jac_reference", i.ops.jacobians),
-                ("curvature", i.ops.curvature),
-                ("evaluate (all, shared)", i.ops.evaluate),
-            ] {
-                out!(
-                    "{what:<28} {:>5} ops  ({} add, {} mul, {} div/sqrt, {} trig)",
-                    c.total(),
-                    c.add,
-                    c.mul,
-                    c.div_sqrt,
-                    c.trig
-                );
-            }
-            Ok(ExitCode::SUCCESS)
-        }
-        FormsCommand::Eval {
-            name,
-            subject,
-            reference,
-            branch,
-            params,
-        } => eval(&name, &subject, &reference, &branch, &params),
-    }
-}
-
-fn parse_param(
-    form: &dyn DynForm,
-    text: &str,
-    values: &mut [Option<f64>],
-) -> Result<(), UsageError> {
-    let info = form.info();
-    let Some((key, value)) = text.split_once('=') else {
-        return usage(format!("--param `{text}` is not of the form name=value"));
-    };
-    let Some(index) = info.params.iter().position(|p| p.name == key) else {
-        let names: Vec<_> = info.params.iter().map(|p| p.name).collect();
-        return usage(format!(
-            "{} has no parameter `{key}` (parameters: {})",
-            info.name,
-            if names.is_empty() {
-                "none".into()
-            } else {
-                names.join(", ")
-            }
-        ));
-    };
-    let value = value.trim();
-    let split = value
-        .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
-        .unwrap_or(value.len());
-    let (number, unit) = value.split_at(split);
-    let Ok(number) = number.trim().parse::<f64>() else {
-        return usage(format!("--param {key}: `{value}` is not a number"));
-    };
-    let quantity = info.params[index].quantity;
-    let factor = match (quantity, unit.trim()) {
-        (_, "") => 1.0,
-        ("length", "m") => 1.0,
-        ("length", "cm") => 1e-2,
-        ("length", "mm") => 1e-3,
-        ("angle", "rad") => 1.0,
-        ("angle", "deg") => std::f64::consts::PI / 180.0,
-        (q, u) => return usage(format!("--param {key}: `{u}` is not a unit of {q}")),
-    };
-    let si = number * factor;
-    if !si.is_finite() {
-        return usage(format!("--param {key}: value is not finite"));
-    }
-    values[index] = Some(si);
-    Ok(())
-}
-
-fn eval(
-    name: &str,
-    subject: &str,
-    reference: &str,
-    branch: &str,
-    params: &[String],
-) -> Result<ExitCode, UsageError> {
-    let Some(form) = registry::form(name) else {
-        return usage(format!(
-            "no form named `{name}`; `taskmap forms list` shows them"
-        ));
-    };
-    let info = form.info();
-    let s = AnyPrimitive::from_json(subject).or_else(|e| usage(format!("--subject: {e}")))?;
-    let r = AnyPrimitive::from_json(reference).or_else(|e| usage(format!("--reference: {e}")))?;
-    for (side, p, want) in [
-        ("subject", &s, info.subject),
-        ("reference", &r, info.reference),
-    ] {
-        if p.kind() != want {
-            return usage(format!("{name} takes a {want} {side}, got a {}", p.kind()));
-        }
-    }
-    let mut values: Vec<Option<f64>> = info.params.iter().map(|p| p.default).collect();
-    for text in params {
-        parse_param(form, text, &mut values)?;
-    }
-    let values: Vec<f64> = match values
-        .iter()
-        .zip(info.params)
-        .map(|(v, p)| v.ok_or(p.name))
-        .collect::<Result<_, _>>()
-    {
-        Ok(v) => v,
-        Err(missing) => return usage(format!("{name} needs --param {missing}=…")),
-    };
-    let z = match branch {
-        "auto" => runtime::ground::smaller_branch(form, &s, &r, &values).or_else(|e| match e {
-            runtime::ground::BranchError::Form(e) => usage(e.to_string()),
-            runtime::ground::BranchError::NotFinite => usage(format!(
-                "{name}: the residual is not finite for these operands"
-            )),
-        })?,
-        "+1" | "1" | "+" => Sign::Plus,
-        "-1" | "-" => Sign::Minus,
-        other => return usage(format!("--branch must be auto, +1 or -1, not `{other}`")),
-    };
-    let e = form
-        .evaluate(&s, &r, z, &values, &Twist::zeros(), &Twist::zeros())
-        .or_else(|e| usage(e.to_string()))?;
-    let m = e.dim;
-    let rank = relations_dsl::proof::rank(&e.jac_subject[..m], 1e-8);
-    let mut complete = serde_json::Map::new();
-    for &sense in info.senses {
-        let done = form
-            .complete(e.value(), &values, sense)
-            .or_else(|e| usage(e.to_string()))?;
-        complete.insert(sense.name().into(), json!(done));
-    }
-    print_json(&json!({
-        "form": name,
-        "branch": z.value(),
-        "x": e.value(),
-        "labels": info.labels,
-        "jac_subject": &e.jac_subject[..m],
-        "jac_reference": &e.jac_reference[..m],
-        "rank": rank,
-        "registered_rank": info.rank,
-        "complete": complete,
-    }));
-    Ok(ExitCode::SUCCESS)
 }

@@ -1,0 +1,186 @@
+//! A form compiled at run time from a `.rel` file and evaluated by the DSL's reference
+//! evaluator (dense multivectors over jets), behind the same [`DynForm`] interface as the
+//! generated forms: `taskmap forms check` and `forms eval --file` try a form this way before
+//! it is built. Slower than generated code by three orders of magnitude, and independent of it.
+
+use crate::dynamic::{DynEvaluation, DynForm, FormError, FormInfo, MAX_DIM};
+use crate::form::{Sign, Twist};
+use crate::primitive::AnyPrimitive;
+use crate::{Behaviour, FormOps, GeneratorSpec, ParamSpec, RegistrationSpec, Sense};
+use relations_dsl::Compiled;
+
+/// A run-time form.
+pub struct Interpreted {
+    compiled: Compiled,
+    info: FormInfo,
+}
+
+fn leak<T>(v: Vec<T>) -> &'static [T] {
+    Vec::leak(v)
+}
+
+fn text(s: &str) -> &'static str {
+    String::leak(s.to_string())
+}
+
+fn params(list: &[relations_dsl::ir::Param]) -> &'static [ParamSpec] {
+    leak(
+        list.iter()
+            .map(|p| ParamSpec {
+                name: text(&p.name),
+                quantity: p.dimension.name(),
+                default: p.default,
+            })
+            .collect(),
+    )
+}
+
+impl Interpreted {
+    /// Wraps a compiled form. Its description lives as long as the process (a tool makes a
+    /// handful), so it can be handed out as a [`FormInfo`] like a generated form's.
+    pub fn new(compiled: Compiled, source: &str) -> Result<Interpreted, String> {
+        let ir = &compiled.ir;
+        if ir.dim() > MAX_DIM {
+            return Err(format!(
+                "{}: {} output components exceed the runtime's {MAX_DIM}",
+                ir.name,
+                ir.dim()
+            ));
+        }
+        let info = FormInfo {
+            name: text(&ir.name),
+            doc: text(&ir.docs.join("\n")),
+            dim: ir.dim(),
+            rank: ir.rank.0,
+            subject: ir.subject.1,
+            reference: ir.reference.1,
+            senses: leak(ir.senses.clone()),
+            branch: ir.branch.as_deref().map(text),
+            params: params(&ir.params),
+            preserved: leak(
+                ir.preserves
+                    .iter()
+                    .map(|g| GeneratorSpec {
+                        motion: g.motion,
+                        feature: g.feature,
+                        operand: g.operand,
+                        text: text(&g.text),
+                    })
+                    .collect(),
+            ),
+            labels: leak(ir.output.iter().map(|c| text(&c.label)).collect()),
+            predicates: leak(
+                ir.completions
+                    .iter()
+                    .map(|c| (c.sense, text(&c.text)))
+                    .collect(),
+            ),
+            source: text(source),
+            base: ir.base.as_deref().map(text),
+            behaviour: ir.behaviour,
+            registrations: leak(
+                ir.registrations
+                    .iter()
+                    .map(|r| RegistrationSpec {
+                        relation: r.relation,
+                        mode: r.mode.as_deref().map(text),
+                        params: params(&r.params),
+                    })
+                    .collect(),
+            ),
+            features: ir.features().map(leak),
+            ops: FormOps {
+                eval: Default::default(),
+                jacobians: Default::default(),
+                curvature: Default::default(),
+                evaluate: Default::default(),
+            },
+        };
+        Ok(Interpreted { compiled, info })
+    }
+
+    /// The compiled form.
+    pub fn compiled(&self) -> &Compiled {
+        &self.compiled
+    }
+
+    /// How the runtime would treat it.
+    pub fn behaviour(&self) -> Behaviour {
+        self.info.behaviour
+    }
+}
+
+impl DynForm for Interpreted {
+    fn info(&self) -> FormInfo {
+        self.info
+    }
+
+    fn evaluate(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &[f64],
+        vs: &Twist,
+        vr: &Twist,
+    ) -> Result<DynEvaluation, FormError> {
+        let info = self.info;
+        for (side, p, expected) in [
+            ("subject", s, info.subject),
+            ("reference", r, info.reference),
+        ] {
+            if p.kind() != expected {
+                return Err(FormError::WrongKind {
+                    form: info.name,
+                    side,
+                    expected,
+                    found: p.kind(),
+                });
+            }
+        }
+        if params.len() != info.params.len() {
+            return Err(FormError::Params {
+                form: info.name,
+                expected: info.params.len(),
+                found: params.len(),
+            });
+        }
+        let twist = |t: &Twist| std::array::from_fn(|k| t[k]);
+        let out = relations_dsl::reference::reference(
+            &self.compiled.ir,
+            s.coefficients(),
+            r.coefficients(),
+            params,
+            z.value(),
+            &twist(vs),
+            &twist(vr),
+        );
+        let mut e = DynEvaluation {
+            dim: info.dim,
+            ..Default::default()
+        };
+        e.value[..info.dim].copy_from_slice(&out.value);
+        e.curvature[..info.dim].copy_from_slice(&out.curvature);
+        e.jac_subject[..info.dim].copy_from_slice(&out.jac_subject);
+        e.jac_reference[..info.dim].copy_from_slice(&out.jac_reference);
+        Ok(e)
+    }
+
+    fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError> {
+        if x.len() != self.info.dim {
+            return Err(FormError::Dim {
+                form: self.info.name,
+                expected: self.info.dim,
+                found: x.len(),
+            });
+        }
+        if params.len() != self.info.params.len() {
+            return Err(FormError::Params {
+                form: self.info.name,
+                expected: self.info.params.len(),
+                found: params.len(),
+            });
+        }
+        Ok(self.compiled.ir.complete(x, params, sense))
+    }
+}

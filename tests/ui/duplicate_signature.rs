@@ -1,0 +1,5 @@
+mod forms {
+    relations::relation_forms!("duplicate_signature");
+}
+
+fn main() {}

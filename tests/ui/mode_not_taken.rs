@@ -1,0 +1,4 @@
+#[relations::relation_form("mode_not_taken.rel")]
+pub struct ModeNotTaken;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("not_geometric.rel")]
+pub struct NotGeometric;
+
+fn main() {}
