@@ -411,3 +411,16 @@ fn geometric_errors_under_g() {
     // Under R the same item is exact: geometry is delegated there.
     assert_eq!(primary(&suite, "pn-01", Condition::R, |_| {}), None);
 }
+
+#[test]
+fn every_g_profile_names_registered_forms_and_the_rest_are_reported_by_name() {
+    let suite = planner::e1::suite::Suite::shipped().unwrap();
+    let names: Vec<&str> = relations::registry::forms()
+        .iter()
+        .map(|f| f.info().name)
+        .collect();
+    let (missing, unknown) = suite.profile_coverage(&names);
+    assert!(unknown.is_empty(), "{unknown:?}");
+    assert!(missing.contains(&"handle_grasp"), "{missing:?}");
+    assert!(!missing.contains(&"line_coincidence"), "{missing:?}");
+}

@@ -427,6 +427,7 @@ fn e2_invariance_takes_its_configurations_from_executions() {
         "invariance",
         "--from-runs",
         dir.to_str().unwrap(),
+        "--paper",
         "--format",
         "json",
     ]);

@@ -32,6 +32,8 @@ pub struct Suite {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Profile {
+    /// The registered forms whose relations this profile describes.
+    pub forms: BTreeSet<String>,
     /// Components that must be observed, exactly.
     pub observed: BTreeSet<Observed>,
     /// Quantities that must be constrained.
@@ -115,6 +117,29 @@ pub enum SuiteError {
 }
 
 impl Suite {
+    /// The forms of `registered` that no profile describes, by name: relations retrieving
+    /// them have no geometric specification to score under G, so a G item using one cannot be
+    /// written until a profile is added. Profiles naming forms that are not registered are
+    /// returned second.
+    pub fn profile_coverage<'a>(&self, registered: &[&'a str]) -> (Vec<&'a str>, Vec<String>) {
+        let described: BTreeSet<&str> = self
+            .profiles
+            .values()
+            .flat_map(|p| p.forms.iter().map(String::as_str))
+            .collect();
+        let missing = registered
+            .iter()
+            .copied()
+            .filter(|f| !described.contains(f))
+            .collect();
+        let unknown = described
+            .iter()
+            .filter(|f| !registered.contains(f))
+            .map(|f| f.to_string())
+            .collect();
+        (missing, unknown)
+    }
+
     /// The shipped suite, checked.
     pub fn shipped() -> Result<Suite, SuiteError> {
         Suite::parse(SUITE_JSON)

@@ -223,6 +223,23 @@ pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
 /// Runs `taskmap e1 …`.
 pub fn e1_command(command: E1Command) -> Result<ExitCode, UsageError> {
     let suite = Suite::shipped().or_else(|e| usage(e.to_string()))?;
+    let names: Vec<&str> = relations::registry::forms()
+        .iter()
+        .map(|f| f.info().name)
+        .collect();
+    let (missing, unknown) = suite.profile_coverage(&names);
+    if !unknown.is_empty() {
+        return usage(format!(
+            "the E1 suite's G profiles name forms that are not registered: {}",
+            unknown.join(", ")
+        ));
+    }
+    if !missing.is_empty() {
+        eprintln!(
+            "note: G has no geometric profile for {} (no E1 item can use them under G)",
+            missing.join(", ")
+        );
+    }
     match command {
         E1Command::Run { model, jobs, log } => {
             let client = model.client()?;

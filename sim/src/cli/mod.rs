@@ -129,7 +129,7 @@ pub(crate) enum Format {
 
 #[derive(Subcommand, Debug)]
 enum E2Command {
-    /// Table III: invariance and differential consistency of the eight forms.
+    /// Table III: invariance and differential consistency of every registered form (`--paper`: the eight of the paper).
     Invariance {
         #[arg(long, default_value_t = 2026)]
         seed: u64,
@@ -140,6 +140,9 @@ enum E2Command {
         /// (written by `taskmap run --out` and `taskmap table reuse --out`).
         #[arg(long)]
         from_runs: Option<std::path::PathBuf>,
+        /// Only the eight forms of the paper's Table III (default: every registered form).
+        #[arg(long)]
+        paper: bool,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -574,13 +577,18 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     seed,
                     configurations,
                     from_runs,
+                    paper,
                     format,
                 },
         } => {
-            let forms: Vec<&'static dyn DynForm> = invariance::PAPER_FORMS
-                .iter()
-                .map(|n| registry::form(n).expect("a paper form is registered"))
-                .collect();
+            let forms: Vec<&'static dyn DynForm> = if paper {
+                invariance::PAPER_FORMS
+                    .iter()
+                    .map(|n| registry::form(n).expect("a paper form is registered"))
+                    .collect()
+            } else {
+                registry::forms().to_vec()
+            };
             let rows = match &from_runs {
                 None => invariance::run(&forms, seed, configurations),
                 Some(dir) => {
