@@ -312,6 +312,57 @@ fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mu
         wrap(last - first).to_degrees(),
         wrap(target - first).to_degrees() - 2.0,
     ));
+    // An inspection keeps its subject in view: 2° is a thirtieth of a 60° camera's field of
+    // view; the relation's own 2 mm predicate holds again when the traversal completes.
+    for (id, error) in pointing(s, typed, phases, &samples) {
+        criteria.push(at_most(
+            &format!("`{id}`: line's pointing error while traversing (max deg)"),
+            error,
+            2.0,
+        ));
+    }
+}
+
+/// Relations that keep a line through a point (by their operands' kinds: a Line subject and
+/// a Point reference), active at `samples`: the largest angle between the line and the
+/// direction from its anchor to the point, from the simulator's poses.
+fn pointing(
+    s: &Scene,
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    samples: &[usize],
+) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    for (index, r) in typed.relations.iter().enumerate() {
+        let (Some(sb), Some(rb)) = (&r.subject, &r.reference) else {
+            continue;
+        };
+        if (sb.kind, rb.kind) != (relations::Kind::Line, relations::Kind::Point) {
+            continue;
+        }
+        let active = active_samples(typed, phases, s.track, index);
+        if active.is_empty() {
+            continue;
+        }
+        let mut worst = f64::NAN;
+        for &i in samples.iter().filter(|i| active.binary_search(i).is_ok()) {
+            let (Some(AnyPrimitive::Line(line)), Some(AnyPrimitive::Point(point))) = (
+                feature_at(s.catalog, s.track, sb, i),
+                feature_at(s.catalog, s.track, rb, i),
+            ) else {
+                continue;
+            };
+            let to = point.position() - line.point();
+            let angle = line.direction().angle(&to).to_degrees();
+            worst = if worst.is_nan() {
+                angle
+            } else {
+                worst.max(angle)
+            };
+        }
+        out.push((r.id.clone(), worst));
+    }
+    out
 }
 
 /// Where a bored part sits on a peg at one sample.
@@ -695,10 +746,11 @@ impl Observer {
     pub fn new(data: &Data, catalog: &Catalog) -> Result<Observer, crate::mujoco_panda::SimError> {
         use mujoco_rs::prelude::MjtObjBase as MjtObj;
         let model = data.model();
+        // Every catalog body's pose is recorded, the robot's links among them, so relations
+        // can be evaluated on the simulator's state afterwards.
         let mut bodies: Vec<(String, usize)> = catalog
             .entities
             .values()
-            .filter(|e| e.kind != runtime::catalog::EntityKind::RobotLink)
             .filter_map(|e| {
                 let name = e.body.clone()?;
                 let id = model.name_to_id(MjtObj::mjOBJ_BODY, &name)?;
@@ -706,10 +758,14 @@ impl Observer {
             })
             .collect();
         let catalog_bodies = bodies.len();
-        bodies.extend((0..model.ffi().nbody as usize).filter_map(|b| {
-            let name = model.id_to_name(MjtObj::mjOBJ_BODY, b)?;
-            name.starts_with("panda_").then(|| (name.to_string(), b))
-        }));
+        let robot: Vec<(String, usize)> = (0..model.ffi().nbody as usize)
+            .filter_map(|b| {
+                let name = model.id_to_name(MjtObj::mjOBJ_BODY, b)?;
+                let new = name.starts_with("panda_") && !bodies.iter().any(|(n, _)| n == name);
+                new.then(|| (name.to_string(), b))
+            })
+            .collect();
+        bodies.extend(robot);
         let geom_slot = (0..model.ffi().ngeom as usize)
             .map(|g| {
                 let body = model.geom_bodyid()[g] as usize;

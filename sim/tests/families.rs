@@ -8,7 +8,8 @@ use runtime::catalog::Catalog;
 use runtime::validate::validate_str;
 use sim::run::{RunOptions, run};
 
-fn family(scene: &str) {
+fn family(scene: &str) -> Vec<sim::measure::Criterion> {
+    let mut criteria = Vec::new();
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let catalog = Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
     let xml = sim::scene_xml(scene).unwrap();
@@ -29,7 +30,9 @@ fn family(scene: &str) {
             "{scene} seed {seed}: {:#?}",
             measures.criteria
         );
+        criteria.extend(measures.criteria);
     }
+    criteria
 }
 
 #[test]
@@ -38,8 +41,15 @@ fn transfer_places_the_cup_on_the_mat_without_touching_the_pole() {
 }
 
 #[test]
-fn circular_orbit_stays_on_the_circle_to_the_stated_angle() {
-    family("circular_orbit");
+fn circular_orbit_stays_on_the_circle_to_the_stated_angle_looking_at_the_vase() {
+    let criteria = family("circular_orbit");
+    // The approach axis is kept through the vase's middle (line_through_point) all the way.
+    let pointing: Vec<_> = criteria
+        .iter()
+        .filter(|c| c.name.starts_with("`point_at`: line's pointing error"))
+        .collect();
+    assert_eq!(pointing.len(), 5, "{criteria:#?}");
+    assert!(pointing.iter().all(|c| c.pass && c.value < 2.0));
 }
 
 #[test]
