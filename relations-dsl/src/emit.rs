@@ -99,7 +99,7 @@ fn body(c: &Compiled, roots: &[Reg]) -> Body {
             }
             Op::Atan2(a, b) => {
                 let (a, b) = (operand(a), operand(b));
-                quote!(#a.atan2(#b))
+                quote!(::relations::atan2(#a, #b))
             }
             Op::Sin(a) => {
                 let a = operand(a);
@@ -111,7 +111,7 @@ fn body(c: &Compiled, roots: &[Reg]) -> Body {
             }
             Op::Wrap(a) => {
                 let a = operand(a);
-                quote!(#a - ::core::f64::consts::TAU * (#a / ::core::f64::consts::TAU).round())
+                quote!(::relations::wrap_angle(#a))
             }
         };
         let id = reg(r);

@@ -40,6 +40,7 @@ pub mod declare;
 pub mod derivative;
 pub mod diagnostic;
 pub mod emit;
+pub mod fastmath;
 pub mod generator;
 pub mod ir;
 pub mod kind;

@@ -509,11 +509,7 @@ impl Cas {
     }
 }
 
-/// `a` shifted by a whole number of turns into (−π, π] (ties at ±π round away from zero).
-pub fn wrap_angle(a: f64) -> f64 {
-    let tau = std::f64::consts::TAU;
-    a - tau * (a / tau).round()
-}
+pub use crate::fastmath::wrap_angle;
 
 /// `v^(half/2)` with exact integer powers where possible.
 pub fn power(v: f64, half: i32) -> f64 {

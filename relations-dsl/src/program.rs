@@ -129,7 +129,7 @@ impl Program {
                 Op::Neg(a) => -g(a),
                 Op::Recip(a) => 1.0 / g(a),
                 Op::Sqrt(a) => g(a).sqrt(),
-                Op::Atan2(a, b) => g(a).atan2(g(b)),
+                Op::Atan2(a, b) => crate::fastmath::atan2(g(a), g(b)),
                 Op::Sin(a) => g(a).sin(),
                 Op::Cos(a) => g(a).cos(),
                 Op::Wrap(a) => crate::poly::wrap_angle(g(a)),

@@ -335,7 +335,36 @@ impl<'a> Evaluator<'a> {
     }
 
     fn norm_squared(&mut self, x: &Mv) -> Poly {
-        product(self.cas, Product::Geometric, x, &reverse(x)).0[0].clone()
+        let n2 = product(self.cas, Product::Geometric, x, &reverse(x)).0[0].clone();
+        // The runtime stores directions, normals and circle starts as unit vectors (the
+        // primitives normalise them), so a norm that is exactly one of those vectors' is 1:
+        // `unit(direction(S))`, `unit(plane(R))`, `unit(line(S))` cost nothing. The value and
+        // every derivative along rigid motions are unchanged, since rotations keep lengths.
+        if self.unit_lengths().contains(&n2) {
+            return Poly::constant(1.0);
+        }
+        n2
+    }
+
+    /// |v|² of every stored unit vector of both operands, as polynomials.
+    fn unit_lengths(&mut self) -> Vec<Poly> {
+        let mut out = Vec::new();
+        for side in [Side::Subject, Side::Reference] {
+            let kind = match side {
+                Side::Subject => self.ir.subject.1,
+                Side::Reference => self.ir.reference.1,
+            };
+            for f in kind.fields().iter().filter(|f| f.role == Role::Direction) {
+                let v = self.vec3(side, f.name);
+                let mut sum = Poly::zero();
+                for c in &v {
+                    let sq = self.cas.mul(c, c);
+                    sum = sum.plus(&sq);
+                }
+                out.push(sum);
+            }
+        }
+        out
     }
 
     fn call(&mut self, builtin: Builtin, args: &[Mv]) -> Mv {

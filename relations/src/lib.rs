@@ -35,6 +35,7 @@ pub mod vocabulary;
 
 pub use form::{Evaluation, FormOps, RelationForm, Sign, Twist};
 pub use nalgebra;
+pub use relations_dsl::fastmath::{atan2, wrap_angle};
 pub use relations_dsl::kind::Kind;
 pub use relations_dsl::spec::{
     Behaviour, Capture, Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, RegistrationSpec,

@@ -97,5 +97,5 @@ fn jacobians_and_curvature_match_finite_differences() {
             "{name}: curvature differs from finite differences by {h:e}"
         );
     }
-    assert_eq!(fd.worst.len(), 14);
+    assert_eq!(fd.worst.len(), relations::registry::forms().len());
 }
