@@ -40,5 +40,5 @@ for k in range(2001):
 print(f"// max relative error of the polynomial itself: {mp.nstr(worst, 3)}")
 print("const ATAN: [f64; %d] = [" % (DEGREE + 1))
 for c in coefficients:
-    print(f"    {mp.nstr(c, 20, min_fixed=-1, max_fixed=1)},")
+    print(f"    {float(c)!r},")  # the shortest decimal that is the same f64
 print("];")

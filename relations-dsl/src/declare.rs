@@ -54,10 +54,8 @@ impl Checker<'_> {
                         }
                     }
                 }
-                Item::Monitor(span) => {
-                    if self.first(&mut seen[0], *span, "`monitor`") {
-                        behaviour.drives = false;
-                    }
+                Item::Monitor(span) if self.first(&mut seen[0], *span, "`monitor`") => {
+                    behaviour.drives = false;
                 }
                 Item::Capture {
                     target,

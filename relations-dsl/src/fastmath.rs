@@ -12,16 +12,16 @@ const TAN_PI_8: f64 = 0.414_213_562_373_095_03;
 /// atan(s) = s + s·z·P(z), z = s², |s| ≤ tan(π/8); P's coefficients, lowest first, from
 /// `scripts/atan_coefficients.py` (relative error of the polynomial 3.7e-17).
 const ATAN: [f64; 10] = [
-    -3.333_333_333_333_000_981_5e-1,
-    1.999_999_999_906_213_235_9e-1,
-    -1.428_571_419_337_301_018_9e-1,
-    1.111_110_658_583_805_699_9e-1,
-    -9.090_781_004_487_848_926_2e-2,
-    7.690_050_350_453_657_850_5e-2,
-    -6.640_978_676_645_640_817_5e-2,
-    5.691_851_840_917_153_560_3e-2,
-    -4.357_253_738_852_810_416_3e-2,
-    2.123_880_364_848_641_113_6e-2,
+    -0.3333333333333001,
+    0.19999999999062132,
+    -0.14285714193373011,
+    0.11111106585838057,
+    -0.0909078100448785,
+    0.07690050350453657,
+    -0.06640978676645641,
+    0.05691851840917154,
+    -0.04357253738852811,
+    0.02123880364848641,
 ];
 
 /// The angle of (x, y), as `f64::atan2` (within two units in the last place), for finite
@@ -33,15 +33,17 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     let steep = ay > ax;
     let (small, large) = if steep { (ax, ay) } else { (ay, ax) };
     if !(large > 0.0 && large < f64::INFINITY) || small.is_nan() {
-        return y.atan2(x);
+        return library_atan2(y, x);
     }
-    // atan(u/v) = π/4 + atan((u − v)/(u + v)) keeps the argument within tan(π/8).
+    // atan(u/v) = π/4 + atan((u − v)/(u + v)) keeps the argument within tan(π/8). The operands
+    // are chosen before the one division, which otherwise is computed on both branches.
     let near = small <= large * TAN_PI_8;
-    let s = if near {
-        small / large
+    let (num, den) = if near {
+        (small, large)
     } else {
-        (small - large) / (small + large)
+        (small - large, small + large)
     };
+    let s = num / den;
     let z = s * s;
     let (z2, z4) = (z * z, z * z * z * z);
     let c = &ATAN;
@@ -57,6 +59,14 @@ pub fn atan2(y: f64, x: f64) -> f64 {
         quadrant
     };
     half.copysign(y)
+}
+
+/// The library's `atan2`, out of line: the rare inputs that take it do not cost the common
+/// path register spills around a call.
+#[cold]
+#[inline(never)]
+fn library_atan2(y: f64, x: f64) -> f64 {
+    y.atan2(x)
 }
 
 /// `a` shifted by a whole number of turns into (−π, π] (ties at ±π round away from zero).
@@ -81,7 +91,7 @@ mod tests {
         let mut worst = 0f64;
         for i in 0..400_000 {
             // Magnitudes over many decades, every quadrant, and the octant boundaries.
-            let scale = 10f64.powi((i % 13) as i32 - 6);
+            let scale = 10f64.powi(i % 13 - 6);
             let (y, x) = (rng.uniform(-1.0, 1.0) * scale, rng.uniform(-1.0, 1.0));
             let (y, x) = if i % 7 == 0 {
                 (x * TAN_PI_8, x)
