@@ -170,7 +170,7 @@ fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Ex
         });
     let at_release = release
         .as_ref()
-        .and_then(|(_, t, _)| track.sample_at(*t))
+        .and_then(|(_, t, _)| track.sample_from(*t))
         .map_or(f64::NAN, |i| height(&family.catalog, &track, i).0);
     let (final_height, final_tilt) = track
         .time

@@ -41,6 +41,13 @@ impl Track {
         self.time.iter().rposition(|&s| s <= t + 1e-9)
     }
 
+    /// The first sample at or after time `t`: the state once something decided at `t` has
+    /// been decided (samples are 10 ms apart, and a part still moving at the sample before
+    /// was not yet where the decision found it).
+    pub fn sample_from(&self, t: f64) -> Option<usize> {
+        self.time.iter().position(|&s| s >= t - 1e-9)
+    }
+
     /// The last pose of a body.
     pub fn last(&self, body: &str) -> Option<Isometry3<f64>> {
         self.bodies.get(body).and_then(|p| p.last().copied())

@@ -346,7 +346,7 @@ fn table_reuse_prints_table_v_from_executions() {
     );
     assert_eq!(
         row("circular_orbit")["primitives"],
-        serde_json::json!(["Circle", "Point"])
+        serde_json::json!(["Circle", "Line", "Point"])
     );
     for family in ["nut_insertion", "cutting", "surface_wiping"] {
         assert_eq!(row(family)["successes"], 1, "{family}: {}", row(family));
