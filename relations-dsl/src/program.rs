@@ -183,8 +183,10 @@ pub struct Lowering<'a> {
     /// The program being built.
     pub program: Program,
     inputs: HashMap<SymId, Input>,
-    bases: HashMap<Base, Reg>,
-    powers: HashMap<(Base, i32), Reg>,
+    /// Each base's register and the sign it must be taken with: a negated sum is kept as the
+    /// sum and a sign, which the products and sums that use it absorb, instead of a negation.
+    bases: HashMap<Base, (Reg, f64)>,
+    powers: HashMap<(Base, i32), (Reg, f64)>,
 }
 
 impl<'a> Lowering<'a> {
@@ -199,7 +201,7 @@ impl<'a> Lowering<'a> {
         }
     }
 
-    fn base(&mut self, base: Base) -> Reg {
+    fn base(&mut self, base: Base) -> (Reg, f64) {
         if let Some(&r) = self.bases.get(&base) {
             return r;
         }
@@ -209,26 +211,26 @@ impl<'a> Lowering<'a> {
                     .inputs
                     .get(&s)
                     .expect("every symbol is bound to an input");
-                self.program.op(Op::Input(input))
+                (self.program.op(Op::Input(input)), 1.0)
             }
-            Base::Poly(id) | Base::Held(id) => self.poly(&self.cas.poly(id).clone()),
+            Base::Poly(id) | Base::Held(id) => self.signed(&self.cas.poly(id).clone()),
             Base::Func(id) => match self.cas.func(id) {
                 Func::Atan2(y, x) => {
                     let y = self.poly(&self.cas.poly(y).clone());
                     let x = self.poly(&self.cas.poly(x).clone());
-                    self.program.op(Op::Atan2(y, x))
+                    (self.program.op(Op::Atan2(y, x)), 1.0)
                 }
                 Func::Sin(u) => {
                     let u = self.poly(&self.cas.poly(u).clone());
-                    self.program.op(Op::Sin(u))
+                    (self.program.op(Op::Sin(u)), 1.0)
                 }
                 Func::Cos(u) => {
                     let u = self.poly(&self.cas.poly(u).clone());
-                    self.program.op(Op::Cos(u))
+                    (self.program.op(Op::Cos(u)), 1.0)
                 }
                 Func::Wrap(u) => {
                     let u = self.poly(&self.cas.poly(u).clone());
-                    self.program.op(Op::Wrap(u))
+                    (self.program.op(Op::Wrap(u)), 1.0)
                 }
             },
         };
@@ -236,31 +238,46 @@ impl<'a> Lowering<'a> {
         r
     }
 
-    fn power(&mut self, base: Base, half: i32) -> Reg {
+    /// `base^(half/2)` and its sign. Roots need the true value, so a negated base is
+    /// negated for them; integer powers carry the sign.
+    fn power(&mut self, base: Base, half: i32) -> (Reg, f64) {
         if let Some(&r) = self.powers.get(&(base, half)) {
             return r;
         }
-        let b = self.base(base);
         let r = match half {
-            2 => b,
-            1 => self.program.op(Op::Sqrt(b)),
-            -2 => self.program.op(Op::Recip(b)),
+            2 => self.base(base),
+            1 => {
+                let b = self.true_value(base);
+                (self.program.op(Op::Sqrt(b)), 1.0)
+            }
+            -2 => {
+                let (b, sign) = self.base(base);
+                (self.program.op(Op::Recip(b)), sign)
+            }
             -1 => {
-                let s = self.power(base, 1);
-                self.program.op(Op::Recip(s))
+                let (s, _) = self.power(base, 1);
+                (self.program.op(Op::Recip(s)), 1.0)
             }
             h if h > 2 => {
-                let lower = self.power(base, h - 2);
-                self.program.op(Op::Mul(lower, b))
+                let (lower, sl) = self.power(base, h - 2);
+                let (b, sb) = self.base(base);
+                (self.program.op(Op::Mul(lower, b)), sl * sb)
             }
             h => {
-                let lower = self.power(base, h + 2);
-                let inv = self.power(base, -2);
-                self.program.op(Op::Mul(lower, inv))
+                let (lower, sl) = self.power(base, h + 2);
+                let (inv, si) = self.power(base, -2);
+                (self.program.op(Op::Mul(lower, inv)), sl * si)
             }
         };
         self.powers.insert((base, half), r);
         r
+    }
+
+    fn true_value(&mut self, base: Base) -> Reg {
+        match self.base(base) {
+            (r, sign) if sign < 0.0 => self.program.op(Op::Neg(r)),
+            (r, _) => r,
+        }
     }
 
     /// Lowers one polynomial; returns its register.
@@ -269,6 +286,14 @@ impl<'a> Lowering<'a> {
     /// pulled out and both parts are lowered recursively, which roughly halves the
     /// multiplications of expanded derivatives.
     pub fn poly(&mut self, p: &Poly) -> Reg {
+        match self.signed(p) {
+            (r, sign) if sign < 0.0 => self.program.op(Op::Neg(r)),
+            (r, _) => r,
+        }
+    }
+
+    /// A polynomial's register and the sign it must be taken with.
+    fn signed(&mut self, p: &Poly) -> (Reg, f64) {
         let terms: Vec<Term> = p
             .terms
             .iter()
@@ -285,11 +310,8 @@ impl<'a> Lowering<'a> {
                 Term { factors, coeff: c }
             })
             .collect();
-        match self.sum(terms) {
-            Some((r, sign)) if sign < 0.0 => self.program.op(Op::Neg(r)),
-            Some((r, _)) => r,
-            None => self.program.constant(0.0),
-        }
+        self.sum(terms)
+            .unwrap_or_else(|| (self.program.constant(0.0), 1.0))
     }
 
     /// Lowers a sum of terms; returns the register and the sign it must be taken with.
@@ -343,9 +365,9 @@ impl<'a> Lowering<'a> {
             t.factors.remove(i);
         }
         let (inner, sign) = self.sum(with)?;
-        let f = self.power(factor.0, factor.1);
+        let (f, fs) = self.power(factor.0, factor.1);
         let product = self.program.op(Op::Mul(f, inner));
-        let head = Some((product, sign));
+        let head = Some((product, sign * fs));
         match self.sum(rest) {
             None => head,
             Some((r, s)) => Some(self.combine(head, r, s)),
@@ -364,7 +386,16 @@ impl<'a> Lowering<'a> {
         if t.factors.is_empty() {
             return (self.program.constant(t.coeff.abs()), t.coeff.signum());
         }
-        let mut regs: Vec<Reg> = t.factors.iter().map(|&(b, e)| self.power(b, e)).collect();
+        let mut sign = t.coeff.signum();
+        let mut regs: Vec<Reg> = t
+            .factors
+            .iter()
+            .map(|&(b, e)| {
+                let (r, s) = self.power(b, e);
+                sign *= s;
+                r
+            })
+            .collect();
         regs.sort_unstable();
         let mut acc = regs[0];
         for &r in &regs[1..] {
@@ -374,7 +405,7 @@ impl<'a> Lowering<'a> {
             let k = self.program.constant(t.coeff.abs());
             acc = self.program.op(Op::Mul(k, acc));
         }
-        (acc, t.coeff.signum())
+        (acc, sign)
     }
 }
 
