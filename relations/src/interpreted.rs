@@ -104,6 +104,17 @@ impl Interpreted {
         &self.compiled
     }
 
+    fn check_params(&self, params: &[f64]) -> Result<(), FormError> {
+        if params.len() == self.info.params.len() {
+            return Ok(());
+        }
+        Err(FormError::Params {
+            form: self.info.name,
+            expected: self.info.params.len(),
+            found: params.len(),
+        })
+    }
+
     /// How the runtime would treat it.
     pub fn behaviour(&self) -> Behaviour {
         self.info.behaviour
@@ -138,13 +149,7 @@ impl DynForm for Interpreted {
                 });
             }
         }
-        if params.len() != info.params.len() {
-            return Err(FormError::Params {
-                form: info.name,
-                expected: info.params.len(),
-                found: params.len(),
-            });
-        }
+        self.check_params(params)?;
         let twist = |t: &Twist| std::array::from_fn(|k| t[k]);
         let out = relations_dsl::reference::reference(
             &self.compiled.ir,
@@ -174,13 +179,7 @@ impl DynForm for Interpreted {
                 found: x.len(),
             });
         }
-        if params.len() != self.info.params.len() {
-            return Err(FormError::Params {
-                form: self.info.name,
-                expected: self.info.params.len(),
-                found: params.len(),
-            });
-        }
+        self.check_params(params)?;
         Ok(self.compiled.ir.complete(x, params, sense))
     }
 }
