@@ -15,7 +15,7 @@ use crate::units::{self, Dimension};
 const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos, wrap";
 
 /// Checks a parsed form that defines its own map. A derived form (`form NAME = BASE`) is
-/// checked by [`check_derived`] against its base.
+/// checked by [`check_derived`](crate::declare::check_derived) against its base.
 pub fn check(form: &ast::Form, source: &str) -> Result<Ir, Diagnostics> {
     let mut cx = Checker::new(source);
     let ir = match &form.header {
