@@ -244,29 +244,30 @@ fn registrations(c: &Compiled) -> TokenStream {
     quote!(&[#(#rows),*])
 }
 
-/// The registry rows of one form, each `(relation type, row)`, for the folder expansion;
-/// `handle` is the static holding the form's dynamic handle.
+/// The registry rows of one form, each `(relation type, row)`, for the folder expansion:
+/// each row reads its signature from the form's own `REGISTRATIONS` (`ty` implements
+/// `RelationForm<m>`), so the two cannot drift apart; `handle` is the form's dynamic handle.
 pub fn registry_rows(
     c: &Compiled,
+    ty: &Ident,
     handle: &Ident,
 ) -> Vec<(crate::vocabulary::RelationType, TokenStream)> {
+    let m = c.ir.dim();
     let (_, subject) = kind(c.ir.subject.1);
     let (_, reference) = kind(c.ir.reference.1);
     c.ir.registrations
         .iter()
-        .map(|r| {
-            let relation = relation_type(r.relation);
-            let mode = option_str(r.mode.as_deref());
-            let sense = sense(r.relation.spec().sense);
-            let params = params_of(&r.params);
+        .enumerate()
+        .map(|(k, r)| {
+            let spec = quote!(<#ty as ::relations::RelationForm<#m>>::REGISTRATIONS[#k]);
             let row = quote!(::relations::registry::Registration {
-                relation: #relation,
+                relation: #spec.relation,
                 subject: #subject,
                 reference: #reference,
-                mode: #mode,
+                mode: #spec.mode,
                 form: &#handle,
-                sense: #sense,
-                params: #params,
+                sense: #spec.relation.spec().sense,
+                params: #spec.params,
             });
             (r.relation, row)
         })
@@ -509,7 +510,7 @@ pub fn emit_library(
         });
         handles.push(handle.clone());
         visits.push(quote!(visitor.visit::<#ty, #m>();));
-        for (order, (relation, row)) in registry_rows(c, &handle).into_iter().enumerate() {
+        for (order, (relation, row)) in registry_rows(c, &ty, &handle).into_iter().enumerate() {
             rows.push(((relation, index, order), row));
         }
     }

@@ -121,8 +121,13 @@ pub fn expand(
 ) -> Result<(Vec<String>, proc_macro2::TokenStream), Diagnostics> {
     let dir = std::path::Path::new(include_path).parent();
     let compiled = compile_with(source, &|base| library::sibling(dir, base))?;
-    Ok((
-        compiled.ir.docs.clone(),
-        emit::emit(&compiled, name, include_path, None),
-    ))
+    let mut tokens = emit::emit(&compiled, name, include_path, None);
+    if let (Some(base), Some(dir)) = (&compiled.ir.base, dir) {
+        // The base's file is read too; including it keeps Cargo watching it.
+        let base = dir.join(format!("{base}.rel")).display().to_string();
+        tokens.extend(quote::quote!(
+            const _: &str = include_str!(#base);
+        ));
+    }
+    Ok((compiled.ir.docs.clone(), tokens))
 }

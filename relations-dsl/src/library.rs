@@ -106,12 +106,16 @@ impl Library {
             })
             .collect();
         // Forms with their own map first, so derived forms find their bases compiled.
-        let derived = |e: &Entry| {
-            crate::parser::parse(&e.source).is_ok_and(|f| matches!(f.header, Header::Derived(_)))
-        };
+        let derived: Vec<bool> = entries
+            .iter()
+            .map(|e| {
+                crate::parser::parse(&e.source)
+                    .is_ok_and(|f| matches!(f.header, Header::Derived(_)))
+            })
+            .collect();
         for pass in [false, true] {
             for i in 0..entries.len() {
-                if derived(&entries[i]) != pass {
+                if derived[i] != pass {
                     continue;
                 }
                 let result = {

@@ -361,11 +361,8 @@ fn pointing(
             };
             let to = point.position() - line.point();
             let angle = line.direction().angle(&to).to_degrees();
-            worst = if worst.is_nan() {
-                angle
-            } else {
-                worst.max(angle)
-            };
+            // `max` takes the other operand when one is NaN, so the first sample sets it.
+            worst = worst.max(angle);
         }
         out.push((r.id.clone(), worst));
     }

@@ -163,15 +163,18 @@ fn claims(form: &dyn DynForm, path: &Path) -> Vec<Claim> {
 /// configurations and twists: values, Jacobians, curvature, rank and predicate verdicts.
 fn agreement(file: &dyn DynForm, built: &dyn DynForm, seed: u64, n: usize) -> Agreement {
     let (fi, bi) = (file.info(), built.info());
+    let same_rank = fi.rank == bi.rank;
+    // The two cannot be compared: operands, dimension or parameters differ.
+    let incomparable = Agreement {
+        max_difference: f64::INFINITY,
+        same_rank,
+        same_verdicts: false,
+        ok: false,
+    };
     if (fi.subject, fi.reference, fi.dim, fi.params.len())
         != (bi.subject, bi.reference, bi.dim, bi.params.len())
     {
-        return Agreement {
-            max_difference: f64::INFINITY,
-            same_rank: fi.rank == bi.rank,
-            same_verdicts: false,
-            ok: false,
-        };
+        return incomparable;
     }
     let mut rng = Sampler::new(seed);
     let (mut worst, mut verdicts) = (0f64, true);
@@ -186,12 +189,7 @@ fn agreement(file: &dyn DynForm, built: &dyn DynForm, seed: u64, n: usize) -> Ag
                 file.evaluate(&s, &r, z, &p, &vs, &vr),
                 built.evaluate(&s, &r, z, &p, &vs, &vr),
             ) else {
-                return Agreement {
-                    max_difference: f64::INFINITY,
-                    same_rank: fi.rank == bi.rank,
-                    same_verdicts: false,
-                    ok: false,
-                };
+                return incomparable;
             };
             let rows = |e: &relations::dynamic::DynEvaluation| {
                 let m = e.dim;
@@ -210,7 +208,6 @@ fn agreement(file: &dyn DynForm, built: &dyn DynForm, seed: u64, n: usize) -> Ag
             }
         }
     }
-    let same_rank = fi.rank == bi.rank;
     Agreement {
         max_difference: worst,
         same_rank,
