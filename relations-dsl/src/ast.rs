@@ -134,18 +134,7 @@ pub struct Generator {
     pub span: Span,
 }
 
-/// Comparison in a completion predicate.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Cmp {
-    /// `<`.
-    Lt,
-    /// `<=`.
-    Le,
-    /// `>`.
-    Gt,
-    /// `>=`.
-    Ge,
-}
+pub use crate::spec::Cmp;
 
 /// The left side of a predicate atom.
 #[derive(Clone, Debug, PartialEq)]

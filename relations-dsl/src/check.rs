@@ -486,13 +486,20 @@ impl<'s> Checker<'s> {
                     );
                     continue;
                 }
-                let bound = match &atom.bound {
+                let (bound, dimension) = match &atom.bound {
                     ast::Bound::Quantity(q) => match self.quantity(q, None) {
-                        Some(v) => Bound::Const(v),
+                        Some(v) => (
+                            Bound::Const(v),
+                            q.unit.as_ref().map_or(Dimension::None, |u| {
+                                units::unit(&u.name)
+                                    .expect("lexer only accepts known units")
+                                    .0
+                            }),
+                        ),
                         None => continue,
                     },
                     ast::Bound::Param(id) => match params.iter().position(|p| p.name == id.name) {
-                        Some(i) => Bound::Param(i),
+                        Some(i) => (Bound::Param(i), params[i].dimension),
                         None => {
                             self.err(
                                 id.span,
@@ -507,6 +514,8 @@ impl<'s> Checker<'s> {
                     measure,
                     cmp: atom.cmp,
                     bound,
+                    dimension,
+                    text: self.source[atom.span.start..atom.span.end].to_string(),
                 });
             }
             out.push(Completion {

@@ -220,6 +220,42 @@ fn option_str(v: Option<&str>) -> TokenStream {
     }
 }
 
+/// A completion predicate as data, clause by clause, for reports.
+fn predicate(p: &crate::ir::Completion) -> TokenStream {
+    let s = sense(p.sense);
+    let text = &p.text;
+    let clauses = p.atoms.iter().map(|a| {
+        let (start, end, signed) = match a.measure {
+            Measure::Norm(lo, hi) => (lo, hi, false),
+            Measure::Component(i) => (i, i + 1, true),
+        };
+        let cmp = Ident::new(&format!("{:?}", a.cmp), Span::call_site());
+        let bound = match a.bound {
+            Bound::Const(v) => {
+                let v = float(v);
+                quote!(::relations::BoundSpec::Const(#v))
+            }
+            Bound::Param(k) => quote!(::relations::BoundSpec::Param(#k)),
+        };
+        let quantity = a.dimension.name();
+        let text = &a.text;
+        quote!(::relations::ClauseSpec {
+            start: #start,
+            end: #end,
+            signed: #signed,
+            cmp: ::relations::Cmp::#cmp,
+            bound: #bound,
+            quantity: #quantity,
+            text: #text,
+        })
+    });
+    quote!(::relations::PredicateSpec {
+        sense: #s,
+        text: #text,
+        clauses: &[#(#clauses),*],
+    })
+}
+
 fn behaviour(b: &crate::spec::Behaviour) -> TokenStream {
     let drives = b.drives;
     let capture = Ident::new(&format!("{:?}", b.capture), Span::call_site());
@@ -315,11 +351,7 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
         })
     });
     let labels = ir.output.iter().map(|c| &c.label);
-    let predicates = ir.completions.iter().map(|p| {
-        let s = sense(p.sense);
-        let t = &p.text;
-        quote!((#s, #t))
-    });
+    let predicates = ir.completions.iter().map(predicate);
     let roots = &c.roots;
     let js = Roots::flat(&roots.jac_subject);
     let jr = Roots::flat(&roots.jac_reference);
@@ -356,7 +388,7 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
             const PARAMS: &'static [::relations::ParamSpec] = #params;
             const PRESERVED: &'static [::relations::GeneratorSpec] = &[#(#preserved),*];
             const LABELS: [&'static str; #m] = [#(#labels),*];
-            const PREDICATES: &'static [(::relations::Sense, &'static str)] = &[#(#predicates),*];
+            const PREDICATES: &'static [::relations::PredicateSpec] = &[#(#predicates),*];
             const SOURCE: &'static str = include_str!(#include_path);
             const BASE: Option<&'static str> = #base_name;
             const BEHAVIOUR: ::relations::Behaviour = #behaviour;

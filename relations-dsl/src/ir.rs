@@ -298,6 +298,10 @@ pub struct Atom {
     pub cmp: crate::ast::Cmp,
     /// Against what.
     pub bound: Bound,
+    /// The bound's dimension (a constant's unit, a parameter's quantity).
+    pub dimension: Dimension,
+    /// The comparison as written.
+    pub text: String,
 }
 
 /// A completion predicate for one sense.
@@ -384,12 +388,7 @@ impl Ir {
                 Bound::Const(v) => v,
                 Bound::Param(k) => params[k],
             };
-            match a.cmp {
-                crate::ast::Cmp::Lt => lhs < rhs,
-                crate::ast::Cmp::Le => lhs <= rhs,
-                crate::ast::Cmp::Gt => lhs > rhs,
-                crate::ast::Cmp::Ge => lhs >= rhs,
-            }
+            a.cmp.holds(lhs, rhs)
         }))
     }
 }

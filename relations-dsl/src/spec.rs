@@ -155,3 +155,107 @@ pub struct RegistrationSpec {
     /// The parameters as this registration binds them: the form's, with defaults overridden.
     pub params: &'static [ParamSpec],
 }
+
+/// Comparison in a completion predicate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cmp {
+    /// `<`.
+    Lt,
+    /// `<=`.
+    Le,
+    /// `>`.
+    Gt,
+    /// `>=`.
+    Ge,
+}
+
+impl Cmp {
+    /// Whether `lhs cmp rhs` (false when either is NaN).
+    pub fn holds(self, lhs: f64, rhs: f64) -> bool {
+        match self {
+            Cmp::Lt => lhs < rhs,
+            Cmp::Le => lhs <= rhs,
+            Cmp::Gt => lhs > rhs,
+            Cmp::Ge => lhs >= rhs,
+        }
+    }
+
+    /// As written.
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Cmp::Lt => "<",
+            Cmp::Le => "≤",
+            Cmp::Gt => ">",
+            Cmp::Ge => "≥",
+        }
+    }
+}
+
+/// What a clause compares against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BoundSpec {
+    /// A constant in SI units.
+    Const(f64),
+    /// A parameter of the form, by index.
+    Param(usize),
+}
+
+/// One comparison of a completion predicate, kept apart so a report can give each measured
+/// value with its unit next to its tolerance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClauseSpec {
+    /// The output components measured: the norm of `x[start..end]`, or the signed component
+    /// `x[start]` when `signed`.
+    pub start: usize,
+    /// See `start`.
+    pub end: usize,
+    /// A signed component (`x[i] >= …`) rather than a norm (`|x[a..b]| < …`).
+    pub signed: bool,
+    /// How it compares.
+    pub cmp: Cmp,
+    /// Against what.
+    pub bound: BoundSpec,
+    /// `length`, `angle` or `dimensionless`: the bound's quantity, and so the measured one's.
+    pub quantity: &'static str,
+    /// The clause as written (`|x[3..6]| < 1 mm`).
+    pub text: &'static str,
+}
+
+impl ClauseSpec {
+    /// The measured value (SI) for output `x`.
+    pub fn measure(&self, x: &[f64]) -> f64 {
+        if self.signed {
+            x[self.start]
+        } else {
+            x[self.start..self.end]
+                .iter()
+                .map(|v| v * v)
+                .sum::<f64>()
+                .sqrt()
+        }
+    }
+
+    /// The bound (SI) for parameter values `params`.
+    pub fn bound(&self, params: &[f64]) -> f64 {
+        match self.bound {
+            BoundSpec::Const(v) => v,
+            BoundSpec::Param(k) => params[k],
+        }
+    }
+
+    /// Whether the clause holds.
+    pub fn holds(&self, x: &[f64], params: &[f64]) -> bool {
+        self.cmp.holds(self.measure(x), self.bound(params))
+    }
+}
+
+/// A completion predicate for one sense: a conjunction of clauses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredicateSpec {
+    /// The sense it applies to.
+    pub sense: Sense,
+    /// As written (`|x[0..3]| < 0.5 deg and |x[3..6]| < 1 mm`).
+    pub text: &'static str,
+    /// Its clauses.
+    pub clauses: &'static [ClauseSpec],
+}

@@ -145,6 +145,10 @@ pub struct TypeSpec {
     /// path's own sense: the branch is +1 rather than the nearer of the two, which is a coin
     /// toss at the start of a stroke.
     pub directed: bool,
+    /// Whether what the relation establishes outlasts the task — a contact, an alignment, a
+    /// direction, a state — so it is verified again once the scene has come to rest. An
+    /// approach, a path, a clearance and a kept grasp end with their motion.
+    pub lasting: bool,
 }
 
 const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
@@ -153,6 +157,14 @@ const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
         selects_by_mode,
         sense,
         directed,
+        lasting: true,
+    }
+}
+
+const fn passing(spec: TypeSpec) -> TypeSpec {
+    TypeSpec {
+        lasting: false,
+        ..spec
     }
 }
 
@@ -162,19 +174,23 @@ impl RelationType {
         use Sense::{Equality, Inequality};
         match self {
             RelationType::AlignAffordances => spec(Equality, true, false),
-            RelationType::ClearSupport => spec(Inequality, false, false),
-            RelationType::TraverseAffordance | RelationType::ActuateAffordance => {
-                spec(Equality, false, true)
+            RelationType::ClearSupport => passing(spec(Inequality, false, false)),
+            RelationType::ReachAffordance | RelationType::MaintainRelativePose => {
+                passing(spec(Equality, false, false))
             }
+            RelationType::TraverseAffordance => passing(spec(Equality, false, true)),
+            RelationType::ActuateAffordance => spec(Equality, false, true),
             RelationType::AvoidCollision => TypeSpec {
                 not_geometric: Some("realised by the runtime's collision leaves"),
-                ..spec(Equality, false, false)
+                ..passing(spec(Equality, false, false))
             },
             RelationType::GripperCommand => TypeSpec {
                 not_geometric: Some("a discrete event for the event executor"),
-                ..spec(Equality, false, false)
+                ..passing(spec(Equality, false, false))
             },
-            _ => spec(Equality, false, false),
+            RelationType::MaintainDirection
+            | RelationType::EstablishContact
+            | RelationType::MaintainAffordanceContact => spec(Equality, false, false),
         }
     }
 

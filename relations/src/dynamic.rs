@@ -6,7 +6,9 @@ use std::marker::PhantomData;
 
 use crate::form::{RelationForm, Sign, Twist};
 use crate::primitive::{AnyPrimitive, Primitive};
-use crate::{Behaviour, FormOps, GeneratorSpec, Kind, ParamSpec, RegistrationSpec, Sense};
+use crate::{
+    Behaviour, FormOps, GeneratorSpec, Kind, ParamSpec, PredicateSpec, RegistrationSpec, Sense,
+};
 
 /// Largest output dimension of any form.
 pub const MAX_DIM: usize = 6;
@@ -36,8 +38,8 @@ pub struct FormInfo {
     pub preserved: &'static [GeneratorSpec],
     /// Component labels.
     pub labels: &'static [&'static str],
-    /// Completion predicates as written.
-    pub predicates: &'static [(Sense, &'static str)],
+    /// Completion predicates, per sense, as written and clause by clause.
+    pub predicates: &'static [PredicateSpec],
     /// DSL source.
     pub source: &'static str,
     /// The form whose map this one takes, if any.

@@ -3,7 +3,9 @@
 use nalgebra::{SMatrix, SVector};
 
 use crate::primitive::Primitive;
-use crate::{Behaviour, GeneratorSpec, Kind, OpCounts, ParamSpec, RegistrationSpec, Sense};
+use crate::{
+    Behaviour, GeneratorSpec, Kind, OpCounts, ParamSpec, PredicateSpec, RegistrationSpec, Sense,
+};
 
 /// A local twist (ωx, ωy, ωz, vx, vy, vz): rotation about the primitive's anchor, then
 /// translation, world-aligned axes.
@@ -88,8 +90,8 @@ pub trait RelationForm<const M: usize>: Copy + Default + Send + Sync + 'static {
     const PRESERVED: &'static [GeneratorSpec];
     /// A label per output component.
     const LABELS: [&'static str; M];
-    /// Completion predicates as written, per sense.
-    const PREDICATES: &'static [(Sense, &'static str)];
+    /// Completion predicates, per sense, as written and clause by clause.
+    const PREDICATES: &'static [PredicateSpec];
     /// The DSL source.
     const SOURCE: &'static str;
     /// The form whose map this one takes (`form NAME = BASE`), if any.

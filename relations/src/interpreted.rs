@@ -6,8 +6,12 @@
 use crate::dynamic::{DynEvaluation, DynForm, FormError, FormInfo, MAX_DIM};
 use crate::form::{Sign, Twist};
 use crate::primitive::AnyPrimitive;
-use crate::{Behaviour, FormOps, GeneratorSpec, ParamSpec, RegistrationSpec, Sense};
+use crate::{
+    Behaviour, BoundSpec, ClauseSpec, FormOps, GeneratorSpec, ParamSpec, PredicateSpec,
+    RegistrationSpec, Sense,
+};
 use relations_dsl::Compiled;
+use relations_dsl::ir::{Bound, Completion, Measure};
 
 /// A run-time form.
 pub struct Interpreted {
@@ -21,6 +25,36 @@ fn leak<T>(v: Vec<T>) -> &'static [T] {
 
 fn text(s: &str) -> &'static str {
     String::leak(s.to_string())
+}
+
+fn predicate(c: &Completion) -> PredicateSpec {
+    PredicateSpec {
+        sense: c.sense,
+        text: text(&c.text),
+        clauses: leak(
+            c.atoms
+                .iter()
+                .map(|a| {
+                    let (start, end, signed) = match a.measure {
+                        Measure::Norm(lo, hi) => (lo, hi, false),
+                        Measure::Component(i) => (i, i + 1, true),
+                    };
+                    ClauseSpec {
+                        start,
+                        end,
+                        signed,
+                        cmp: a.cmp,
+                        bound: match a.bound {
+                            Bound::Const(v) => BoundSpec::Const(v),
+                            Bound::Param(k) => BoundSpec::Param(k),
+                        },
+                        quantity: a.dimension.name(),
+                        text: text(&a.text),
+                    }
+                })
+                .collect(),
+        ),
+    }
 }
 
 fn params(list: &[relations_dsl::ir::Param]) -> &'static [ParamSpec] {
@@ -69,12 +103,7 @@ impl Interpreted {
                     .collect(),
             ),
             labels: leak(ir.output.iter().map(|c| text(&c.label)).collect()),
-            predicates: leak(
-                ir.completions
-                    .iter()
-                    .map(|c| (c.sense, text(&c.text)))
-                    .collect(),
-            ),
+            predicates: leak(ir.completions.iter().map(predicate).collect()),
             source: text(source),
             base: ir.base.as_deref().map(text),
             behaviour: ir.behaviour,

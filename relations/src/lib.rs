@@ -38,7 +38,7 @@ pub use nalgebra;
 pub use relations_dsl::fastmath::{atan2, wrap_angle};
 pub use relations_dsl::kind::Kind;
 pub use relations_dsl::spec::{
-    Behaviour, Capture, Feature, GeneratorSpec, Motion, OpCounts, ParamSpec, RegistrationSpec,
-    Sense, Side,
+    Behaviour, BoundSpec, Capture, ClauseSpec, Cmp, Feature, GeneratorSpec, Motion, OpCounts,
+    ParamSpec, PredicateSpec, RegistrationSpec, Sense, Side,
 };
 pub use taskmap_macros::{relation_form, relation_forms};

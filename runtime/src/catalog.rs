@@ -24,6 +24,9 @@ pub struct Catalog {
     pub description: String,
     /// Entities by catalog name.
     pub entities: BTreeMap<String, CatalogEntity>,
+    /// Quality measures that are not relations, reported beside the verdict.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measures: Vec<crate::scene_measure::SceneMeasure>,
 }
 
 /// What an entity is.
@@ -82,6 +85,11 @@ pub struct Feature {
     pub primitive: PrimitiveJson,
     /// One line for the world description (no numbers).
     pub meaning: String,
+    /// The clearance of a physical fit on this feature (a bore's play around a peg's axis):
+    /// how far a part released onto it can settle from it. Relations to the feature verified
+    /// at rest allow it on top of each length tolerance; the controller's tolerances stay.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub play: Option<Quantity>,
 }
 
 /// An articulation.
@@ -139,6 +147,14 @@ impl CatalogEntity {
                 .get(name)
                 .and_then(|f| f.primitive.build().ok()),
         }
+    }
+
+    /// The play a fit on a feature leaves, in metres (zero when none is declared).
+    pub fn play(&self, feature: Option<&str>) -> f64 {
+        feature
+            .and_then(|f| self.features.get(f))
+            .and_then(|f| f.play.as_ref())
+            .map_or(0.0, |q| q.value * q.unit.to_si())
     }
 
     /// The kind of a feature (the entity's own frame is a Frame).
@@ -230,6 +246,15 @@ impl Catalog {
                         format!("feature `{fname}`: {err}"),
                     ));
                 }
+                if let Some(play) = &f.play
+                    && (play.unit.quantity() != "length" || !(play.value >= 0.0))
+                {
+                    out.push(Diagnostic::error(
+                        "wrong-unit",
+                        format!("{at}/features/{}/play", segment(fname)),
+                        "a play is a length of at least zero (`{\"value\": 2, \"unit\": \"mm\"}`)",
+                    ));
+                }
                 if f.meaning.trim().is_empty() {
                     out.push(Diagnostic::error(
                         "missing-meaning",
@@ -279,6 +304,7 @@ impl Catalog {
                 }
             }
         }
+        out.extend(crate::scene_measure::check(self));
         out
     }
 

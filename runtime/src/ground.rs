@@ -159,6 +159,16 @@ fn carried(
     }
 }
 
+/// An operand on its own body, as the catalog places it (what the world shows, whoever holds
+/// the entity).
+pub fn place(
+    b: &ResolvedBinding,
+    catalog: &Catalog,
+    obs: &impl Observation,
+) -> Result<Carried, GroundError> {
+    carried(b, catalog, obs, &Holds::default())
+}
+
 /// Grounds one continuous relation at activation, capturing what its form declares. A form
 /// that captures its reference from its subject (a grasp kept) also records the hold in
 /// `holds`, so later groundings carry the object's features with the link.

@@ -28,6 +28,7 @@
 //! assert_eq!(v.diagnostics[0].hint.as_deref(), Some("did you mean `top`?"));
 //! ```
 
+pub mod carry;
 pub mod catalog;
 pub mod collision;
 pub mod diagnostic;
@@ -41,9 +42,11 @@ pub mod panda;
 pub mod rmp;
 pub mod robot;
 pub mod safety;
+pub mod scene_measure;
 pub mod topology;
 pub mod trace;
 pub mod validate;
+pub mod verdict;
 pub mod world;
 
 pub use relations;

@@ -314,11 +314,16 @@ impl Validator<'_> {
                 return None;
             }
         };
-        Some(TypedTopology {
+        let typed = TypedTopology {
             topology,
             relations: relations.into_iter().collect::<Option<Vec<_>>>()?,
             phases,
-        })
+        };
+        let carry = crate::carry::Carry::of(&typed, self.catalog);
+        for idle in carry.idle(&typed) {
+            self.out.push(idle.diagnostic(&typed, self.catalog));
+        }
+        Some(typed)
     }
 
     /// Returns entity id → catalog name.

@@ -26,7 +26,9 @@ pub mod mujoco_panda;
 pub mod plot;
 pub mod reuse;
 pub mod run;
+pub mod settle;
 pub mod table;
+pub mod verdict;
 pub mod video;
 
 /// Directory of the scene catalogs (`TASKMAP_SCENES` overrides the repository's `sim/scenes`).

@@ -10,9 +10,9 @@ use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use relations::primitive::AnyPrimitive;
-use relations::vocabulary::RelationType;
 use runtime::catalog::Catalog;
-use runtime::validate::{TypedAction, TypedRelation, TypedTopology};
+use runtime::scene_measure::{self, Coverage, FeatureRef, Pointing, SceneMeasure};
+use runtime::validate::{ResolvedBinding, TypedTopology};
 
 use crate::run::PhaseReport;
 use serde::Serialize;
@@ -76,96 +76,58 @@ pub fn pose(p: [f64; 3], q: [f64; 4]) -> Isometry3<f64> {
     )
 }
 
-/// One checked quantity.
+/// One scene measure's result.
 #[derive(Clone, Debug, Serialize)]
 pub struct Criterion {
-    /// What is measured, with its unit.
-    pub name: String,
-    /// The measured value.
+    /// What is measured.
+    pub measure: String,
+    /// The measured value in `unit`.
     pub value: f64,
-    /// `≤ bound` or `≥ bound`.
-    pub bound: String,
+    /// `mm`, `deg`, `s`, `%`.
+    pub unit: &'static str,
+    /// `≤` or `≥`.
+    pub cmp: &'static str,
+    /// The bound in `unit`.
+    pub bound: f64,
     /// Whether it holds.
-    pub pass: bool,
+    pub holds: bool,
 }
 
-/// The success measures of a run.
-#[derive(Clone, Debug, Serialize)]
-pub struct Measures {
-    /// Task family.
-    pub family: String,
-    /// Every criterion.
-    pub criteria: Vec<Criterion>,
-    /// All criteria hold.
-    pub success: bool,
-    /// Seconds of contact per pair of bodies (`a–b`), for diagnosis.
-    pub contacts: BTreeMap<String, f64>,
-}
-
-fn at_most(name: &str, value: f64, bound: f64) -> Criterion {
-    Criterion {
-        name: name.into(),
-        value,
-        bound: format!("≤ {bound:.1}"),
-        pass: value.is_finite() && value <= bound,
-    }
-}
-
-fn at_least(name: &str, value: f64, bound: f64) -> Criterion {
-    Criterion {
-        name: name.into(),
-        value,
-        bound: format!("≥ {bound:.1}"),
-        pass: value.is_finite() && value >= bound,
-    }
-}
-
-/// A catalog feature placed by its body's final pose.
-struct Scene<'a> {
-    catalog: &'a Catalog,
-    track: &'a Track,
-}
-
-impl Scene<'_> {
-    fn body(&self, entity: &str) -> Option<Isometry3<f64>> {
-        let body = self.catalog.entities.get(entity)?.body.as_deref()?;
-        self.track.last(body)
+impl Criterion {
+    fn at_most(measure: String, value: f64, unit: &'static str, bound: f64) -> Criterion {
+        Criterion {
+            measure,
+            value,
+            unit,
+            cmp: "≤",
+            bound,
+            holds: value.is_finite() && value <= bound,
+        }
     }
 
-    fn point(&self, entity: &str, feature: &str) -> Option<Vector3<f64>> {
-        let local = self
-            .catalog
-            .entities
-            .get(entity)?
-            .feature_primitive(Some(feature))?;
-        let AnyPrimitive::Point(p) = local else {
-            return None;
-        };
-        Some(
-            self.body(entity)?
-                .transform_point(&Point3::from(p.position()))
-                .coords,
+    fn at_least(measure: String, value: f64, unit: &'static str, bound: f64) -> Criterion {
+        Criterion {
+            measure,
+            value,
+            unit,
+            cmp: "≥",
+            bound,
+            holds: value.is_finite() && value >= bound,
+        }
+    }
+
+    /// One line: what, its value, its bound.
+    pub fn line(&self) -> String {
+        format!(
+            "{}: {:.3} {}{} {} {} {}",
+            self.measure,
+            self.value,
+            self.unit,
+            if self.holds { "" } else { " ✗" },
+            self.cmp,
+            self.bound,
+            self.unit
         )
-    }
-
-    fn normal(&self, entity: &str, feature: &str) -> Option<Vector3<f64>> {
-        let local = self
-            .catalog
-            .entities
-            .get(entity)?
-            .feature_primitive(Some(feature))?;
-        let AnyPrimitive::Plane(p) = local else {
-            return None;
-        };
-        Some(self.body(entity)?.rotation * p.normal())
-    }
-
-    fn body_name(&self, entity: &str) -> String {
-        self.catalog
-            .entities
-            .get(entity)
-            .and_then(|e| e.body.clone())
-            .unwrap_or_default()
     }
 }
 
@@ -178,195 +140,6 @@ fn angle(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
 pub fn undirected_angle(a: Vector3<f64>, b: Vector3<f64>) -> f64 {
     let deg = angle(a, b);
     deg.min(180.0 - deg)
-}
-
-/// One object resting on a support point: lateral and height error, tilt of its bottom.
-fn placed(
-    s: &Scene,
-    object: (&str, &str, &str),
-    target: (&str, &str, &str),
-    lateral: f64,
-    criteria: &mut Vec<Criterion>,
-) {
-    let (obj, bottom_point, bottom_plane) = object;
-    let (support, spot, top) = target;
-    let (Some(p), Some(q), Some(n_obj), Some(n_sup)) = (
-        s.point(obj, bottom_point),
-        s.point(support, spot),
-        s.normal(obj, bottom_plane),
-        s.normal(support, top),
-    ) else {
-        criteria.push(at_most(&format!("{obj} observed"), f64::NAN, 0.0));
-        return;
-    };
-    let d = p - q;
-    let along = d.dot(&n_sup);
-    criteria.push(at_most(
-        &format!("{obj} lateral offset from {support}.{spot} (mm)"),
-        (d - n_sup * along).norm() * 1e3,
-        lateral,
-    ));
-    criteria.push(at_most(
-        &format!("{obj} height above {support}.{top} (|mm|)"),
-        along.abs() * 1e3,
-        1.5,
-    ));
-    criteria.push(at_most(
-        &format!("{obj} tilt (deg)"),
-        180.0 - angle(n_obj, n_sup),
-        2.0,
-    ));
-}
-
-/// Sample indices within the phases where relation `relation` is active.
-fn active_samples(
-    typed: &TypedTopology,
-    phases: &[PhaseReport],
-    track: &Track,
-    relation: usize,
-) -> Vec<usize> {
-    let windows: Vec<(f64, f64)> = typed
-        .phases
-        .iter()
-        .zip(phases)
-        .filter(|((_, active), _)| active.contains(&relation))
-        .map(|(_, p)| (p.start, p.end.unwrap_or(f64::INFINITY)))
-        .collect();
-    (0..track.time.len())
-        .filter(|&i| {
-            windows
-                .iter()
-                .any(|(a, b)| (*a..=*b).contains(&track.time[i]))
-        })
-        .collect()
-}
-
-/// A point moved around a circle: distance from the circle's axis and plane while traversing,
-/// the final angle against the stated target, the angle covered.
-fn orbit(s: &Scene, typed: &TypedTopology, phases: &[PhaseReport], criteria: &mut Vec<Criterion>) {
-    let traverse = typed.relations.iter().enumerate().find(|(_, r)| {
-        r.relation == RelationType::TraverseAffordance
-            && r.reference
-                .as_ref()
-                .is_some_and(|b| b.kind == relations::Kind::Circle)
-    });
-    let Some((
-        index,
-        TypedRelation {
-            reference: Some(reference),
-            action: TypedAction::Continuous { params, .. },
-            ..
-        },
-    )) = traverse
-    else {
-        criteria.push(at_most("a traversal along a circle", f64::NAN, 0.0));
-        return;
-    };
-    let target = params.first().copied().unwrap_or(0.0);
-    let entity = &s.catalog.entities[&reference.catalog];
-    let (Some(local @ AnyPrimitive::Circle(_)), Some(body)) = (
-        entity.feature_primitive(reference.feature.as_deref()),
-        entity.body.as_deref(),
-    ) else {
-        criteria.push(at_most("the circle observed", f64::NAN, 0.0));
-        return;
-    };
-    let samples = active_samples(typed, phases, s.track, index);
-    let (mut radial, mut axial, mut first, mut last) = (0f64, 0f64, None, None);
-    for &i in &samples {
-        let Some(pose) = s.track.bodies.get(body).and_then(|p| p.get(i)) else {
-            continue;
-        };
-        let AnyPrimitive::Circle(c) = local.transformed(pose) else {
-            continue;
-        };
-        let d = s.track.tcp[i] - c.center();
-        let h = d.dot(&c.normal());
-        let in_plane = d - c.normal() * h;
-        radial = radial.max((in_plane.norm() - c.radius()).abs());
-        axial = axial.max(h.abs());
-        let theta = in_plane
-            .dot(&c.normal().cross(&c.start()))
-            .atan2(in_plane.dot(&c.start()));
-        first.get_or_insert(theta);
-        last = Some(theta);
-    }
-    let wrap = |a: f64| {
-        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
-    };
-    let (Some(first), Some(last)) = (first, last) else {
-        criteria.push(at_most("samples while traversing", f64::NAN, 0.0));
-        return;
-    };
-    criteria.push(at_most(
-        "distance from the circle across it while traversing (max mm)",
-        radial * 1e3,
-        2.0,
-    ));
-    criteria.push(at_most(
-        "distance from the circle's plane while traversing (max mm)",
-        axial * 1e3,
-        2.0,
-    ));
-    // A traversal goes the circle's way: right-handed about its normal from its start.
-    criteria.push(at_most(
-        "final angle from the stated target (deg)",
-        wrap(last - target).abs().to_degrees(),
-        1.0,
-    ));
-    criteria.push(at_least(
-        "angle covered (deg)",
-        wrap(last - first).to_degrees(),
-        wrap(target - first).to_degrees() - 2.0,
-    ));
-    // An inspection keeps its subject in view: 2° is a thirtieth of a 60° camera's field of
-    // view; the relation's own 2 mm predicate holds again when the traversal completes.
-    for (id, error) in pointing(s, typed, phases, &samples) {
-        criteria.push(at_most(
-            &format!("`{id}`: line's pointing error while traversing (max deg)"),
-            error,
-            2.0,
-        ));
-    }
-}
-
-/// Relations that keep a line through a point (by their operands' kinds: a Line subject and
-/// a Point reference), active at `samples`: the largest angle between the line and the
-/// direction from its anchor to the point, from the simulator's poses.
-fn pointing(
-    s: &Scene,
-    typed: &TypedTopology,
-    phases: &[PhaseReport],
-    samples: &[usize],
-) -> Vec<(String, f64)> {
-    let mut out = Vec::new();
-    for (index, r) in typed.relations.iter().enumerate() {
-        let (Some(sb), Some(rb)) = (&r.subject, &r.reference) else {
-            continue;
-        };
-        if (sb.kind, rb.kind) != (relations::Kind::Line, relations::Kind::Point) {
-            continue;
-        }
-        let active = active_samples(typed, phases, s.track, index);
-        if active.is_empty() {
-            continue;
-        }
-        let mut worst = f64::NAN;
-        for &i in samples.iter().filter(|i| active.binary_search(i).is_ok()) {
-            let (Some(AnyPrimitive::Line(line)), Some(AnyPrimitive::Point(point))) = (
-                feature_at(s.catalog, s.track, sb, i),
-                feature_at(s.catalog, s.track, rb, i),
-            ) else {
-                continue;
-            };
-            let to = point.position() - line.point();
-            let angle = line.direction().angle(&to).to_degrees();
-            // `max` takes the other operand when one is NaN, so the first sample sets it.
-            worst = worst.max(angle);
-        }
-        out.push((r.id.clone(), worst));
-    }
-    out
 }
 
 /// Where a bored part sits on a peg at one sample.
@@ -413,89 +186,6 @@ pub fn seating(
     })
 }
 
-/// A bored part seated on a peg: depth above the seat, axis tilt and offset from the peg's
-/// axis, all from the final poses (after the arm let go and the part came to rest).
-fn seated(
-    s: &Scene,
-    part: (&str, &str, &str),
-    peg: (&str, &str, &str),
-    criteria: &mut Vec<Criterion>,
-) {
-    let (obj, _, _) = part;
-    let (base, peg_axis, seat) = peg;
-    let Some(seating) = s
-        .track
-        .time
-        .len()
-        .checked_sub(1)
-        .and_then(|last| seating(s.catalog, s.track, part, peg, last))
-    else {
-        criteria.push(at_most(&format!("{obj} observed"), f64::NAN, 0.0));
-        return;
-    };
-    criteria.push(at_most(
-        &format!("{obj} height above {base}.{seat} (|mm|)"),
-        seating.height.abs(),
-        1.5,
-    ));
-    criteria.push(at_most(
-        &format!("{obj} axis tilt from {base}.{peg_axis} (deg)"),
-        seating.tilt,
-        2.0,
-    ));
-    criteria.push(at_most(
-        &format!("{obj} offset from {base}.{peg_axis} (mm)"),
-        seating.offset,
-        3.0,
-    ));
-}
-
-/// Articulations driven to named states: the joint's final value against the state's.
-fn articulated(s: &Scene, typed: &TypedTopology, criteria: &mut Vec<Criterion>) {
-    for r in typed
-        .relations
-        .iter()
-        .filter(|r| r.relation == RelationType::ActuateAffordance)
-    {
-        let Some(reference) = &r.reference else {
-            continue;
-        };
-        let written = typed.topology.relations.iter().find(|w| w.id == r.id);
-        let Some(state) = written
-            .and_then(|w| w.mode.as_ref())
-            .and_then(|m| m.state.as_deref())
-        else {
-            continue;
-        };
-        let entity = &s.catalog.entities[&reference.catalog];
-        for articulation in entity.articulations.values() {
-            let (Some(target), Some(values)) = (
-                articulation.states.get(state),
-                s.track.joints.get(&articulation.joint),
-            ) else {
-                continue;
-            };
-            let target = target.value * target.unit.to_si();
-            let last = values.last().copied().unwrap_or(f64::NAN);
-            let rotary = target.abs() <= std::f64::consts::TAU
-                && articulation
-                    .states
-                    .values()
-                    .all(|q| q.unit.quantity() == "angle");
-            let (scale, unit, bound) = if rotary {
-                (180.0 / std::f64::consts::PI, "deg", 3.0)
-            } else {
-                (1e3, "mm", 5.0)
-            };
-            criteria.push(at_most(
-                &format!("{} from `{state}` at the end ({unit})", articulation.joint),
-                (last - target).abs() * scale,
-                bound,
-            ));
-        }
-    }
-}
-
 /// A bound feature placed by its body's pose at sample `i` (world-frame features as they are).
 pub fn feature_at(
     catalog: &Catalog,
@@ -528,199 +218,212 @@ pub fn entity_feature_at(
     }
 }
 
-fn carried_at(
-    s: &Scene,
-    binding: &runtime::validate::ResolvedBinding,
-    i: usize,
-) -> Option<AnyPrimitive> {
-    feature_at(s.catalog, s.track, binding, i)
-}
-
-/// A tool point moved along a line while held on a surface (cutting, wiping): the length
-/// covered in contact, the share of the traversal spent in contact, and the tool plane's tilt
-/// from the plane it must stay aligned with.
-fn traversal_in_contact(
-    s: &Scene,
-    typed: &TypedTopology,
-    phases: &[PhaseReport],
-    tool: &str,
-    criteria: &mut Vec<Criterion>,
-) {
-    let find = |pred: &dyn Fn(&TypedRelation) -> bool| {
-        typed.relations.iter().enumerate().find(|(_, r)| pred(r))
-    };
-    let Some((index, traverse)) = find(&|r| {
-        r.relation == RelationType::TraverseAffordance
-            && r.reference
-                .as_ref()
-                .is_some_and(|b| b.kind == relations::Kind::Line)
-    }) else {
-        criteria.push(at_most("a traversal along a line", f64::NAN, 0.0));
-        return;
-    };
-    let Some(point) = &traverse.subject else {
-        return;
-    };
-    let distance = match &traverse.action {
-        TypedAction::Continuous { params, .. } => params.first().copied().unwrap_or(0.0),
-        _ => 0.0,
-    };
-    let contact = find(&|r| {
-        matches!(
-            r.relation,
-            RelationType::MaintainAffordanceContact | RelationType::EstablishContact
-        ) && r
-            .subject
-            .as_ref()
-            .is_some_and(|b| b.catalog == point.catalog && b.feature == point.feature)
-            && r.reference
-                .as_ref()
-                .is_some_and(|b| b.kind == relations::Kind::Plane)
-    });
-    let aligned = find(&|r| {
-        r.relation == RelationType::AlignAffordances
-            && r.subject
-                .as_ref()
-                .is_some_and(|b| b.catalog == point.catalog && b.kind == relations::Kind::Plane)
-    });
-    let (Some((_, contact)), Some((_, aligned))) = (contact, aligned) else {
-        criteria.push(at_most(
-            "a contact and an alignment with the traversal",
-            f64::NAN,
-            0.0,
-        ));
-        return;
-    };
-    let samples = active_samples(typed, phases, s.track, index);
-    let (mut lo, mut hi, mut touching, mut tilt, mut height) =
-        (f64::INFINITY, f64::NEG_INFINITY, 0usize, 0f64, 0f64);
-    for &i in &samples {
-        let at = |b: &Option<runtime::validate::ResolvedBinding>| {
-            b.as_ref().and_then(|b| carried_at(s, b, i))
-        };
-        let (
-            Some(AnyPrimitive::Point(p)),
-            Some(AnyPrimitive::Line(l)),
-            Some(AnyPrimitive::Plane(surface)),
-            Some(AnyPrimitive::Plane(own)),
-            Some(AnyPrimitive::Plane(target)),
-        ) = (
-            at(&traverse.subject),
-            at(&traverse.reference),
-            at(&contact.reference),
-            at(&aligned.subject),
-            at(&aligned.reference),
-        )
-        else {
-            continue;
-        };
-        let p = p.position();
-        tilt = tilt.max(undirected_angle(own.normal(), target.normal()));
-        let h = (p - surface.point()).dot(&surface.normal());
-        height = height.max(h.abs());
-        if h.abs() <= 0.002 {
-            touching += 1;
-            let progress = (p - l.point()).dot(&l.direction());
-            lo = lo.min(progress);
-            hi = hi.max(progress);
-        }
-    }
-    // The marked path runs from its line's point to the stated distance along it.
-    let covered = if touching > 0 && distance > 0.0 {
-        (hi.min(distance) - lo.max(0.0)).max(0.0) / distance
-    } else {
-        0.0
-    };
-    criteria.push(at_least(
-        &format!("share of the marked path covered with the {tool} in contact (%)"),
-        covered * 100.0,
-        95.0,
-    ));
-    criteria.push(at_least(
-        &format!("share of the traversal with the {tool} in contact (%)"),
-        100.0 * touching as f64 / samples.len().max(1) as f64,
-        95.0,
-    ));
-    criteria.push(at_most(
-        &format!("{tool} plane tilt from its target plane (max deg)"),
-        tilt,
-        3.0,
-    ));
-    criteria.push(at_most(
-        &format!("{tool} distance from the surface while traversing (max mm)"),
-        height * 1e3,
-        2.0,
-    ));
-}
-
-/// The measures of a scene's family; `None` for a scene without a definition.
+/// The scene's declared measures on a recorded run, in catalog order.
 pub fn evaluate(
     catalog: &Catalog,
     typed: &TypedTopology,
     phases: &[PhaseReport],
     track: &Track,
-) -> Option<Measures> {
-    let s = Scene { catalog, track };
-    let mut criteria = Vec::new();
-    match catalog.scene.as_str() {
-        "stacking" => placed(
-            &s,
-            ("red_block", "bottom_center", "bottom"),
-            ("yellow_block", "top_center", "top"),
-            10.0,
-            &mut criteria,
-        ),
-        "transfer" => {
-            placed(
-                &s,
-                ("cup", "bottom_center", "bottom"),
-                ("mat", "spot", "top"),
-                10.0,
-                &mut criteria,
-            );
-            let pole = s.body_name("pole");
-            let touched =
-                track.contact_time(&s.body_name("cup"), &pole) + track.contact_time(ROBOT, &pole);
-            criteria.push(at_most("contact with the pole (s)", touched, 0.0));
+) -> Vec<Criterion> {
+    catalog
+        .measures
+        .iter()
+        .map(|m| match m {
+            SceneMeasure::NoContact([a, b]) => no_contact(catalog, track, a, b),
+            SceneMeasure::Coverage(c) => coverage(catalog, track, c),
+            SceneMeasure::Pointing(p) => pointing(catalog, typed, phases, track, p),
+        })
+        .collect()
+}
+
+fn no_contact(catalog: &Catalog, track: &Track, a: &str, b: &str) -> Criterion {
+    let body = |name: &str| -> String {
+        if name == scene_measure::ROBOT {
+            return ROBOT.into();
         }
-        "circular_orbit" => {
-            orbit(&s, typed, phases, &mut criteria);
-            let vase = s.body_name("vase");
-            criteria.push(at_most(
-                "contact with the vase (s)",
-                track.contact_time(ROBOT, &vase),
-                0.0,
-            ));
+        catalog
+            .entities
+            .get(name)
+            .and_then(|e| e.body.clone())
+            .unwrap_or_default()
+    };
+    Criterion::at_most(
+        format!("contact between `{a}` and `{b}`"),
+        track.contact_time(&body(a), &body(b)),
+        "s",
+        0.0,
+    )
+}
+
+/// A feature at sample `i`.
+fn at(catalog: &Catalog, track: &Track, f: &FeatureRef, i: usize) -> Option<AnyPrimitive> {
+    entity_feature_at(catalog, track, &f[0], Some(&f[1]), i)
+}
+
+/// Where a point is along a path at one sample: (progress in the path's own unit — metres
+/// along a line, radians around a circle from its start —, distance from the path, metres
+/// per unit of progress).
+fn along(path: &AnyPrimitive, p: Vector3<f64>) -> Option<(f64, f64, f64)> {
+    match path {
+        AnyPrimitive::Line(l) => {
+            let d = p - l.point();
+            let s = d.dot(&l.direction());
+            Some((s, (d - l.direction() * s).norm(), 1.0))
         }
-        "nut_insertion" => seated(
-            &s,
-            ("nut", "bottom_center", "bore_axis"),
-            ("peg_base", "peg_axis", "seat"),
-            &mut criteria,
-        ),
-        "cutting" => traversal_in_contact(&s, typed, phases, "edge", &mut criteria),
-        "surface_wiping" => traversal_in_contact(&s, typed, phases, "pad", &mut criteria),
-        "door_articulation" => {
-            articulated(&s, typed, &mut criteria);
-            let carcass = s.body_name("cabinet");
-            criteria.push(at_most(
-                "contact with the cabinet (s)",
-                track.contact_time(ROBOT, &carcass),
-                0.0,
-            ));
+        AnyPrimitive::Circle(c) => {
+            let d = p - c.center();
+            let h = d.dot(&c.normal());
+            let in_plane = d - c.normal() * h;
+            let theta = in_plane
+                .dot(&c.normal().cross(&c.start()))
+                .atan2(in_plane.dot(&c.start()))
+                .rem_euclid(std::f64::consts::TAU);
+            Some((
+                theta,
+                ((in_plane.norm() - c.radius()).powi(2) + h * h).sqrt(),
+                c.radius(),
+            ))
         }
-        _ => return None,
+        _ => None,
     }
-    Some(Measures {
-        family: catalog.scene.clone(),
-        success: criteria.iter().all(|c| c.pass),
-        criteria,
-        contacts: track
-            .contact
-            .iter()
-            .map(|((a, b), t)| (format!("{a}–{b}"), *t))
-            .collect(),
-    })
+}
+
+fn point_at(catalog: &Catalog, track: &Track, f: &FeatureRef, i: usize) -> Option<Vector3<f64>> {
+    match at(catalog, track, f, i)? {
+        AnyPrimitive::Point(p) => Some(p.position()),
+        _ => None,
+    }
+}
+
+/// Bins of a marked path, each covered when a touching sample falls in it or a stroke
+/// between two touching samples crosses it.
+const BINS: usize = 200;
+
+fn coverage(catalog: &Catalog, track: &Track, c: &Coverage) -> Criterion {
+    let extent = c.extent.value * c.extent.unit.to_si();
+    let within = c.within.value * c.within.unit.to_si();
+    let mut covered = [false; BINS];
+    let mut previous: Option<f64> = None;
+    for i in 0..track.time.len() {
+        let (Some(p), Some(path)) = (
+            point_at(catalog, track, &c.point, i),
+            at(catalog, track, &c.path, i),
+        ) else {
+            previous = None;
+            continue;
+        };
+        let Some((progress, off_path, _)) = along(&path, p) else {
+            break;
+        };
+        let gap = match &c.on {
+            Some(on) => match at(catalog, track, on, i) {
+                Some(AnyPrimitive::Plane(plane)) => (p - plane.point()).dot(&plane.normal()).abs(),
+                _ => f64::INFINITY,
+            },
+            None => off_path,
+        };
+        if gap > within {
+            previous = None;
+            continue;
+        }
+        let (lo, hi) = match previous {
+            // Two touching samples 10 ms apart swept what lies between them.
+            Some(q) if (q - progress).abs() < extent / 10.0 => (q.min(progress), q.max(progress)),
+            _ => (progress, progress),
+        };
+        let first = (lo / extent * BINS as f64).floor().max(0.0);
+        let last = (hi / extent * BINS as f64).floor().min(BINS as f64 - 1.0);
+        if first <= last {
+            covered[first as usize..=last as usize].fill(true);
+        }
+        previous = Some(progress);
+    }
+    let share = covered.iter().filter(|&&c| c).count() as f64 * 100.0 / BINS as f64;
+    Criterion::at_least(
+        format!(
+            "share of `{}.{}` covered by `{}.{}`",
+            c.path[0], c.path[1], c.point[0], c.point[1]
+        ),
+        share,
+        "%",
+        c.at_least_percent,
+    )
+}
+
+/// From the end of the first phase with a relation between `a` and `b` (either way round)
+/// to the end of the run; the whole run when no phase relates them.
+fn established(
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    a: &FeatureRef,
+    b: &FeatureRef,
+) -> std::ops::RangeInclusive<f64> {
+    let is = |binding: &Option<ResolvedBinding>, f: &FeatureRef| {
+        binding
+            .as_ref()
+            .is_some_and(|x| x.catalog == f[0] && x.feature.as_deref() == Some(f[1].as_str()))
+    };
+    let first = typed.phases.iter().zip(phases).find(|((_, active), _)| {
+        active.iter().any(|&i| {
+            let r = &typed.relations[i];
+            (is(&r.subject, a) && is(&r.reference, b)) || (is(&r.subject, b) && is(&r.reference, a))
+        })
+    });
+    match first {
+        Some((_, p)) => p.end.unwrap_or(f64::INFINITY)..=f64::INFINITY,
+        None => f64::NEG_INFINITY..=f64::INFINITY,
+    }
+}
+
+fn pointing(
+    catalog: &Catalog,
+    typed: &TypedTopology,
+    phases: &[PhaseReport],
+    track: &Track,
+    p: &Pointing,
+) -> Criterion {
+    let near = p.near.within.value * p.near.within.unit.to_si();
+    let window = established(typed, phases, &p.line, &p.toward);
+    // `max` keeps the other operand when one is NaN: no sample near the path leaves NaN.
+    let mut worst = f64::NAN;
+    for i in 0..track.time.len() {
+        let (Some(q), Some(path)) = (
+            point_at(catalog, track, &p.near.point, i),
+            at(catalog, track, &p.near.path, i),
+        ) else {
+            continue;
+        };
+        if !window.contains(&track.time[i]) || along(&path, q).is_none_or(|(_, d, _)| d > near) {
+            continue;
+        }
+        let (Some(AnyPrimitive::Line(line)), Some(target)) = (
+            at(catalog, track, &p.line, i),
+            point_at(catalog, track, &p.toward, i),
+        ) else {
+            continue;
+        };
+        worst = worst.max(
+            line.direction()
+                .angle(&(target - line.point()))
+                .to_degrees(),
+        );
+    }
+    Criterion::at_most(
+        format!(
+            "`{}.{}` pointing at `{}.{}` while `{}.{}` is on `{}.{}` (max)",
+            p.line[0],
+            p.line[1],
+            p.toward[0],
+            p.toward[1],
+            p.near.point[0],
+            p.near.point[1],
+            p.near.path[0],
+            p.near.path[1]
+        ),
+        worst,
+        "deg",
+        p.within.value * p.within.unit.to_si().to_degrees(),
+    )
 }
 
 /// Records a [`Track`] from MuJoCo's state; allocation-free per step once built (samples go

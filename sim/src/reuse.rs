@@ -172,21 +172,10 @@ pub fn sweep(
                     duration: 0.0,
                 },
                 Ok(report) => {
-                    let measured = report.measures.as_ref();
-                    let failure = if let Some(fail) = &report.failure {
-                        Some(format!("phase `{}` ({})", fail.phase, fail.reason))
-                    } else if let Some(c) =
-                        measured.and_then(|m| m.criteria.iter().find(|c| !c.pass))
-                    {
-                        Some(format!("{} = {:.3} (bound {})", c.name, c.value, c.bound))
-                    } else if measured.is_none() {
-                        Some("the family has no success measures".into())
-                    } else {
-                        None
-                    };
+                    let failure = report.verdict.reasons.first().cloned();
                     Outcome {
                         seed,
-                        success: report.success && failure.is_none(),
+                        success: report.success,
                         failure,
                         duration: report.duration,
                     }

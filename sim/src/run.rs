@@ -109,8 +109,13 @@ pub struct Report {
     pub scene: String,
     /// Seed.
     pub seed: u64,
-    /// Every phase completed.
+    /// The verdict: every phase completed, every relation verified in the world held, the
+    /// scene came to rest and every scene measure holds.
     pub success: bool,
+    /// Why, in words.
+    pub verdict: crate::verdict::Verdict,
+    /// Every phase completed (the controller's view).
+    pub completed: bool,
     /// Why it ended early.
     pub failure: Option<FailureReport>,
     /// Phases.
@@ -129,8 +134,14 @@ pub struct Report {
     pub video: VideoReport,
     /// Wall-clock seconds spent in each part of the loop.
     pub timing: Timing,
-    /// Task success from the simulator's state, for scenes with a definition.
-    pub measures: Option<crate::measure::Measures>,
+    /// Relations verified on the simulator's true state, as phases ended and at rest.
+    pub verified: Vec<runtime::verdict::Check>,
+    /// Lasting relations not verified at rest, and why.
+    pub not_verified_at_rest: Vec<runtime::verdict::NotAtRest>,
+    /// How the scene came to rest after the last phase (absent when the phases did not finish).
+    pub rest: Option<crate::settle::Rest>,
+    /// The scene's declared measures.
+    pub measures: Vec<crate::measure::Criterion>,
     /// (time, cosine) of the lock's and the probed relation's natural-form forces.
     pub probe: Vec<[f64; 2]>,
 }
@@ -173,6 +184,9 @@ pub enum RunError {
         /// What went wrong.
         message: String,
     },
+    /// A continuous relation has no operand the robot moves in its phase: it would only wait.
+    #[error("the robot cannot act on {} relation{}:\n{}", .0.len(), if .0.len() == 1 { "" } else { "s" }, .0.iter().map(|d| format!("  {d}")).collect::<Vec<_>>().join("\n"))]
+    CannotAct(Vec<runtime::diagnostic::Diagnostic>),
     /// Output files could not be written.
     #[error("cannot write {0}: {1}")]
     Io(String, std::io::Error),
@@ -264,6 +278,12 @@ pub fn run_tracked(
     opts: &RunOptions,
     out: Option<&Path>,
 ) -> Result<(Report, crate::measure::Track), RunError> {
+    let idle = runtime::carry::Carry::of(typed, catalog).idle(typed);
+    if !idle.is_empty() {
+        return Err(RunError::CannotAct(
+            idle.iter().map(|i| i.diagnostic(typed, catalog)).collect(),
+        ));
+    }
     let mut mj = MujocoPanda::from_xml_with(&crate::mjcf::model(scene_xml), |model| {
         place_articulated(model, catalog, opts.seed)
     })?;
@@ -342,6 +362,7 @@ pub fn run_tracked(
     let mut mass = vec![0.0; nv * nv];
     let mut controller = Controller::new();
     let mut observer = crate::measure::Observer::new(&mj.data, catalog)?;
+    let mut verifier = runtime::verdict::Verifier::new(typed, catalog);
     let mut configurations: Vec<crate::e2::invariance::Recorded> = Vec::new();
     let mut leaf_index: Vec<usize> = Vec::new();
     let mut avoid_index: Vec<usize> = Vec::new();
@@ -759,7 +780,25 @@ pub fn run_tracked(
                 }
             }
         };
-        match executor.step(t, &status) {
+        let outcome = executor.step(t, &status);
+        if !matches!(outcome, Outcome::Running) {
+            let stopped = matches!(outcome, Outcome::Failed(_));
+            let grounded = controller
+                .relations
+                .iter()
+                .zip(&leaf_index)
+                .map(|(l, &i)| (i, &l.grounded));
+            verifier.phase_end(
+                typed,
+                catalog,
+                k,
+                stopped,
+                t,
+                grounded,
+                &SimObservation(&mj),
+            );
+        }
+        match outcome {
             Outcome::Running => {}
             Outcome::Advanced { .. } => {
                 record(&mut reports, &controller, true);
@@ -799,27 +838,33 @@ pub fn run_tracked(
             Some((b.clone(), [v.x, v.y, v.z, r.w, r.i, r.j, r.k]))
         })
         .collect();
-    // Let what was released come to rest before measuring: the arm holds still under
-    // gravity compensation for half a second.
+    // Let what was released come to rest before verifying what the task leaves in place.
     let duration = t;
-    if finished {
-        for _ in 0..500 {
-            for i in 0..DOF {
-                let hold = mj.data.qfrc_bias()[arm_dofs[i]];
-                mj.data.ctrl_mut()[motor[i]] = hold;
-            }
-            mj.data.step();
-            t += dt;
-            step_count += 1;
-            if step_count.is_multiple_of(10) {
-                observer.sample(&mj.data, t);
-            }
-            observer.contacts(&mj.data, dt);
+    let rest = if finished {
+        let rest = crate::settle::settle(&mut mj, &arm_dofs, &motor, &mut observer, &mut t);
+        if rest.at_rest {
+            verifier.at_rest(typed, t, &SimObservation(&mj));
         }
-    }
+        Some(rest)
+    } else {
+        None
+    };
     let track = observer.finish();
     let measures = crate::measure::evaluate(catalog, typed, &reports, &track);
+    let completed = finished && failure.is_none();
+    let verdict = crate::verdict::Verdict::of(
+        completed.then_some(()).ok_or(&failure),
+        &verifier,
+        rest.as_ref(),
+        &measures,
+    );
     let mut report = Report {
+        success: verdict.success,
+        verdict,
+        completed,
+        verified: verifier.checks,
+        not_verified_at_rest: verifier.not_at_rest,
+        rest,
         measures,
         probe,
         plot_legend: BTreeMap::new(),
@@ -830,7 +875,6 @@ pub fn run_tracked(
         },
         scene: catalog.scene.clone(),
         seed: opts.seed,
-        success: finished && failure.is_none(),
         failure,
         phases: reports,
         events,

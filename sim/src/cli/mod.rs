@@ -435,68 +435,24 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                 progress: format != Format::Json,
                 ..Default::default()
             };
-            let report = crate::run::run(&typed, &catalog, &xml, &options, Some(&out))
-                .or_else(|e| usage(e.to_string()))?;
+            let report = match crate::run::run(&typed, &catalog, &xml, &options, Some(&out)) {
+                Ok(report) => report,
+                Err(e @ crate::run::RunError::CannotAct(_)) => {
+                    eprintln!("refused before simulating: {e}");
+                    return Ok(ExitCode::FAILURE);
+                }
+                Err(e) => return usage(e.to_string()),
+            };
             if format == Format::Json {
                 print_json(&report);
             } else {
-                for p in &report.phases {
-                    out!(
-                        "{:<10} {:>7.3} s → {:>7} {}",
-                        p.name,
-                        p.start,
-                        p.end.map_or("-".into(), |e| format!("{e:.3} s")),
-                        if p.completed {
-                            "complete"
-                        } else {
-                            "INCOMPLETE"
-                        }
-                    );
-                }
-                if let Some(m) = &report.measures {
-                    for c in &m.criteria {
-                        out!(
-                            "  {:<52} {:>9.3} {:<8} {}",
-                            c.name,
-                            c.value,
-                            c.bound,
-                            if c.pass { "ok" } else { "FAILED" }
-                        );
-                    }
-                    out!(
-                        "task measures ({}): {}",
-                        m.family,
-                        if m.success { "success" } else { "FAILED" }
-                    );
-                }
-                match &report.failure {
-                    None if report.success => out!(
-                        "success in {:.2} s simulated; report in {}",
-                        report.duration,
-                        out.display()
-                    ),
-                    None => out!(
-                        "ended after {:.2} s without completing; report in {}",
-                        report.duration,
-                        out.display()
-                    ),
-                    Some(f) => out!(
-                        "FAILED in phase `{}` ({}) at {:.2} s; residuals {:?}; report in {}",
-                        f.phase,
-                        f.reason,
-                        f.time,
-                        f.residuals,
-                        out.display()
-                    ),
-                }
+                out!("{}", crate::verdict::render(&report, &out));
             }
-            Ok(
-                if report.success && report.measures.as_ref().is_none_or(|m| m.success) {
-                    ExitCode::SUCCESS
-                } else {
-                    ExitCode::FAILURE
-                },
-            )
+            Ok(if report.success {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            })
         }
         Command::Schema { which } => {
             out!(

@@ -1,0 +1,455 @@
+//! Relations verified in the world: each continuous relation's registered completion
+//! predicate evaluated on the simulator's true poses — every operand on its own body, not on
+//! the hand that the controller assumes carries it — at the end of the phase that last asks for
+//! it, and the relations the task leaves in place evaluated again once the scene is at rest.
+//!
+//! Which relations are verified again at rest (the rule the README states):
+//! - its type lasts (the vocabulary's `lasting`: alignments, directions, contacts and states;
+//!   not approaches, paths, clearances or kept relative poses), and its form captures nothing
+//!   (a grasp ends with its release);
+//! - nothing moves its operands after its last phase: no later phase holds or grips them, and
+//!   the robot does not still hold them when the task ends;
+//! - an operand on the robot itself is carried over onto the body the robot grips in that
+//!   phase, where it was when the phase ended (the door the hand let go of); a relation with a
+//!   robot operand and nothing gripped is the robot's own and ends with the task.
+
+use nalgebra::Isometry3;
+use relations::{Capture, Cmp, Sense};
+use serde::Serialize;
+
+use crate::carry::Carry;
+use crate::catalog::Catalog;
+use crate::ground::{Carried, GroundError, GroundedRelation, Observation, place};
+use crate::validate::{TypedAction, TypedTopology};
+
+/// When a relation was verified.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Moment {
+    /// When the named phase ended.
+    PhaseEnd(String),
+    /// Once the arm held still and the scene came to rest after the last phase.
+    AtRest,
+}
+
+impl std::fmt::Display for Moment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Moment::PhaseEnd(p) => write!(f, "the end of `{p}`"),
+            Moment::AtRest => f.write_str("rest"),
+        }
+    }
+}
+
+/// One clause of a predicate, measured.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ClauseCheck {
+    /// The clause as the form writes it.
+    pub clause: &'static str,
+    /// The measured value in `unit`.
+    pub value: f64,
+    /// The comparison (`<`, `≤`, `>`, `≥`).
+    pub cmp: &'static str,
+    /// The tolerance in `unit`.
+    pub bound: f64,
+    /// The play of the operands' fits allowed on top of the tolerance at rest, in `unit`.
+    pub play: f64,
+    /// `mm`, `deg` or empty.
+    pub unit: &'static str,
+    /// Whether it holds.
+    pub holds: bool,
+}
+
+/// One relation verified at one moment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Check {
+    /// Relation id.
+    pub relation: String,
+    /// Its type (`ALIGN_AFFORDANCES`).
+    pub relation_type: &'static str,
+    /// The form it compiled to.
+    pub form: &'static str,
+    /// Its operands as written (`nut.bore_axis → peg.peg_axis`).
+    pub operands: String,
+    /// When.
+    pub at: Moment,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Each clause of the predicate.
+    pub clauses: Vec<ClauseCheck>,
+    /// Whether the predicate holds.
+    pub holds: bool,
+    /// Why it could not be evaluated, if it could not.
+    pub error: Option<String>,
+}
+
+impl Check {
+    /// One line: what, where, each clause's value against its tolerance.
+    pub fn line(&self) -> String {
+        let clauses: Vec<String> = match &self.error {
+            Some(e) => vec![e.clone()],
+            None => self
+                .clauses
+                .iter()
+                .map(|c| {
+                    format!(
+                        "{:.3} {}{} {} {}{}",
+                        c.value,
+                        c.unit,
+                        if c.holds { "" } else { " ✗" },
+                        c.cmp,
+                        fmt_bound(c.bound, c.unit),
+                        if c.play > 0.0 {
+                            format!(" + {} play", fmt_bound(c.play, c.unit))
+                        } else {
+                            String::new()
+                        }
+                    )
+                })
+                .collect(),
+        };
+        format!(
+            "`{}` {} ({}) at {}: {}",
+            self.relation,
+            self.relation_type,
+            self.operands,
+            self.at,
+            clauses.join(", ")
+        )
+    }
+}
+
+fn fmt_bound(v: f64, unit: &str) -> String {
+    let text = format!("{v:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if unit.is_empty() {
+        text.to_string()
+    } else {
+        format!("{text} {unit}")
+    }
+}
+
+/// A relation that will be verified at rest, with its operands as they will be evaluated.
+#[derive(Clone, Debug)]
+struct AtRest {
+    relation: usize,
+    grounded: GroundedRelation,
+    /// The play of the operands' fits (m).
+    play: f64,
+}
+
+/// Why a relation of the final phases is not verified at rest.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct NotAtRest {
+    /// Relation id.
+    pub relation: String,
+    /// Why.
+    pub reason: String,
+}
+
+/// Verifies a run's relations as its phases end and once the scene is at rest.
+#[derive(Clone, Debug)]
+pub struct Verifier {
+    carry: Carry,
+    /// Per relation: the last phase it is active in, if any.
+    last_phase: Vec<Option<usize>>,
+    at_rest: Vec<AtRest>,
+    /// Every check made, in order.
+    pub checks: Vec<Check>,
+    /// Lasting relations left out at rest, and why.
+    pub not_at_rest: Vec<NotAtRest>,
+}
+
+impl Verifier {
+    /// A verifier for a validated topology.
+    pub fn new(typed: &TypedTopology, catalog: &Catalog) -> Verifier {
+        let mut last_phase = vec![None; typed.relations.len()];
+        for (k, (_, active)) in typed.phases.iter().enumerate() {
+            for &i in active {
+                last_phase[i] = Some(k);
+            }
+        }
+        Verifier {
+            carry: Carry::of(typed, catalog),
+            last_phase,
+            at_rest: Vec::new(),
+            checks: Vec::new(),
+            not_at_rest: Vec::new(),
+        }
+    }
+
+    /// At the end of phase `phase` (completed or not): verifies each relation of `grounded`
+    /// that the next phase no longer asks for, or every one when the run stops here, and
+    /// sets aside those to verify again at rest.
+    pub fn phase_end<'g>(
+        &mut self,
+        typed: &TypedTopology,
+        catalog: &Catalog,
+        phase: usize,
+        stopped: bool,
+        time: f64,
+        grounded: impl IntoIterator<Item = (usize, &'g GroundedRelation)>,
+        obs: &impl Observation,
+    ) {
+        let name = &typed.phases[phase].0;
+        let next = typed.phases.get(phase + 1).map(|(_, a)| a);
+        for (i, g) in grounded {
+            let continues = next.is_some_and(|a| a.contains(&i)) && !stopped;
+            if continues {
+                continue;
+            }
+            let world = in_world(g, typed, i, catalog, obs);
+            let check = match &world {
+                Ok(w) => check(
+                    typed,
+                    i,
+                    w,
+                    (Moment::PhaseEnd(name.clone()), time),
+                    0.0,
+                    obs,
+                ),
+                Err(e) => failed(typed, i, Moment::PhaseEnd(name.clone()), time, e),
+            };
+            self.checks.push(check);
+            if stopped || self.last_phase[i] != Some(phase) {
+                continue;
+            }
+            match world.map(|w| self.lasting(typed, catalog, phase, i, w, obs)) {
+                Ok(Ok(grounded)) => self.at_rest.push(AtRest {
+                    relation: i,
+                    grounded,
+                    play: play(typed, i, catalog),
+                }),
+                Ok(Err(Some(reason))) => self.not_at_rest.push(NotAtRest {
+                    relation: typed.relations[i].id.clone(),
+                    reason,
+                }),
+                Ok(Err(None)) | Err(_) => {}
+            }
+        }
+    }
+
+    /// Verifies again, on the scene at rest, the relations the task leaves in place.
+    pub fn at_rest(&mut self, typed: &TypedTopology, time: f64, obs: &impl Observation) {
+        for r in std::mem::take(&mut self.at_rest) {
+            let at = (Moment::AtRest, time);
+            self.checks
+                .push(check(typed, r.relation, &r.grounded, at, r.play, obs));
+        }
+    }
+
+    /// Whether every check held.
+    pub fn holds(&self) -> bool {
+        self.checks.iter().all(|c| c.holds)
+    }
+
+    /// The relation as it is verified at rest, or why it is not: `Err(None)` for relations
+    /// whose type does not last (not worth a line in a report).
+    fn lasting(
+        &self,
+        typed: &TypedTopology,
+        catalog: &Catalog,
+        phase: usize,
+        i: usize,
+        mut world: GroundedRelation,
+        obs: &impl Observation,
+    ) -> Result<GroundedRelation, Option<String>> {
+        let r = &typed.relations[i];
+        if !r.relation.spec().lasting {
+            return Err(None);
+        }
+        if r.behaviour().is_some_and(|b| b.capture != Capture::Nothing) {
+            return Err(Some("a grasp, which ends with its release".into()));
+        }
+        for (is_subject, binding) in [(true, &r.subject), (false, &r.reference)] {
+            let Some(b) = binding else { continue };
+            let entity = if self.carry.links.contains(&b.catalog) {
+                let Some(gripped) = self.gripped(typed, phase, &b.catalog) else {
+                    return Err(Some(format!(
+                        "it relates the robot's `{}`, which grips nothing when `{}` ends",
+                        b.entity, typed.phases[phase].0
+                    )));
+                };
+                let operand = if is_subject {
+                    &mut world.subject
+                } else {
+                    &mut world.reference
+                };
+                *operand =
+                    onto(operand, &gripped, catalog, obs).map_err(|e| Some(e.to_string()))?;
+                gripped
+            } else {
+                b.catalog.clone()
+            };
+            if let Some(later) =
+                (phase + 1..typed.phases.len()).find(|&k| self.carry.moves(k, &entity))
+            {
+                return Err(Some(format!(
+                    "the robot moves `{entity}` again in `{}`",
+                    typed.phases[later].0
+                )));
+            }
+            if self.carry.held_at_end.contains(&entity) {
+                return Err(Some(format!("the robot still holds `{entity}` at the end")));
+            }
+        }
+        Ok(world)
+    }
+
+    /// The entity a robot link grips in a phase: the reference of an active relation that
+    /// captures its subject (on that link) from its reference.
+    fn gripped(&self, typed: &TypedTopology, phase: usize, link: &str) -> Option<String> {
+        typed.phases[phase].1.iter().find_map(|&i| {
+            let r = &typed.relations[i];
+            let grips = r.behaviour().map(|b| b.capture) == Some(Capture::SubjectFromReference);
+            let on_link = r.subject.as_ref().is_some_and(|s| s.catalog == link);
+            (grips && on_link)
+                .then(|| r.reference.as_ref().map(|b| b.catalog.clone()))
+                .flatten()
+        })
+    }
+}
+
+/// The grounded relation with every operand on its own body as the catalog places it, except
+/// what its form captured at activation: the true state rather than the controller's model.
+fn in_world(
+    g: &GroundedRelation,
+    typed: &TypedTopology,
+    i: usize,
+    catalog: &Catalog,
+    obs: &impl Observation,
+) -> Result<GroundedRelation, GroundError> {
+    let r = &typed.relations[i];
+    let capture = r.behaviour().map(|b| b.capture).unwrap_or_default();
+    let mut world = g.clone();
+    if let (Some(s), true) = (&r.subject, capture != Capture::SubjectFromReference) {
+        world.subject = place(s, catalog, obs)?;
+    }
+    if let (Some(t), true) = (&r.reference, capture != Capture::ReferenceFromSubject) {
+        world.reference = place(t, catalog, obs)?;
+    }
+    Ok(world)
+}
+
+/// An operand moved onto another entity's body, where it is now.
+fn onto(
+    operand: &Carried,
+    entity: &str,
+    catalog: &Catalog,
+    obs: &impl Observation,
+) -> Result<Carried, GroundError> {
+    let body = catalog
+        .entities
+        .get(entity)
+        .and_then(|e| e.body.clone())
+        .ok_or_else(|| GroundError::Operand(entity.into(), "has no body".into()))?;
+    let pose: Isometry3<f64> = obs
+        .pose(&body)
+        .ok_or_else(|| GroundError::Unobserved(body.clone()))?;
+    Ok(Carried {
+        local: operand.world(obs)?.transformed(&pose.inverse()),
+        body: Some(body),
+    })
+}
+
+fn header(typed: &TypedTopology, i: usize, at: Moment, time: f64) -> Check {
+    let r = &typed.relations[i];
+    let describe = |b: &crate::validate::ResolvedBinding| match &b.feature {
+        Some(f) => format!("{}.{f}", b.entity),
+        None => b.entity.clone(),
+    };
+    let form = match &r.action {
+        TypedAction::Continuous { registration, .. } => registration.form.info().name,
+        _ => "",
+    };
+    Check {
+        relation: r.id.clone(),
+        relation_type: r.relation.name(),
+        form,
+        operands: match (&r.subject, &r.reference) {
+            (Some(s), Some(t)) => format!("{} → {}", describe(s), describe(t)),
+            _ => String::new(),
+        },
+        at,
+        time,
+        clauses: Vec::new(),
+        holds: false,
+        error: None,
+    }
+}
+
+fn failed(typed: &TypedTopology, i: usize, at: Moment, time: f64, e: &GroundError) -> Check {
+    Check {
+        error: Some(e.to_string()),
+        ..header(typed, i, at, time)
+    }
+}
+
+/// The play the catalog declares for a relation's operand features, together (m).
+fn play(typed: &TypedTopology, i: usize, catalog: &Catalog) -> f64 {
+    let r = &typed.relations[i];
+    [&r.subject, &r.reference]
+        .into_iter()
+        .flatten()
+        .filter_map(|b| Some(catalog.entities.get(&b.catalog)?.play(b.feature.as_deref())))
+        .sum()
+}
+
+/// The relation's registered predicate, clause by clause, on the observed poses; `play` (m)
+/// widens each length tolerance that bounds from above.
+fn check(
+    typed: &TypedTopology,
+    i: usize,
+    g: &GroundedRelation,
+    (at, time): (Moment, f64),
+    play: f64,
+    obs: &impl Observation,
+) -> Check {
+    let mut out = header(typed, i, at, time);
+    let value = match g.evaluate(obs) {
+        Ok(e) => e,
+        Err(e) => {
+            out.error = Some(e.to_string());
+            return out;
+        }
+    };
+    let sense: Sense = g.registration.sense;
+    let Some(predicate) = g
+        .registration
+        .form
+        .info()
+        .predicates
+        .iter()
+        .find(|p| p.sense == sense)
+    else {
+        out.error = Some(format!("the form has no predicate for {}", sense.name()));
+        return out;
+    };
+    let x = value.value();
+    out.clauses = predicate
+        .clauses
+        .iter()
+        .map(|c| {
+            let (scale, unit) = match c.quantity {
+                "length" => (1e3, "mm"),
+                "angle" => (180.0 / std::f64::consts::PI, "deg"),
+                _ => (1.0, ""),
+            };
+            let widened = c.quantity == "length" && matches!(c.cmp, Cmp::Lt | Cmp::Le);
+            let play = if widened { play } else { 0.0 };
+            let (value, bound) = (c.measure(x), c.bound(&g.params));
+            let holds = x.iter().all(|v| v.is_finite()) && c.cmp.holds(value, bound + play);
+            ClauseCheck {
+                clause: c.text,
+                value: value * scale,
+                cmp: c.cmp.symbol(),
+                bound: bound * scale,
+                play: play * scale,
+                unit,
+                holds,
+            }
+        })
+        .collect();
+    out.holds = out.clauses.iter().all(|c| c.holds);
+    out
+}

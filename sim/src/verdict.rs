@@ -1,0 +1,136 @@
+//! One verdict for a run, whoever asks (`run`, `table reuse`, `ablate lock`, `e3`,
+//! `plan --run`, the MCP server): the phases completed (the controller's view), every relation
+//! verified on the simulator's true state held — as its phases ended and, for what the task
+//! leaves in place, once the scene came to rest — and every measure the scene declares holds.
+
+use runtime::executor::FailureReport;
+use runtime::verdict::Verifier;
+use serde::Serialize;
+
+use crate::measure::Criterion;
+use crate::settle::Rest;
+
+/// The verdict and its reasons.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Verdict {
+    /// Whether the run did what the topology asked.
+    pub success: bool,
+    /// Why not, one line each: the phase that failed, each relation that did not hold, the
+    /// scene not coming to rest, each measure that did not hold.
+    pub reasons: Vec<String>,
+}
+
+impl Verdict {
+    /// The verdict of a run.
+    pub fn of(
+        phases: Result<(), &Option<FailureReport>>,
+        verifier: &Verifier,
+        rest: Option<&Rest>,
+        measures: &[Criterion],
+    ) -> Verdict {
+        let mut reasons = Vec::new();
+        if let Err(failure) = phases {
+            reasons.push(match failure {
+                Some(f) => format!(
+                    "phase `{}` did not complete: {} at {:.2} s",
+                    f.phase, f.reason, f.time
+                ),
+                None => "the phases did not finish".into(),
+            });
+        }
+        for c in verifier.checks.iter().filter(|c| !c.holds) {
+            reasons.push(format!("relation {}", c.line()));
+        }
+        if let Some(r) = rest.filter(|r| !r.at_rest) {
+            reasons.push(format!(
+                "the scene did not come to rest within {:.1} s: {}",
+                r.settled_after,
+                r.moving.as_deref().unwrap_or("something still moves")
+            ));
+        }
+        for m in measures.iter().filter(|m| !m.holds) {
+            reasons.push(format!("measure {}", m.line()));
+        }
+        Verdict {
+            success: reasons.is_empty(),
+            reasons,
+        }
+    }
+
+    /// The last line of a run's output.
+    pub fn line(&self) -> String {
+        match self.reasons.first() {
+            None => "SUCCESS".into(),
+            Some(first) if self.reasons.len() == 1 => format!("FAILED: {first}"),
+            Some(first) => format!("FAILED: {first} (and {} more)", self.reasons.len() - 1),
+        }
+    }
+}
+
+/// A run's report as text, in three sections — the phase table (the controller's view), the
+/// relations verified in the world, the scene's measures — and the verdict as the last line.
+pub fn render(report: &crate::run::Report, out: &std::path::Path) -> String {
+    let mut lines = vec!["phases (the controller's view)".to_string()];
+    for p in &report.phases {
+        lines.push(format!(
+            "  {:<12} {:>7.3} s → {:>9} {}",
+            p.name,
+            p.start,
+            p.end.map_or("-".into(), |e| format!("{e:.3} s")),
+            if p.completed {
+                "complete"
+            } else {
+                "INCOMPLETE"
+            }
+        ));
+    }
+    if let Some(f) = &report.failure {
+        lines.push(format!(
+            "  stopped in `{}` at {:.2} s: {}; residuals {:?}",
+            f.phase, f.time, f.reason, f.residuals
+        ));
+    }
+    lines.push("relations verified in the world (true poses)".into());
+    for c in &report.verified {
+        lines.push(format!(
+            "  {} {}",
+            if c.holds { "ok  " } else { "FAIL" },
+            c.line()
+        ));
+    }
+    for n in &report.not_verified_at_rest {
+        lines.push(format!(
+            "  not verified at rest: `{}`: {}",
+            n.relation, n.reason
+        ));
+    }
+    if let Some(r) = &report.rest {
+        lines.push(match &r.moving {
+            None => format!(
+                "  the scene came to rest {:.2} s after the last phase",
+                r.settled_after
+            ),
+            Some(m) => format!(
+                "  the scene was still moving {:.2} s after the last phase: {m}",
+                r.settled_after
+            ),
+        });
+    }
+    if !report.measures.is_empty() {
+        lines.push("scene measures".into());
+        for m in &report.measures {
+            lines.push(format!(
+                "  {} {}",
+                if m.holds { "ok  " } else { "FAIL" },
+                m.line()
+            ));
+        }
+    }
+    lines.push(format!(
+        "{} after {:.2} s simulated; report in {}",
+        report.verdict.line(),
+        report.duration,
+        out.display()
+    ));
+    lines.join("\n")
+}
