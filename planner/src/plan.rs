@@ -19,6 +19,9 @@ pub struct PlanOptions {
     pub condition: Condition,
     /// Repair rounds allowed after the first reply (0: the paper's single-call protocol).
     pub repair_rounds: u32,
+    /// The topology will be executed: a relation the robot cannot act on in its phase is an
+    /// error sent back for repair, not a warning.
+    pub executable: bool,
 }
 
 impl Default for PlanOptions {
@@ -26,6 +29,7 @@ impl Default for PlanOptions {
         PlanOptions {
             condition: Condition::R,
             repair_rounds: 2,
+            executable: false,
         }
     }
 }
@@ -125,6 +129,22 @@ pub fn check(reply: &str, condition: Condition, catalog: &Catalog) -> Checked {
     }
 }
 
+impl Checked {
+    /// Makes every relation the robot cannot act on an error, so the topology is not kept.
+    pub fn refuse_idle(&mut self) {
+        let mut refused = false;
+        for d in &mut self.diagnostics {
+            if d.code == runtime::carry::NOTHING_MOVES {
+                d.severity = Severity::Error;
+                refused = true;
+            }
+        }
+        if refused {
+            self.typed = None;
+        }
+    }
+}
+
 /// The outcome of planning.
 #[derive(Debug)]
 pub struct Plan {
@@ -181,7 +201,10 @@ pub fn plan(
                 };
             }
         };
-        let checked = check(&reply.content, options.condition, catalog);
+        let mut checked = check(&reply.content, options.condition, catalog);
+        if options.executable {
+            checked.refuse_idle();
+        }
         if checked.typed.is_some() || round == options.repair_rounds {
             return Plan {
                 checked: Some(checked),

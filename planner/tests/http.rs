@@ -109,6 +109,7 @@ fn no_repair() -> PlanOptions {
     PlanOptions {
         condition: Condition::R,
         repair_rounds: 0,
+        executable: false,
     }
 }
 

@@ -15,6 +15,10 @@ use crate::diagnostic::Diagnostic;
 use crate::topology::GripperCommand;
 use crate::validate::{TypedAction, TypedTopology};
 
+/// The diagnostic code of a relation nothing moves: a warning for a description, a refusal
+/// for a topology about to run.
+pub const NOTHING_MOVES: &str = "nothing-moves";
+
 /// What the robot moves, phase by phase (catalog names).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Carry {
@@ -144,7 +148,7 @@ impl Idle {
             None => "relate a robot link, or an object the robot holds, in this phase".into(),
         };
         Diagnostic::warning(
-            "nothing-moves",
+            NOTHING_MOVES,
             format!("/phases/{}/active/{}", self.phase, self.slot),
             format!(
                 "nothing moves {} in phase `{phase}`: relation `{}` cannot be driven, and \

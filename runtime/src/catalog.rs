@@ -247,7 +247,7 @@ impl Catalog {
                     ));
                 }
                 if let Some(play) = &f.play
-                    && (play.unit.quantity() != "length" || !(play.value >= 0.0))
+                    && (play.unit.quantity() != "length" || play.value.is_nan() || play.value < 0.0)
                 {
                     out.push(Diagnostic::error(
                         "wrong-unit",

@@ -149,7 +149,9 @@ pub struct NotAtRest {
 
 /// Verifies a run's relations as its phases end and once the scene is at rest.
 #[derive(Clone, Debug)]
-pub struct Verifier {
+pub struct Verifier<'a> {
+    typed: &'a TypedTopology,
+    catalog: &'a Catalog,
     carry: Carry,
     /// Per relation: the last phase it is active in, if any.
     last_phase: Vec<Option<usize>>,
@@ -160,9 +162,9 @@ pub struct Verifier {
     pub not_at_rest: Vec<NotAtRest>,
 }
 
-impl Verifier {
-    /// A verifier for a validated topology.
-    pub fn new(typed: &TypedTopology, catalog: &Catalog) -> Verifier {
+impl<'a> Verifier<'a> {
+    /// A verifier for a validated topology in its scene.
+    pub fn new(typed: &'a TypedTopology, catalog: &'a Catalog) -> Verifier<'a> {
         let mut last_phase = vec![None; typed.relations.len()];
         for (k, (_, active)) in typed.phases.iter().enumerate() {
             for &i in active {
@@ -170,6 +172,8 @@ impl Verifier {
             }
         }
         Verifier {
+            typed,
+            catalog,
             carry: Carry::of(typed, catalog),
             last_phase,
             at_rest: Vec::new(),
@@ -183,14 +187,13 @@ impl Verifier {
     /// sets aside those to verify again at rest.
     pub fn phase_end<'g>(
         &mut self,
-        typed: &TypedTopology,
-        catalog: &Catalog,
         phase: usize,
         stopped: bool,
         time: f64,
         grounded: impl IntoIterator<Item = (usize, &'g GroundedRelation)>,
         obs: &impl Observation,
     ) {
+        let (typed, catalog) = (self.typed, self.catalog);
         let name = &typed.phases[phase].0;
         let next = typed.phases.get(phase + 1).map(|(_, a)| a);
         for (i, g) in grounded {
@@ -214,7 +217,7 @@ impl Verifier {
             if stopped || self.last_phase[i] != Some(phase) {
                 continue;
             }
-            match world.map(|w| self.lasting(typed, catalog, phase, i, w, obs)) {
+            match world.map(|w| self.lasting(phase, i, w, obs)) {
                 Ok(Ok(grounded)) => self.at_rest.push(AtRest {
                     relation: i,
                     grounded,
@@ -230,7 +233,8 @@ impl Verifier {
     }
 
     /// Verifies again, on the scene at rest, the relations the task leaves in place.
-    pub fn at_rest(&mut self, typed: &TypedTopology, time: f64, obs: &impl Observation) {
+    pub fn at_rest(&mut self, time: f64, obs: &impl Observation) {
+        let typed = self.typed;
         for r in std::mem::take(&mut self.at_rest) {
             let at = (Moment::AtRest, time);
             self.checks
@@ -247,13 +251,12 @@ impl Verifier {
     /// whose type does not last (not worth a line in a report).
     fn lasting(
         &self,
-        typed: &TypedTopology,
-        catalog: &Catalog,
         phase: usize,
         i: usize,
         mut world: GroundedRelation,
         obs: &impl Observation,
     ) -> Result<GroundedRelation, Option<String>> {
+        let (typed, catalog) = (self.typed, self.catalog);
         let r = &typed.relations[i];
         if !r.relation.spec().lasting {
             return Err(None);
@@ -264,7 +267,7 @@ impl Verifier {
         for (is_subject, binding) in [(true, &r.subject), (false, &r.reference)] {
             let Some(b) = binding else { continue };
             let entity = if self.carry.links.contains(&b.catalog) {
-                let Some(gripped) = self.gripped(typed, phase, &b.catalog) else {
+                let Some(gripped) = self.gripped(phase, &b.catalog) else {
                     return Err(Some(format!(
                         "it relates the robot's `{}`, which grips nothing when `{}` ends",
                         b.entity, typed.phases[phase].0
@@ -298,7 +301,8 @@ impl Verifier {
 
     /// The entity a robot link grips in a phase: the reference of an active relation that
     /// captures its subject (on that link) from its reference.
-    fn gripped(&self, typed: &TypedTopology, phase: usize, link: &str) -> Option<String> {
+    fn gripped(&self, phase: usize, link: &str) -> Option<String> {
+        let typed = self.typed;
         typed.phases[phase].1.iter().find_map(|&i| {
             let r = &typed.relations[i];
             let grips = r.behaviour().map(|b| b.capture) == Some(Capture::SubjectFromReference);

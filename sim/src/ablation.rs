@@ -13,7 +13,8 @@ use runtime::lock::LockCoordinate;
 use runtime::validate::{ResolvedBinding, TypedAction, TypedRelation};
 use serde::Serialize;
 
-use crate::measure::{Track, feature_at, undirected_angle};
+use crate::measure::{feature_at, undirected_angle};
+use crate::observer::Track;
 use crate::reuse::{Family, load_topology};
 use crate::run::{Report, RunOptions, run_tracked};
 

@@ -8,7 +8,8 @@ use std::path::Path;
 
 use serde::Serialize;
 
-use crate::measure::{Track, seating};
+use crate::measure::seating;
+use crate::observer::Track;
 use crate::reuse::load_topology;
 use crate::run::{RunOptions, run_tracked};
 
@@ -75,8 +76,12 @@ pub struct Execution {
     pub final_height: f64,
     /// Tilt of the bore axis from the peg axis at the end (deg).
     pub final_tilt: f64,
-    /// Every phase completed.
+    /// Every phase completed (the controller's view).
     pub completed: bool,
+    /// The run's verdict: what the topology asked, verified in the world.
+    pub success: bool,
+    /// Why not, when it failed.
+    pub reasons: Vec<String>,
     /// Why it could not run.
     pub error: Option<String>,
 }
@@ -187,7 +192,9 @@ fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Ex
         height_at_release: at_release,
         final_height,
         final_tilt,
-        completed: report.success,
+        completed: report.completed,
+        success: report.success,
+        reasons: report.verdict.reasons.clone(),
         error: None,
     })
 }
@@ -210,6 +217,8 @@ pub fn compare(root: &Path, seed: u64, out: Option<&Path>) -> Comparison {
                 final_height: f64::NAN,
                 final_tilt: f64::NAN,
                 completed: false,
+                success: false,
+                reasons: Vec::new(),
                 error: Some(error),
             })
         })

@@ -23,6 +23,7 @@ pub mod mcp;
 pub mod measure;
 pub mod mjcf;
 pub mod mujoco_panda;
+pub mod observer;
 pub mod plot;
 pub mod reuse;
 pub mod run;

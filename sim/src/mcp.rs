@@ -224,7 +224,7 @@ impl Server {
     }
 
     #[tool(
-        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated Panda. Returns the report summary (success, phases with times and completion, failure) and where the report, residual plot and video were written."
+        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated Panda. Refuses a topology with a relation the robot cannot act on. Returns the report summary (success and the verdict's reasons, phases with times and completion, failure) and where the report, residual plot and video were written."
     )]
     async fn execute_topology(
         &self,
@@ -282,6 +282,7 @@ impl Server {
             .collect();
         Ok(CallToolResult::structured(json!({
             "success": report.success,
+            "verdict": report.verdict,
             "duration": report.duration,
             "phases": phases,
             "failure": report.failure,

@@ -277,7 +277,7 @@ pub fn run_tracked(
     scene_xml: &str,
     opts: &RunOptions,
     out: Option<&Path>,
-) -> Result<(Report, crate::measure::Track), RunError> {
+) -> Result<(Report, crate::observer::Track), RunError> {
     let idle = runtime::carry::Carry::of(typed, catalog).idle(typed);
     if !idle.is_empty() {
         return Err(RunError::CannotAct(
@@ -361,7 +361,7 @@ pub fn run_tracked(
     let mut trace = Trace::default();
     let mut mass = vec![0.0; nv * nv];
     let mut controller = Controller::new();
-    let mut observer = crate::measure::Observer::new(&mj.data, catalog)?;
+    let mut observer = crate::observer::Observer::new(&mj.data, catalog)?;
     let mut verifier = runtime::verdict::Verifier::new(typed, catalog);
     let mut configurations: Vec<crate::e2::invariance::Recorded> = Vec::new();
     let mut leaf_index: Vec<usize> = Vec::new();
@@ -617,7 +617,7 @@ pub fn run_tracked(
             controller.relations[li].set_moving(is_subject, pose, twist);
         }
         for (li, is_subject, object, link, local) in &tracked {
-            let at = |b: usize| crate::measure::pose(mj.data.xpos()[b], mj.data.xquat()[b]);
+            let at = |b: usize| crate::observer::pose(mj.data.xpos()[b], mj.data.xquat()[b]);
             let in_hand = local.transformed(&(at(*link).inverse() * at(*object)));
             let leaf = &mut controller.relations[*li].grounded;
             if *is_subject {
@@ -788,15 +788,7 @@ pub fn run_tracked(
                 .iter()
                 .zip(&leaf_index)
                 .map(|(l, &i)| (i, &l.grounded));
-            verifier.phase_end(
-                typed,
-                catalog,
-                k,
-                stopped,
-                t,
-                grounded,
-                &SimObservation(&mj),
-            );
+            verifier.phase_end(k, stopped, t, grounded, &SimObservation(&mj));
         }
         match outcome {
             Outcome::Running => {}
@@ -843,7 +835,7 @@ pub fn run_tracked(
     let rest = if finished {
         let rest = crate::settle::settle(&mut mj, &arm_dofs, &motor, &mut observer, &mut t);
         if rest.at_rest {
-            verifier.at_rest(typed, t, &SimObservation(&mj));
+            verifier.at_rest(t, &SimObservation(&mj));
         }
         Some(rest)
     } else {

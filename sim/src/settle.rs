@@ -7,8 +7,8 @@ use mujoco_rs::prelude::*;
 use runtime::robot::DOF;
 use serde::Serialize;
 
-use crate::measure::Observer;
 use crate::mujoco_panda::MujocoPanda;
+use crate::observer::Observer;
 
 /// Held at least this long (s): a released part takes a few tens of milliseconds to land.
 const MIN_HOLD: f64 = 0.5;

@@ -280,6 +280,11 @@ pub(crate) fn e3_command(args: E3Args) -> Result<ExitCode, UsageError> {
                 ),
                 None => println!("{}: never released", e.name),
             }
+            match e.reasons.first() {
+                None if e.success => println!("{}: verdict SUCCESS", e.name),
+                None => println!("{}: verdict FAILED", e.name),
+                Some(why) => println!("{}: verdict FAILED: {why}", e.name),
+            }
         }
     }
     Ok(if failed.is_empty() {

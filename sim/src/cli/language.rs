@@ -138,6 +138,7 @@ pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
     let options = PlanOptions {
         condition: a.condition,
         repair_rounds: a.repair,
+        executable: a.run,
     };
     let planned = plan(model, &catalog, &a.instruction, options, log.as_ref());
     let checked = planned.checked.as_ref();
@@ -171,7 +172,7 @@ pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
             "diagnostics": diagnostics,
             "topology": topology,
             "calls": planned.calls.iter().map(|c| json!({"key": c.key, "outcome": c.outcome(), "latency": c.latency, "attempts": c.attempts, "structured": c.structured})).collect::<Vec<_>>(),
-            "run": report.as_ref().map(|r| json!({"success": r.success, "duration": r.duration, "out": a.run_out, "failure": r.failure})),
+            "run": report.as_ref().map(|r| json!({"success": r.success, "verdict": r.verdict, "duration": r.duration, "out": a.run_out, "failure": r.failure})),
         }));
     } else {
         for c in &planned.calls {
@@ -204,12 +205,7 @@ pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
             }
         }
         if let Some(r) = &report {
-            out!(
-                "run: {} in {:.2} s simulated; report in {}",
-                if r.success { "success" } else { "FAILED" },
-                r.duration,
-                a.run_out.display()
-            );
+            out!("{}", crate::verdict::render(r, &a.run_out));
         }
     }
     let ok = topology.is_some() && report.as_ref().is_none_or(|r| r.success);
