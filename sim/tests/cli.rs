@@ -280,6 +280,47 @@ fn validate_accepts_the_task_families_and_explains_refusals() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+#[test]
+fn a_relation_the_robot_cannot_act_on_is_a_warning_for_validate_and_a_refusal_for_run() {
+    let dir = std::env::temp_dir().join(format!("taskmap-cli-idle-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("parallel.json");
+    let topology = serde_json::json!({
+        "entities": [{"id": "nut", "ref": "nut"}, {"id": "peg", "ref": "peg_base"}],
+        "relations": [{"id": "parallel", "type": "ALIGN_AFFORDANCES",
+                       "subject": {"entity": "nut", "feature": "key"},
+                       "reference": {"entity": "peg", "feature": "key"},
+                       "mode": {"alignment": "line_parallelism"}}],
+        "phases": [{"name": "align_key", "active": ["parallel"]}]
+    });
+    std::fs::write(&file, topology.to_string()).unwrap();
+    let path = file.to_str().unwrap();
+    let o = taskmap(&["validate", path, "--scene", "nut_insertion"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("warning[nothing-moves] at /phases/0/active/0: nothing moves `nut`"),
+        "{}",
+        stdout(&o)
+    );
+    let out = dir.join("run");
+    let o = taskmap(&[
+        "run",
+        path,
+        "--scene",
+        "nut_insertion",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stderr(&o).contains("refused before simulating") && stderr(&o).contains("`parallel`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.join("report.json").exists(), "nothing was simulated");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 fn has_number(v: &serde_json::Value) -> bool {
     match v {
         serde_json::Value::Number(_) => true,
@@ -405,6 +446,13 @@ fn e3_compares_release_after_entry_with_release_after_seating() {
     assert!(n1["height_at_release"].as_f64().unwrap() <= 1.0, "{v}");
     assert!(n0["height_at_release"].as_f64().unwrap() > 10.0, "{v}");
     assert!(n1["final_height"].as_f64().unwrap().abs() <= 1.5, "{v}");
+    // One verdict: N0's entry alignment no longer holds once the nut has tipped.
+    assert_eq!(n1["success"], true, "{v}");
+    assert_eq!(n0["success"], false, "{v}");
+    assert!(
+        n0["reasons"][0].as_str().unwrap().contains("`align_axis`"),
+        "{v}"
+    );
 }
 
 #[test]

@@ -124,3 +124,36 @@ fn a_relation_nothing_moves_is_warned_by_validate_and_refused_by_run() {
         refused.err()
     );
 }
+
+#[test]
+fn no_code_that_decides_success_names_a_scene_an_entity_or_a_feature() {
+    let mut names = std::collections::BTreeSet::new();
+    for scene in sim::reuse::FAMILIES {
+        let catalog =
+            Catalog::load(&root().join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+        names.insert(catalog.scene.clone());
+        for (entity, e) in &catalog.entities {
+            names.insert(entity.clone());
+            names.extend(e.features.keys().cloned());
+        }
+    }
+    let deciding = [
+        "runtime/src/verdict.rs",
+        "runtime/src/carry.rs",
+        "runtime/src/scene_measure.rs",
+        "sim/src/verdict.rs",
+        "sim/src/settle.rs",
+        "sim/src/measure.rs",
+        "sim/src/observer.rs",
+    ];
+    for file in deciding {
+        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        for name in &names {
+            assert!(
+                !text.contains(&format!("\"{name}\"")),
+                "{file} names `{name}` in a string literal"
+            );
+        }
+    }
+    assert!(names.contains("red_block") && names.contains("top") && names.contains("stacking"));
+}
