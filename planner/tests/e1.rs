@@ -100,8 +100,13 @@ fn every_oracle_is_a_valid_topology_in_its_scene_under_both_conditions() {
                 item.id,
                 checked.diagnostics
             );
+            // Oracles are fragments: a relation of one may have no operand the robot moves
+            // (a warning, not an error), and nothing else is said of them.
             assert!(
-                checked.diagnostics.is_empty(),
+                checked
+                    .diagnostics
+                    .iter()
+                    .all(|d| d.code == runtime::carry::NOTHING_MOVES),
                 "{}: {:?}",
                 item.id,
                 checked.diagnostics

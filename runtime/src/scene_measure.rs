@@ -1,6 +1,6 @@
 //! Quality measures a scene declares that are not relations — no contact with an obstacle,
 //! the share of a marked path covered, a line kept pointing at a point — as catalog data
-//! (`"measures": [{"no_contact": ["cup", "pole"]}, …]`). The simulator evaluates them on what
+//! (`"measures": [{"no_contact": ["part", "obstacle"]}, …]`). The simulator evaluates them on what
 //! it recorded and reports them beside the relations verified in the world; no code names a
 //! scene to decide what they are.
 
@@ -35,7 +35,7 @@ pub enum SceneMeasure {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Coverage {
-    /// The point that sweeps (`["sponge", "pad_center"]`).
+    /// The point that sweeps (`["tool", "tip"]`).
     pub point: FeatureRef,
     /// The marked path: a line or a circle.
     pub path: FeatureRef,
@@ -56,7 +56,7 @@ pub struct Coverage {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Pointing {
-    /// The line (`["panda_hand", "approach_axis"]`).
+    /// The line (`["camera", "optical_axis"]`).
     pub line: FeatureRef,
     /// The point it aims at.
     pub toward: FeatureRef,

@@ -120,6 +120,8 @@ pub struct Trial {
     pub condition: Condition,
     /// The measured phase completed.
     pub completed: bool,
+    /// The run's verdict (what the topology asked, verified in the world).
+    pub success: bool,
     /// Terminal progress error at the phase's end (mm): the axial seating error, the path
     /// endpoint error, or the remaining vertical progress (the progress relation's residual).
     pub progress_error: f64,
@@ -177,6 +179,8 @@ pub struct ConditionRow {
     pub progress_error: Spread,
     /// Trials whose measured phase completed.
     pub completed: usize,
+    /// Trials whose run the verdict calls a success.
+    pub succeeded: usize,
     /// Trials run.
     pub trials: usize,
     /// (label, spread) of each retained relation error.
@@ -347,6 +351,7 @@ fn measure(
         seed,
         condition,
         completed: phase.completed,
+        success: report.success,
         progress_error: progress_error(progress, phase.residuals.get(c.progress)),
         retained,
         cosine: (!cosines.is_empty()).then(|| Spread::of(&cosines).median),
@@ -412,6 +417,7 @@ pub fn ablate(
                 seed,
                 condition,
                 completed: false,
+                success: false,
                 progress_error: f64::NAN,
                 retained: vec![f64::NAN; c.retained.len()],
                 cosine: None,
@@ -443,6 +449,7 @@ pub fn ablate(
                             &these.iter().map(|t| t.progress_error).collect::<Vec<_>>(),
                         ),
                         completed: these.iter().filter(|t| t.completed).count(),
+                        succeeded: these.iter().filter(|t| t.success).count(),
                         trials: these.len(),
                         retained: c
                             .retained

@@ -221,7 +221,7 @@ fn plan_validates_writes_and_runs_what_the_model_wrote() {
     assert_eq!(count.load(Ordering::SeqCst), 1);
     assert!(
         text(&o).contains("valid topology after 0 repair round(s)")
-            && text(&o).contains("run: success"),
+            && text(&o).contains("SUCCESS after"),
         "{}",
         text(&o)
     );

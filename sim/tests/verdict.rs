@@ -147,7 +147,9 @@ fn no_code_that_decides_success_names_a_scene_an_entity_or_a_feature() {
         "sim/src/observer.rs",
     ];
     for file in deciding {
-        let text = std::fs::read_to_string(root().join(file)).unwrap();
+        let whole = std::fs::read_to_string(root().join(file)).unwrap();
+        // Unit tests build their own little catalogs; the code above them is what decides.
+        let text = whole.split("#[cfg(test)]").next().unwrap_or_default();
         for name in &names {
             assert!(
                 !text.contains(&format!("\"{name}\"")),

@@ -115,6 +115,7 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
                     format!("{:?}", c.condition).to_lowercase(),
                     spread(&c.progress_error, 2),
                     format!("{}/{}", c.completed, c.trials),
+                    format!("{}/{}", c.succeeded, c.trials),
                     retained,
                     c.cosine
                         .as_ref()
@@ -133,6 +134,7 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
                     "condition",
                     "terminal progress error (mm) median [min, max]",
                     "phase completed",
+                    "verdict success",
                     "retained relation error median [min, max]",
                     "cos(lock, progress)",
                 ],
