@@ -471,10 +471,7 @@ impl<'s> Checker<'s> {
                     );
                     continue;
                 }
-                let (a, b) = match measure {
-                    Measure::Norm(a, b) => (a, b),
-                    Measure::Component(i) => (i, i + 1),
-                };
+                let (a, b, _) = measure.components();
                 if a >= b || b > dim {
                     self.err(
                         span,

@@ -225,10 +225,7 @@ fn predicate(p: &crate::ir::Completion) -> TokenStream {
     let s = sense(p.sense);
     let text = &p.text;
     let clauses = p.atoms.iter().map(|a| {
-        let (start, end, signed) = match a.measure {
-            Measure::Norm(lo, hi) => (lo, hi, false),
-            Measure::Component(i) => (i, i + 1, true),
-        };
+        let (start, end, signed) = a.measure.components();
         let cmp = Ident::new(&format!("{:?}", a.cmp), Span::call_site());
         let bound = match a.bound {
             Bound::Const(v) => {

@@ -280,6 +280,16 @@ pub enum Measure {
     Component(usize),
 }
 
+impl Measure {
+    /// The components measured, `[start, end)`, and whether it is one signed component.
+    pub fn components(&self) -> (usize, usize, bool) {
+        match *self {
+            Measure::Norm(lo, hi) => (lo, hi, false),
+            Measure::Component(i) => (i, i + 1, true),
+        }
+    }
+}
+
 /// The right side of a predicate atom.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Bound {

@@ -11,7 +11,7 @@ use crate::{
     RegistrationSpec, Sense,
 };
 use relations_dsl::Compiled;
-use relations_dsl::ir::{Bound, Completion, Measure};
+use relations_dsl::ir::{Bound, Completion};
 
 /// A run-time form.
 pub struct Interpreted {
@@ -35,10 +35,7 @@ fn predicate(c: &Completion) -> PredicateSpec {
             c.atoms
                 .iter()
                 .map(|a| {
-                    let (start, end, signed) = match a.measure {
-                        Measure::Norm(lo, hi) => (lo, hi, false),
-                        Measure::Component(i) => (i, i + 1, true),
-                    };
+                    let (start, end, signed) = a.measure.components();
                     ClauseSpec {
                         start,
                         end,

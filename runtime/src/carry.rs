@@ -6,7 +6,7 @@
 //! whose operands is moved in its phase can only wait: nothing the controller commands changes
 //! its residual, so the phase would stall.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use relations::Capture;
 
@@ -24,6 +24,8 @@ pub const NOTHING_MOVES: &str = "nothing-moves";
 pub struct Carry {
     /// Per phase: the objects held and the bodies gripped during it.
     pub phases: Vec<BTreeSet<String>>,
+    /// Per phase: robot link → the body it grips during it.
+    pub grips: Vec<BTreeMap<String, String>>,
     /// The robot's own links.
     pub links: BTreeSet<String>,
     /// The objects still held once the last phase is over.
@@ -52,6 +54,7 @@ impl Carry {
             .collect();
         let mut held: BTreeSet<String> = BTreeSet::new();
         let mut phases = Vec::with_capacity(typed.phases.len());
+        let mut grips = Vec::with_capacity(typed.phases.len());
         for (_, active) in &typed.phases {
             let relations = active.iter().map(|&i| &typed.relations[i]);
             if relations
@@ -60,29 +63,32 @@ impl Carry {
             {
                 held.clear();
             }
-            let mut moved = BTreeSet::new();
+            let mut gripped = BTreeMap::new();
             for r in relations {
-                let capture = r.behaviour().map(|b| b.capture);
-                let operand = match capture {
-                    Some(Capture::ReferenceFromSubject) => &r.subject,
-                    Some(Capture::SubjectFromReference) => &r.reference,
-                    _ => continue,
-                };
-                let Some(operand) = operand else { continue };
-                if capture == Some(Capture::ReferenceFromSubject) {
-                    held.insert(operand.catalog.clone());
-                } else {
-                    moved.insert(operand.catalog.clone());
+                match (r.behaviour().map(|b| b.capture), &r.subject, &r.reference) {
+                    (Some(Capture::ReferenceFromSubject), Some(s), _) => {
+                        held.insert(s.catalog.clone());
+                    }
+                    (Some(Capture::SubjectFromReference), Some(s), Some(t)) => {
+                        gripped.insert(s.catalog.clone(), t.catalog.clone());
+                    }
+                    _ => {}
                 }
             }
-            moved.extend(held.iter().cloned());
-            phases.push(moved);
+            phases.push(held.iter().chain(gripped.values()).cloned().collect());
+            grips.push(gripped);
         }
         Carry {
             phases,
+            grips,
             links,
             held_at_end: held,
         }
+    }
+
+    /// The body robot link `link` grips in phase `phase`, if any.
+    pub fn grip(&self, phase: usize, link: &str) -> Option<&str> {
+        self.grips.get(phase)?.get(link).map(String::as_str)
     }
 
     /// Whether the robot moves catalog entity `entity` in phase `phase`.

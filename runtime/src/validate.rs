@@ -698,9 +698,9 @@ impl Validator<'_> {
                     }
                     (LookupError::Unregistered { .. }, _) => d.hint(format!(
                         "the subject `{}` is a {} and the reference `{}` is a {}; bind features of the kinds listed",
-                        describe(&subject),
+                        subject.describe(),
                         subject.kind,
-                        describe(&reference),
+                        reference.describe(),
                         reference.kind
                     )),
                     _ => d,
@@ -1126,9 +1126,12 @@ impl Validator<'_> {
     }
 }
 
-fn describe(b: &ResolvedBinding) -> String {
-    match &b.feature {
-        Some(f) => format!("{}.{f}", b.entity),
-        None => b.entity.clone(),
+impl ResolvedBinding {
+    /// As written in the topology: `entity.feature`, or `entity` for its frame.
+    pub fn describe(&self) -> String {
+        match &self.feature {
+            Some(f) => format!("{}.{f}", self.entity),
+            None => self.entity.clone(),
+        }
     }
 }

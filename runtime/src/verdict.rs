@@ -242,11 +242,6 @@ impl<'a> Verifier<'a> {
         }
     }
 
-    /// Whether every check held.
-    pub fn holds(&self) -> bool {
-        self.checks.iter().all(|c| c.holds)
-    }
-
     /// The relation as it is verified at rest, or why it is not: `Err(None)` for relations
     /// whose type does not last (not worth a line in a report).
     fn lasting(
@@ -267,7 +262,7 @@ impl<'a> Verifier<'a> {
         for (is_subject, binding) in [(true, &r.subject), (false, &r.reference)] {
             let Some(b) = binding else { continue };
             let entity = if self.carry.links.contains(&b.catalog) {
-                let Some(gripped) = self.gripped(phase, &b.catalog) else {
+                let Some(gripped) = self.carry.grip(phase, &b.catalog).map(str::to_string) else {
                     return Err(Some(format!(
                         "it relates the robot's `{}`, which grips nothing when `{}` ends",
                         b.entity, typed.phases[phase].0
@@ -297,20 +292,6 @@ impl<'a> Verifier<'a> {
             }
         }
         Ok(world)
-    }
-
-    /// The entity a robot link grips in a phase: the reference of an active relation that
-    /// captures its subject (on that link) from its reference.
-    fn gripped(&self, phase: usize, link: &str) -> Option<String> {
-        let typed = self.typed;
-        typed.phases[phase].1.iter().find_map(|&i| {
-            let r = &typed.relations[i];
-            let grips = r.behaviour().map(|b| b.capture) == Some(Capture::SubjectFromReference);
-            let on_link = r.subject.as_ref().is_some_and(|s| s.catalog == link);
-            (grips && on_link)
-                .then(|| r.reference.as_ref().map(|b| b.catalog.clone()))
-                .flatten()
-        })
     }
 }
 
@@ -358,10 +339,6 @@ fn onto(
 
 fn header(typed: &TypedTopology, i: usize, at: Moment, time: f64) -> Check {
     let r = &typed.relations[i];
-    let describe = |b: &crate::validate::ResolvedBinding| match &b.feature {
-        Some(f) => format!("{}.{f}", b.entity),
-        None => b.entity.clone(),
-    };
     let form = match &r.action {
         TypedAction::Continuous { registration, .. } => registration.form.info().name,
         _ => "",
@@ -371,7 +348,7 @@ fn header(typed: &TypedTopology, i: usize, at: Moment, time: f64) -> Check {
         relation_type: r.relation.name(),
         form,
         operands: match (&r.subject, &r.reference) {
-            (Some(s), Some(t)) => format!("{} → {}", describe(s), describe(t)),
+            (Some(s), Some(t)) => format!("{} → {}", s.describe(), t.describe()),
             _ => String::new(),
         },
         at,

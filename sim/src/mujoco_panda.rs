@@ -81,6 +81,21 @@ impl MujocoPanda {
         Joints::from_fn(|i, _| qvel[self.qvel[i]])
     }
 
+    /// τ = M(q) q̈ + c(q, q̇) on the arm's joints, from MuJoCo's mass matrix and bias forces
+    /// at the last forward pass; `mass` is the caller's nv × nv buffer, so nothing allocates.
+    pub fn inverse_dynamics(&self, mass: &mut [f64], qdd: &Joints) -> Joints {
+        self.data.full_m(mass).expect("buffer sized nv × nv");
+        let nv = self.data.model().ffi().nv as usize;
+        let bias = self.data.qfrc_bias();
+        Joints::from_fn(|i, _| {
+            let row = self.qvel[i];
+            let m_qdd: f64 = (0..DOF)
+                .map(|j| mass[row * nv + self.qvel[j]] * qdd[j])
+                .sum();
+            m_qdd + bias[row]
+        })
+    }
+
     /// Sets the arm's joint positions and velocities and recomputes kinematics.
     pub fn set_state(&mut self, q: &Joints, qd: &Joints) {
         let (pa, va) = (self.qpos, self.qvel);

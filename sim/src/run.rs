@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use mujoco_rs::prelude::*;
-use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
 use runtime::catalog::Catalog;
 use runtime::collision::CollisionSphere;
 use runtime::executor::{
@@ -201,11 +201,9 @@ impl Observation for SimObservation<'_> {
             .data
             .model()
             .name_to_id(MjtObjBase::mjOBJ_BODY, body)?;
-        let p = self.0.data.xpos()[id];
-        let q = self.0.data.xquat()[id];
-        Some(Isometry3::from_parts(
-            Translation3::new(p[0], p[1], p[2]),
-            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])),
+        Some(crate::observer::pose(
+            self.0.data.xpos()[id],
+            self.0.data.xquat()[id],
         ))
     }
 }
@@ -302,14 +300,6 @@ pub fn run_tracked(
         .name_to_id(MjtObjBase::mjOBJ_JOINT, "panda_finger_joint1")
         .ok_or_else(|| SimError::Missing("joint", "panda_finger_joint1".into()))?;
     let finger_qpos = model.jnt_qposadr()[finger] as usize;
-    let arm_dofs: Vec<usize> = (1..=DOF)
-        .map(|n| {
-            let j = model
-                .name_to_id(MjtObjBase::mjOBJ_JOINT, &format!("panda_joint{n}"))
-                .expect("resolved by MujocoPanda");
-            model.jnt_dofadr()[j] as usize
-        })
-        .collect();
     let nv = model.ffi().nv as usize;
     mj.set_state(&Joints::from(HOME), &Joints::zeros());
     mj.data.ctrl_mut()[gripper] = OPEN;
@@ -596,12 +586,7 @@ pub fn run_tracked(
         let control_started = std::time::Instant::now();
         // Objects move on their own: observe their poses and twists every step.
         for &(li, is_subject, b, free) in &observed {
-            let p = mj.data.xpos()[b];
-            let r = mj.data.xquat()[b];
-            let pose = Isometry3::from_parts(
-                Translation3::new(p[0], p[1], p[2]),
-                UnitQuaternion::from_quaternion(Quaternion::new(r[0], r[1], r[2], r[3])),
-            );
+            let pose = crate::observer::pose(mj.data.xpos()[b], mj.data.xquat()[b]);
             let twist = if let Some(d) = free {
                 let v = mj.data.qvel();
                 // A free joint's qvel: linear velocity of the body origin (world), angular velocity (body frame).
@@ -648,8 +633,6 @@ pub fn run_tracked(
                 probe.push([t, locked.dot(&progress) / norms]);
             }
         }
-        mj.data.full_m(&mut mass).expect("buffer sized nv × nv");
-        let bias = mj.data.qfrc_bias();
         // A held object's weight, carried by the hand at the object's centre of mass, is fed
         // forward so equality residuals do not sag. It is the model's weight, not a measured
         // load, so pressing a held object onto a support is not amplified into a push.
@@ -661,13 +644,7 @@ pub fn run_tracked(
                 load[i] += j[(5, i)] * weight;
             }
         }
-        let mut tau = Joints::from_fn(|i, _| {
-            let row = arm_dofs[i];
-            let m_qdd: f64 = (0..DOF)
-                .map(|j| mass[row * nv + arm_dofs[j]] * step.command[j])
-                .sum();
-            m_qdd + bias[row] + load[i]
-        });
+        let mut tau = mj.inverse_dynamics(&mut mass, &step.command) + load;
         interventions.torque += clamp_torque(mj.limits(), &mut tau);
         for i in 0..DOF {
             mj.data.ctrl_mut()[motor[i]] = tau[i];
@@ -833,7 +810,7 @@ pub fn run_tracked(
     // Let what was released come to rest before verifying what the task leaves in place.
     let duration = t;
     let rest = if finished {
-        let rest = crate::settle::settle(&mut mj, &arm_dofs, &motor, &mut observer, &mut t);
+        let rest = crate::settle::settle(&mut mj, &motor, &mut observer, &mut t);
         if rest.at_rest {
             verifier.at_rest(t, &SimObservation(&mj));
         }
@@ -845,7 +822,8 @@ pub fn run_tracked(
     let measures = crate::measure::evaluate(catalog, typed, &reports, &track);
     let completed = finished && failure.is_none();
     let verdict = crate::verdict::Verdict::of(
-        completed.then_some(()).ok_or(&failure),
+        completed,
+        failure.as_ref(),
         &verifier,
         rest.as_ref(),
         &measures,

@@ -56,8 +56,8 @@ fn scene_dofs(model: &MjModel) -> Vec<SceneDof> {
         .collect()
 }
 
-/// The fastest-moving scene dof above the thresholds, as words.
-fn moving(dofs: &[SceneDof], qvel: &[f64]) -> Option<String> {
+/// The first scene dof moving above the thresholds: (body, linear m/s, angular rad/s).
+fn moving<'d>(dofs: &'d [SceneDof], qvel: &[f64]) -> Option<(&'d str, f64, f64)> {
     let norm = |a: usize, n: usize| qvel[a..a + n].iter().map(|v| v * v).sum::<f64>().sqrt();
     dofs.iter().find_map(|d| {
         let (linear, angular) = match d.joint {
@@ -66,51 +66,24 @@ fn moving(dofs: &[SceneDof], qvel: &[f64]) -> Option<String> {
             MjtJoint::mjJNT_SLIDE => (qvel[d.dof].abs(), 0.0),
             _ => (0.0, qvel[d.dof].abs()),
         };
-        (linear > LINEAR || angular > ANGULAR).then(|| {
-            format!(
-                "`{}` at {:.1} mm/s, {:.2} deg/s",
-                d.body,
-                linear * 1e3,
-                angular.to_degrees()
-            )
-        })
+        (linear > LINEAR || angular > ANGULAR).then_some((d.body.as_str(), linear, angular))
     })
 }
 
 /// Holds the arm still and steps until the scene is at rest (or the limit), sampling the
 /// observer at 100 Hz; `t` advances with the simulation.
-pub fn settle(
-    mj: &mut MujocoPanda,
-    arm_dofs: &[usize],
-    motor: &[usize],
-    observer: &mut Observer,
-    t: &mut f64,
-) -> Rest {
+pub fn settle(mj: &mut MujocoPanda, motor: &[usize], observer: &mut Observer, t: &mut f64) -> Rest {
     let model = mj.data.model();
     let dt = model.opt().timestep;
     let nv = model.ffi().nv as usize;
     let dofs = scene_dofs(model);
-    let qpos_adr: Vec<usize> = (0..DOF).map(|i| arm_qpos(mj, i)).collect();
-    let hold: Vec<f64> = qpos_adr.iter().map(|&a| mj.data.qpos()[a]).collect();
+    let hold = mj.q();
     let mut mass = vec![0.0; nv * nv];
     let (start, mut still_since) = (*t, None::<f64>);
     let mut steps = 0u64;
-    let mut last_moving = None;
     while *t - start < MAX_HOLD {
-        mj.data.full_m(&mut mass).expect("buffer sized nv × nv");
-        let (qpos, qvel, bias) = (mj.data.qpos(), mj.data.qvel(), mj.data.qfrc_bias());
-        let accel: Vec<f64> = (0..DOF)
-            .map(|j| KP * (hold[j] - qpos[qpos_adr[j]]) - KD * qvel[arm_dofs[j]])
-            .collect();
-        let tau: Vec<f64> = (0..DOF)
-            .map(|i| {
-                let row = arm_dofs[i];
-                bias[row]
-                    + (0..DOF)
-                        .map(|j| mass[row * nv + arm_dofs[j]] * accel[j])
-                        .sum::<f64>()
-            })
-            .collect();
+        let qdd = (hold - mj.q()) * KP - mj.qd() * KD;
+        let tau = mj.inverse_dynamics(&mut mass, &qdd);
         for i in 0..DOF {
             mj.data.ctrl_mut()[motor[i]] = tau[i];
         }
@@ -121,32 +94,29 @@ pub fn settle(
             observer.sample(&mj.data, *t);
         }
         observer.contacts(&mj.data, dt);
-        last_moving = moving(&dofs, mj.data.qvel());
-        match (&last_moving, still_since) {
-            (Some(_), _) => still_since = None,
-            (None, None) => still_since = Some(*t),
-            (None, Some(since)) if *t - since >= STILL_FOR && *t - start >= MIN_HOLD => {
+        let still = moving(&dofs, mj.data.qvel()).is_none();
+        match still_since {
+            _ if !still => still_since = None,
+            None => still_since = Some(*t),
+            Some(since) if *t - since >= STILL_FOR && *t - start >= MIN_HOLD => {
                 return Rest {
                     settled_after: *t - start,
                     at_rest: true,
                     moving: None,
                 };
             }
-            (None, Some(_)) => {}
+            Some(_) => {}
         }
     }
     Rest {
         settled_after: *t - start,
         at_rest: false,
-        moving: last_moving,
+        moving: moving(&dofs, mj.data.qvel()).map(|(body, linear, angular)| {
+            format!(
+                "`{body}` at {:.1} mm/s, {:.2} deg/s",
+                linear * 1e3,
+                angular.to_degrees()
+            )
+        }),
     }
-}
-
-/// The qpos address of arm joint `i` (1-based names `panda_joint{i+1}`).
-fn arm_qpos(mj: &MujocoPanda, i: usize) -> usize {
-    let model = mj.data.model();
-    let j = model
-        .name_to_id(MjtObjBase::mjOBJ_JOINT, &format!("panda_joint{}", i + 1))
-        .expect("resolved by MujocoPanda");
-    model.jnt_qposadr()[j] as usize
 }

@@ -21,22 +21,22 @@ pub struct Verdict {
 }
 
 impl Verdict {
-    /// The verdict of a run.
+    /// The verdict of a run whose phases all completed or not, stopping with `failure`.
     pub fn of(
-        phases: Result<(), &Option<FailureReport>>,
+        completed: bool,
+        failure: Option<&FailureReport>,
         verifier: &Verifier,
         rest: Option<&Rest>,
         measures: &[Criterion],
     ) -> Verdict {
         let mut reasons = Vec::new();
-        if let Err(failure) = phases {
-            reasons.push(match failure {
-                Some(f) => format!(
-                    "phase `{}` did not complete: {} at {:.2} s",
-                    f.phase, f.reason, f.time
-                ),
-                None => "the phases did not finish".into(),
-            });
+        match failure {
+            Some(f) => reasons.push(format!(
+                "phase `{}` did not complete: {} at {:.2} s",
+                f.phase, f.reason, f.time
+            )),
+            None if !completed => reasons.push("the phases did not finish".into()),
+            None => {}
         }
         for c in verifier.checks.iter().filter(|c| !c.holds) {
             reasons.push(format!("relation {}", c.line()));

@@ -282,19 +282,11 @@ fn validate_accepts_the_task_families_and_explains_refusals() {
 
 #[test]
 fn a_relation_the_robot_cannot_act_on_is_a_warning_for_validate_and_a_refusal_for_run() {
+    // A valid one-relation topology whose operands the robot never holds (issue 13's nut key).
     let dir = std::env::temp_dir().join(format!("taskmap-cli-idle-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("parallel.json");
-    let topology = serde_json::json!({
-        "entities": [{"id": "nut", "ref": "nut"}, {"id": "peg", "ref": "peg_base"}],
-        "relations": [{"id": "parallel", "type": "ALIGN_AFFORDANCES",
-                       "subject": {"entity": "nut", "feature": "key"},
-                       "reference": {"entity": "peg", "feature": "key"},
-                       "mode": {"alignment": "line_parallelism"}}],
-        "phases": [{"name": "align_key", "active": ["parallel"]}]
-    });
-    std::fs::write(&file, topology.to_string()).unwrap();
-    let path = file.to_str().unwrap();
+    let path = repo("sim/tests/fixtures/nut_key_parallel.topology.json");
+    let path = path.as_str();
     let o = taskmap(&["validate", path, "--scene", "nut_insertion"]);
     assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
     assert!(

@@ -93,14 +93,10 @@ fn a_nut_released_above_the_peg_fails_by_its_alignment_at_rest() {
 #[test]
 fn a_relation_nothing_moves_is_warned_by_validate_and_refused_by_run() {
     let (catalog, xml) = scene("nut_insertion");
-    let topology = serde_json::json!({
-        "entities": [{"id": "nut", "ref": "nut"}, {"id": "peg", "ref": "peg_base"}],
-        "relations": [{"id": "parallel", "type": "ALIGN_AFFORDANCES",
-                       "subject": {"entity": "nut", "feature": "key"},
-                       "reference": {"entity": "peg", "feature": "key"},
-                       "mode": {"alignment": "line_parallelism"}}],
-        "phases": [{"name": "align_key", "active": ["parallel"]}]
-    });
+    let text =
+        std::fs::read_to_string(root().join("sim/tests/fixtures/nut_key_parallel.topology.json"))
+            .unwrap();
+    let topology: serde_json::Value = serde_json::from_str(&text).unwrap();
     let v = validate(&topology, &catalog);
     assert!(v.is_valid(), "a valid description: {:?}", v.diagnostics);
     let warning = &v.diagnostics[0];
