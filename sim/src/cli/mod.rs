@@ -161,7 +161,7 @@ enum E2Command {
 #[derive(Subcommand, Debug)]
 enum TableCommand {
     /// Table V: every task family's example topology in MuJoCo for several seeds, in parallel;
-    /// the primitives and relations each used and its successes by its own measures.
+    /// the primitives and relations each used and its successes by the verdict.
     Reuse {
         /// Seeds per family.
         #[arg(long, default_value_t = 5)]
@@ -325,7 +325,7 @@ fn run(cli: Cli) -> Result<ExitCode, UsageError> {
                     })
                     .collect();
                 out!(
-                    "Table V: relation reuse across task families (success by each family's own measures)"
+                    "Table V: relation reuse across task families (success by the verdict: relations verified in the world and the scene's measures)"
                 );
                 out!(
                     "{}",
