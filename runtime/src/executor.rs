@@ -1,9 +1,14 @@
 //! The phase executor (eq. 11): phase k advances when every active geometric completion
 //! predicate holds and every active event is acknowledged. A phase that stops making progress
 //! for `stall_time`, or runs past `timeout`, ends the run with a report naming the phase and
-//! the residuals that stalled.
+//! the residuals that stalled. A relation the phase guards ([`crate::recovery`]) that is lost
+//! — incomplete for `lost_after` when it only monitors, for `restore_within` when the phase
+//! still drives it — sends the executor back to the phase that re-establishes it, at most
+//! `regressions` times per run.
 
 use serde::Serialize;
+
+use crate::recovery::Recovery;
 
 /// One phase: indices of its continuous relations and of its events.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +30,12 @@ pub struct ExecutorConfig {
     pub stall_time: f64,
     /// Relative decrease of a residual norm that counts as progress.
     pub progress: f64,
+    /// How long a guarded relation that only monitors may be incomplete before it is lost (s).
+    pub lost_after: f64,
+    /// How long a guarded relation the phase drives has to restore itself (s).
+    pub restore_within: f64,
+    /// Regressions allowed per run.
+    pub regressions: u32,
 }
 
 impl Default for ExecutorConfig {
@@ -33,6 +44,9 @@ impl Default for ExecutorConfig {
             timeout: 30.0,
             stall_time: 3.0,
             progress: 0.01,
+            lost_after: 0.1,
+            restore_within: 1.0,
+            regressions: 3,
         }
     }
 }
@@ -77,6 +91,15 @@ pub enum Outcome {
     },
     /// The last phase completed.
     Finished,
+    /// A guarded relation was lost: back to the phase that re-establishes it.
+    Regressed {
+        /// Phase left.
+        from: usize,
+        /// Phase entered again.
+        to: usize,
+        /// The lost relations with their residual norms.
+        lost: Vec<(usize, f64)>,
+    },
     /// The run ended.
     Failed(FailureReport),
 }
@@ -90,11 +113,19 @@ pub struct PhaseExecutor {
     started: f64,
     last_progress: f64,
     best: Vec<f64>,
+    recovery: Recovery,
+    /// Per relation: whether its form pulls on the robot (a monitor's loss is final at once).
+    drives: Vec<bool>,
+    /// Per relation: since when the guarded relation has been incomplete.
+    lost_since: Vec<Option<f64>>,
+    regressions: u32,
 }
 
 impl PhaseExecutor {
     /// An executor at phase 0, time 0; `relations` is the number of relations in the topology.
+    /// It never goes back until given a plan ([`PhaseExecutor::recovering`]).
     pub fn new(phases: Vec<PhaseSpec>, relations: usize, config: ExecutorConfig) -> Self {
+        let recovery = Recovery::none(phases.len(), relations);
         PhaseExecutor {
             phases,
             config,
@@ -102,7 +133,24 @@ impl PhaseExecutor {
             started: 0.0,
             last_progress: 0.0,
             best: vec![f64::INFINITY; relations],
+            recovery,
+            drives: vec![true; relations],
+            lost_since: vec![None; relations],
+            regressions: 0,
         }
+    }
+
+    /// The same, going back by `recovery` when a guarded relation is lost; `drives[r]` says
+    /// whether relation `r` pulls on the robot.
+    pub fn recovering(mut self, recovery: Recovery, drives: Vec<bool>) -> Self {
+        self.recovery = recovery;
+        self.drives = drives;
+        self
+    }
+
+    /// Regressions made so far.
+    pub fn regressions(&self) -> u32 {
+        self.regressions
     }
 
     /// The current phase index.
@@ -119,6 +167,36 @@ impl PhaseExecutor {
         self.started = t;
         self.last_progress = t;
         self.best.fill(f64::INFINITY);
+        self.lost_since.fill(None);
+    }
+
+    /// The guarded relations of the current phase lost by time `t`, with their norms, and
+    /// the phase that re-establishes them all (the earliest of their targets).
+    fn lost(&mut self, t: f64, status: &[RelationStatus]) -> Option<(usize, Vec<(usize, f64)>)> {
+        let phase = &self.phases[self.current];
+        let mut target: Option<usize> = None;
+        let mut lost = Vec::new();
+        for &r in &phase.relations {
+            let Some(to) = self.recovery.target(self.current, r) else {
+                continue;
+            };
+            let Some(s) = status.get(r) else { continue };
+            if s.complete {
+                self.lost_since[r] = None;
+                continue;
+            }
+            let since = *self.lost_since[r].get_or_insert(t);
+            let window = if self.drives.get(r).copied().unwrap_or(true) {
+                self.config.restore_within
+            } else {
+                self.config.lost_after
+            };
+            if t - since >= window {
+                lost.push((r, s.norm));
+                target = Some(target.map_or(to, |k| k.min(to)));
+            }
+        }
+        target.map(|to| (to, lost))
     }
 
     /// Evaluates the guard at time `t`.
@@ -147,6 +225,10 @@ impl PhaseExecutor {
                 }
             };
         }
+        if let Some((to, lost)) = self.lost(t, status) {
+            return self.regress(t, to, lost);
+        }
+        let phase = &self.phases[self.current];
         for &r in &phase.relations {
             let Some(s) = status.get(r) else { continue };
             if !s.complete && s.norm < self.best[r] * (1.0 - self.config.progress) {
@@ -164,23 +246,47 @@ impl PhaseExecutor {
         };
         match reason {
             None => Outcome::Running,
-            Some(reason) => Outcome::Failed(FailureReport {
+            Some(reason) => Outcome::Failed(self.failure(reason, t, status)),
+        }
+    }
+
+    /// Goes back to phase `to`, or fails when the regressions are spent.
+    fn regress(&mut self, t: f64, to: usize, lost: Vec<(usize, f64)>) -> Outcome {
+        if self.regressions >= self.config.regressions {
+            let phase = &self.phases[self.current];
+            return Outcome::Failed(FailureReport {
                 phase: phase.name.clone(),
-                reason,
+                reason: "lost after the last regression",
                 time: t,
-                residuals: phase
-                    .relations
-                    .iter()
-                    .filter(|&&r| !status.get(r).is_some_and(|s| s.complete))
-                    .map(|&r| (r, status.get(r).map_or(f64::NAN, |s| s.norm)))
-                    .collect(),
-                pending_events: phase
-                    .events
-                    .iter()
-                    .copied()
-                    .filter(|&e| !status.get(e).is_some_and(|s| s.acknowledged))
-                    .collect(),
-            }),
+                residuals: lost,
+                pending_events: Vec::new(),
+            });
+        }
+        self.regressions += 1;
+        let from = self.current;
+        self.current = to;
+        self.enter(t);
+        Outcome::Regressed { from, to, lost }
+    }
+
+    fn failure(&self, reason: &'static str, t: f64, status: &[RelationStatus]) -> FailureReport {
+        let phase = &self.phases[self.current];
+        FailureReport {
+            phase: phase.name.clone(),
+            reason,
+            time: t,
+            residuals: phase
+                .relations
+                .iter()
+                .filter(|&&r| !status.get(r).is_some_and(|s| s.complete))
+                .map(|&r| (r, status.get(r).map_or(f64::NAN, |s| s.norm)))
+                .collect(),
+            pending_events: phase
+                .events
+                .iter()
+                .copied()
+                .filter(|&e| !status.get(e).is_some_and(|s| s.acknowledged))
+                .collect(),
         }
     }
 }

@@ -43,6 +43,7 @@ pub mod ground;
 pub mod leaf;
 pub mod lock;
 pub mod panda;
+pub mod recovery;
 pub mod rmp;
 pub mod robot;
 pub mod safety;

@@ -38,6 +38,17 @@ pub struct LeafSample {
     pub weight: f64,
 }
 
+/// Something that happened at one moment: a fault acting, a regression.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceEvent {
+    /// Time (s).
+    pub time: f64,
+    /// Phase index when it happened.
+    pub phase: usize,
+    /// What, in words.
+    pub text: String,
+}
+
 /// A trace.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
@@ -47,6 +58,8 @@ pub struct Trace {
     pub rows: Vec<TraceRow>,
     /// Every row's leaves, row after row.
     pub leaves: Vec<LeafSample>,
+    /// Events in time order.
+    pub events: Vec<TraceEvent>,
 }
 
 impl Trace {
@@ -56,7 +69,13 @@ impl Trace {
             ids,
             rows: Vec::with_capacity(rows),
             leaves: Vec::with_capacity(rows * leaves_per_row),
+            events: Vec::new(),
         }
+    }
+
+    /// Records an event (rare: it may allocate).
+    pub fn mark(&mut self, time: f64, phase: usize, text: String) {
+        self.events.push(TraceEvent { time, phase, text });
     }
 
     /// Records the controller's state after a step; `relation_of_leaf[i]` is the index in
@@ -98,18 +117,34 @@ impl Trace {
         &self.leaves[row.leaves.clone()]
     }
 
-    /// Writes `time,phase,q0..q6,qd0..qd6,interventions,leaf,norm,weight` with one line per
-    /// leaf per step (long format, easy to plot).
+    /// Writes `time,phase,q0..q6,qd0..qd6,interventions,leaf,norm,weight,event` with one line
+    /// per leaf per step (long format, easy to plot), and one line per event with only its
+    /// time, phase and `event` filled.
     pub fn write_csv(&self, mut out: impl Write) -> std::io::Result<()> {
         let q: Vec<String> = (0..DOF).map(|i| format!("q{i}")).collect();
         let qd: Vec<String> = (0..DOF).map(|i| format!("qd{i}")).collect();
         writeln!(
             out,
-            "time,phase,{},{},interventions,leaf,norm,weight",
+            "time,phase,{},{},interventions,leaf,norm,weight,event",
             q.join(","),
             qd.join(",")
         )?;
+        let blank = ",".repeat(2 * DOF + 3);
+        let mut events = self.events.iter().peekable();
+        let write_event = |out: &mut dyn Write, e: &TraceEvent| {
+            // Quoted, as the text may hold commas.
+            writeln!(
+                out,
+                "{:.4},{},{blank},\"{}\"",
+                e.time,
+                e.phase,
+                e.text.replace('"', "'")
+            )
+        };
         for r in &self.rows {
+            while let Some(e) = events.next_if(|e| e.time <= r.time) {
+                write_event(&mut out, e)?;
+            }
             let joints: Vec<String> =
                 r.q.iter()
                     .chain(r.qd.iter())
@@ -125,7 +160,7 @@ impl Trace {
             if r.leaves.is_empty() {
                 writeln!(
                     out,
-                    "{:.4},{},{},{count},,,",
+                    "{:.4},{},{},{count},,,,",
                     r.time,
                     r.phase,
                     joints.join(",")
@@ -135,12 +170,15 @@ impl Trace {
                 let (id, norm, weight) = (&self.ids[leaf.relation], leaf.norm, leaf.weight);
                 writeln!(
                     out,
-                    "{:.4},{},{},{count},{id},{norm:.6e},{weight:.6e}",
+                    "{:.4},{},{},{count},{id},{norm:.6e},{weight:.6e},",
                     r.time,
                     r.phase,
                     joints.join(",")
                 )?;
             }
+        }
+        for e in events {
+            write_event(&mut out, e)?;
         }
         Ok(())
     }

@@ -180,6 +180,12 @@ impl<'a> Verifier<'a> {
                 continue;
             }
             let world = in_world(g, typed, i, catalog, obs);
+            // A phase run again after a regression verifies its relations again; the later
+            // verification is the one that counts.
+            let id = &typed.relations[i].id;
+            self.checks.retain(|c| &c.relation != id);
+            self.at_rest.retain(|r| r.relation != i);
+            self.not_at_rest.retain(|n| &n.relation != id);
             let check = match &world {
                 Ok(w) => check(
                     typed,

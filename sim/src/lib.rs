@@ -33,6 +33,7 @@
 //! ```
 
 pub mod caption;
+pub mod fault;
 pub mod measure;
 pub mod mjcf;
 pub mod mujoco_panda;

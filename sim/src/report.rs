@@ -27,6 +27,69 @@ pub struct PhaseReport {
     pub residuals: BTreeMap<String, Vec<f64>>,
 }
 
+/// What one fault did, for the report.
+#[derive(Clone, Debug, Serialize)]
+pub struct FaultReport {
+    /// The fault, as its spec.
+    pub fault: crate::fault::Fault,
+    /// When it acted (s); empty when it never did (its phase was not reached).
+    pub times: Vec<f64>,
+    /// How: a direction, the values changed.
+    pub detail: String,
+}
+
+/// A regression: a relation an earlier phase established was lost, and the executor went
+/// back to the phase that re-establishes it.
+#[derive(Clone, Debug, Serialize)]
+pub struct Regression {
+    /// When (s).
+    pub time: f64,
+    /// The phase left.
+    pub from: String,
+    /// The phase gone back to.
+    pub to: String,
+    /// The relations lost, by id, with their residual norms.
+    pub lost: Vec<(String, f64)>,
+}
+
+impl Regression {
+    /// One line: when, from where to where, what was lost.
+    pub fn line(&self) -> String {
+        let lost: Vec<String> = self
+            .lost
+            .iter()
+            .map(|(id, norm)| format!("`{id}` (|x| = {norm:.3})"))
+            .collect();
+        format!(
+            "regression at {:.3} s: {} lost in `{}`, back to `{}`",
+            self.time,
+            lost.join(", "),
+            self.from,
+            self.to
+        )
+    }
+}
+
+impl FaultReport {
+    /// One line: the spec, when it acted, how.
+    pub fn line(&self) -> String {
+        let when = match self.times.first() {
+            Some(t) => format!("at {t:.3} s"),
+            None if matches!(
+                self.fault,
+                crate::fault::Fault::Mass { .. }
+                    | crate::fault::Fault::Friction { .. }
+                    | crate::fault::Fault::Noise { .. }
+            ) =>
+            {
+                "throughout".into()
+            }
+            None => "never acted".into(),
+        };
+        format!("{} {when}: {}", self.fault, self.detail)
+    }
+}
+
 /// One event in the report.
 #[derive(Clone, Debug, Serialize)]
 pub struct EventReport {
@@ -61,8 +124,12 @@ pub struct Report {
     /// The same in the user's terms: each unmet relation by id with its clauses in units,
     /// and the relations that pull against each other.
     pub stall: Option<crate::stall::Stall>,
-    /// Phases.
+    /// Phases, in the order they ran (a regression runs some again).
     pub phases: Vec<PhaseReport>,
+    /// The faults applied and what they did.
+    pub faults: Vec<FaultReport>,
+    /// Every regression, in order.
+    pub regressions: Vec<Regression>,
     /// Gripper events.
     pub events: Vec<EventReport>,
     /// Safety-layer interventions summed over the run.
@@ -132,6 +199,15 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
     }
     if let Some(stall) = &report.stall {
         lines.push(format!("  {}", stall.line()));
+    }
+    for r in &report.regressions {
+        lines.push(format!("  {}", r.line()));
+    }
+    if !report.faults.is_empty() {
+        lines.push("faults".into());
+        for f in &report.faults {
+            lines.push(format!("  {}", f.line()));
+        }
     }
     lines.push("relations verified in the world (true poses)".into());
     for c in &report.verified {

@@ -19,8 +19,8 @@ use runtime::robot::{DOF, Joints, Robot, Spatial};
 use runtime::validate::{TypedAction, TypedTopology};
 
 use super::RunError;
+use super::estimate::{Estimate, Perceived};
 use super::options::RunOptions;
-use super::scene::SimObservation;
 use crate::mujoco_panda::MujocoPanda;
 use crate::observer::pose;
 
@@ -69,6 +69,11 @@ pub(super) struct Grounding<'s> {
     pub mj: &'s MujocoPanda,
     pub spheres: &'s [CollisionSphere],
     pub options: &'s RunOptions,
+    /// What the controller perceives of the objects.
+    pub estimate: &'s Estimate,
+    /// Each body's subtree mass as the controller's model has it (a `mass` fault changes
+    /// only the simulator's).
+    pub assumed_mass: &'s [f64],
 }
 
 /// The phase the session is in: its controller's leaves mapped back to the topology and what
@@ -101,7 +106,10 @@ impl Grounding<'_> {
         spec: &PhaseSpec,
         holds: &mut Holds,
     ) -> Result<(Controller, Activation), RunError> {
-        let obs = SimObservation(self.mj);
+        let obs = Perceived {
+            mj: self.mj,
+            estimate: self.estimate,
+        };
         let mut order = spec.relations.clone();
         order.sort_by_key(|&i| !self.typed.relations[i].holds_subject());
         let mut controller = Controller::new();
@@ -270,7 +278,7 @@ impl Grounding<'_> {
                 let body = model.name_to_id(MjtObjBase::mjOBJ_BODY, name)?;
                 Some(HeldLoad {
                     body,
-                    weight: model.body_subtreemass()[body] * GRAVITY,
+                    weight: self.assumed_mass[body] * GRAVITY,
                 })
             })
             .collect()
@@ -280,10 +288,10 @@ impl Grounding<'_> {
 impl Activation {
     /// Objects move on their own: their poses and twists, and held features as they sit in
     /// the hand, observed every step.
-    pub fn observe(&self, controller: &mut Controller, mj: &MujocoPanda) {
+    pub fn observe(&self, controller: &mut Controller, mj: &MujocoPanda, estimate: &Estimate) {
         let data = &mj.data;
         for m in &self.moving {
-            let at = pose(data.xpos()[m.body], data.xquat()[m.body]);
+            let at = estimate.body(mj, m.body);
             let twist = match m.free_dof {
                 Some(d) => {
                     let v = data.qvel();
@@ -304,10 +312,10 @@ impl Activation {
             controller.relations[m.leaf].set_moving(m.side == Side::Subject, at, twist);
         }
         for h in &self.held {
-            let at = |b: usize| pose(data.xpos()[b], data.xquat()[b]);
+            let link = pose(data.xpos()[h.link], data.xquat()[h.link]);
             let in_hand = h
                 .feature
-                .transformed(&(at(h.link).inverse() * at(h.object)));
+                .transformed(&(link.inverse() * estimate.body(mj, h.object)));
             let leaf = &mut controller.relations[h.leaf].grounded;
             match h.side {
                 Side::Subject => leaf.subject.local = in_hand,

@@ -35,7 +35,19 @@ impl Session<'_> {
             rest
         });
         let track = self.observer.finish();
-        let phase_ends: Vec<Option<f64>> = self.phases.iter().map(|p| p.end).collect();
+        // Each phase's last run is the one that counts (a regression runs some again).
+        let phase_ends: Vec<Option<f64>> = self
+            .typed
+            .phases
+            .iter()
+            .map(|(name, _)| {
+                self.phases
+                    .iter()
+                    .rev()
+                    .find(|p| &p.name == name)
+                    .and_then(|p| p.end)
+            })
+            .collect();
         let measures = crate::measure::evaluate(self.catalog, self.typed, &phase_ends, &track);
         let completed = finished && self.failure.is_none();
         let verdict = crate::verdict::Verdict::of(
@@ -54,6 +66,8 @@ impl Session<'_> {
             failure: self.failure,
             stall: self.stall,
             phases: self.phases,
+            faults: self.faults.reports,
+            regressions: self.regressions,
             events: self.gripper.events,
             interventions: self.interventions,
             final_poses,

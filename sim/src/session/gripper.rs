@@ -29,6 +29,8 @@ struct Pending {
 pub(super) struct Gripper {
     pending: Option<Pending>,
     last_width: f64,
+    /// The per-finger opening last commanded (m).
+    pub commanded: f64,
     /// Every event issued, in order.
     pub events: Vec<EventReport>,
 }
@@ -38,6 +40,7 @@ impl Gripper {
         Gripper {
             pending: None,
             last_width: 2.0 * OPEN,
+            commanded: OPEN,
             events: Vec::new(),
         }
     }
@@ -57,6 +60,7 @@ impl Gripper {
             0.0
         };
         mj.data.ctrl_mut()[actuators.gripper] = target;
+        self.commanded = target;
         self.pending = Some(Pending {
             relation,
             issued: t,

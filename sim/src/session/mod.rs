@@ -12,6 +12,8 @@
 mod activation;
 mod conclusion;
 mod diagnosis;
+mod estimate;
+mod faults;
 mod gripper;
 mod options;
 mod recorder;
@@ -27,6 +29,7 @@ use runtime::executor::{
 };
 use runtime::flow::Controller;
 use runtime::ground::Holds;
+use runtime::recovery::Recovery;
 use runtime::robot::{Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
 use runtime::topology::GripperCommand;
@@ -34,13 +37,16 @@ use runtime::validate::{TypedAction, TypedTopology};
 use runtime::verdict::Verifier;
 
 use self::activation::{Activation, Grounding};
+use self::estimate::Estimate;
+use self::faults::Faults;
 use self::gripper::Gripper;
 pub use self::options::RunOptions;
 use self::recorder::{Moment, Recorder, TRACE_EVERY};
 use self::scene::{Actuators, SimObservation};
+use crate::fault::FaultError;
 use crate::mujoco_panda::{MujocoPanda, SimError};
 use crate::observer::{Observer, Track};
-use crate::report::{PhaseReport, Report, Timing};
+use crate::report::{PhaseReport, Regression, Report, Timing};
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -51,6 +57,8 @@ pub struct Stepped {
     pub acknowledged: Option<usize>,
     /// The phase (index) whose guard held in this step.
     pub completed: Option<usize>,
+    /// The phase (index) the executor went back to in this step ([`runtime::recovery`]).
+    pub regressed: Option<usize>,
     /// How the run ended, if it did in this step (or before it).
     pub ended: Option<Ending>,
 }
@@ -90,6 +98,11 @@ pub struct Session<'a> {
     observer: Observer,
     verifier: Verifier<'a>,
     phases: Vec<PhaseReport>,
+    regressions: Vec<Regression>,
+    faults: Faults,
+    estimate: Estimate,
+    /// Each body's subtree mass in the controller's model.
+    assumed_mass: Vec<f64>,
     interventions: Interventions,
     timing: Timing,
     /// The caller's nv × nv buffer for the mass matrix.
@@ -121,6 +134,9 @@ pub enum RunError {
     /// A continuous relation has no operand the robot moves in its phase: it would only wait.
     #[error("the robot cannot act on {} relation{}:\n{}", .0.len(), if .0.len() == 1 { "" } else { "s" }, .0.iter().map(|d| format!("  {d}")).collect::<Vec<_>>().join("\n"))]
     CannotAct(Vec<runtime::diagnostic::Diagnostic>),
+    /// A fault cannot be applied in this scene.
+    #[error(transparent)]
+    Fault(#[from] FaultError),
     /// Output files could not be written.
     #[error("cannot write {0}: {1}")]
     Io(String, std::io::Error),
@@ -169,8 +185,28 @@ impl<'a> Session<'a> {
         } else {
             crate::mjcf::Look::Primitives
         };
-        let (mj, actuators) =
-            scene::start(scene_xml, catalog, options.seed, (look, options.collision))?;
+        for f in &options.faults {
+            f.check(typed, catalog)?;
+        }
+        let mut assumed_mass = Vec::new();
+        let mut mismatch = Ok(Vec::new());
+        let (mj, actuators) = scene::start(
+            scene_xml,
+            catalog,
+            options.seed,
+            (look, options.collision),
+            |model| {
+                assumed_mass = model.body_subtreemass().to_vec();
+                mismatch = faults::mismatch(&options.faults, (typed, catalog), model);
+            },
+        )?;
+        let faults = Faults::new(
+            &options.faults,
+            (typed, catalog),
+            &mj,
+            (options.seed, mismatch?),
+        )?;
+        let estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
         let phases = plan(typed);
         let controller = Controller::new();
         let dt = controller.dt;
@@ -189,8 +225,17 @@ impl<'a> Session<'a> {
                 ExecutorConfig {
                     timeout: options.phase_timeout,
                     stall_time: options.stall_time,
-                    progress: 0.01,
+                    regressions: options.regressions,
+                    ..ExecutorConfig::default()
                 },
+            )
+            .recovering(
+                Recovery::of(typed, catalog),
+                typed
+                    .relations
+                    .iter()
+                    .map(|r| r.behaviour().is_none_or(|b| b.drives))
+                    .collect(),
             ),
             observer: Observer::new(&mj.data, catalog)?,
             verifier: Verifier::new(typed, catalog),
@@ -206,6 +251,10 @@ impl<'a> Session<'a> {
             gripper: Gripper::new(),
             recorder,
             phases: Vec::with_capacity(typed.phases.len()),
+            regressions: Vec::new(),
+            faults,
+            estimate,
+            assumed_mass,
             interventions: Interventions::default(),
             timing: Timing::default(),
             mass: vec![0.0; nv * nv],
@@ -239,6 +288,16 @@ impl<'a> Session<'a> {
             }
             stepped.entered = Some(self.executor.current());
         }
+        self.faults.apply(
+            self.time,
+            &mut self.mj,
+            &self.actuators,
+            self.gripper.commanded,
+        );
+        while let Some(i) = self.faults.newly_acted() {
+            let text = format!("fault {}", self.faults.reports[i].fault);
+            self.recorder.mark(self.time, self.executor.current(), text);
+        }
         let control_started = Instant::now();
         let commanded = self.control()?;
         self.timing.control += control_started.elapsed().as_secs_f64();
@@ -265,6 +324,7 @@ impl<'a> Session<'a> {
             if stepped.entered.is_some()
                 || stepped.acknowledged.is_some()
                 || stepped.completed.is_some()
+                || stepped.regressed.is_some()
                 || stepped.ended.is_some()
             {
                 on_step(self, &stepped);
@@ -287,12 +347,16 @@ impl<'a> Session<'a> {
             completed: false,
             residuals: Default::default(),
         });
+        self.estimate.perceive();
+        self.faults.entered(self.executor.current(), self.time);
         let grounding = Grounding {
             typed: self.typed,
             catalog: self.catalog,
             mj: &self.mj,
             spheres: &self.spheres,
             options: &self.options,
+            estimate: &self.estimate,
+            assumed_mass: &self.assumed_mass,
         };
         let (controller, activation) = grounding.activate(spec, &mut self.holds)?;
         self.controller = controller;
@@ -319,7 +383,8 @@ impl<'a> Session<'a> {
     /// Observation, composition, safety layer, computed torque, actuation; gives the state
     /// it commanded from and what the safety layer changed.
     fn control(&mut self) -> Result<Commanded, RunError> {
-        self.activation.observe(&mut self.controller, &self.mj);
+        self.activation
+            .observe(&mut self.controller, &self.mj, &self.estimate);
         let (q, qd) = (self.mj.q(), self.mj.qd());
         let step = self
             .controller
@@ -422,7 +487,9 @@ impl<'a> Session<'a> {
             return;
         }
         let outcome = self.executor.step(self.time, &self.status);
-        if !matches!(outcome, Outcome::Running) {
+        // A phase left by a regression did not end: what it would verify is verified when it
+        // ends after running again.
+        if !matches!(outcome, Outcome::Running | Outcome::Regressed { .. }) {
             let stopped = matches!(outcome, Outcome::Failed(_));
             let grounded = self
                 .controller
@@ -452,12 +519,53 @@ impl<'a> Session<'a> {
                 stepped.completed = Some(k);
                 self.ended = Some(Ending::Finished);
             }
+            Outcome::Regressed { from, to, lost } => {
+                self.close_phase(false);
+                self.regress((from, to), &lost);
+                stepped.regressed = Some(to);
+                self.entering = true;
+            }
             Outcome::Failed(f) => {
                 self.close_phase(false);
                 self.fail(f);
             }
         }
         stepped.ended = self.ended;
+    }
+
+    /// The executor went back from phase `from` to `to` because `lost` (relation, norm) were
+    /// lost: what the lost grasps held is held no more, and the regression is recorded.
+    fn regress(&mut self, (from, to): (usize, usize), lost: &[(usize, f64)]) {
+        for &(i, _) in lost {
+            let r = &self.typed.relations[i];
+            if let (true, Some(subject)) = (r.holds_subject(), &r.subject) {
+                self.holds.0.remove(&subject.catalog);
+            }
+        }
+        let name = |k: usize| self.typed.phases[k].0.clone();
+        let regression = Regression {
+            time: self.time,
+            from: name(from),
+            to: name(to),
+            lost: lost
+                .iter()
+                .map(|&(i, norm)| (self.typed.relations[i].id.clone(), norm))
+                .collect(),
+        };
+        let ids: Vec<&str> = regression.lost.iter().map(|(id, _)| id.as_str()).collect();
+        let text = format!(
+            "regress {} → {} ({} lost)",
+            regression.from,
+            regression.to,
+            ids.join(", ")
+        );
+        self.recorder.mark(self.time, from, text);
+        self.regressions.push(regression);
+    }
+
+    /// The regressions so far.
+    pub fn regressions(&self) -> &[Regression] {
+        &self.regressions
     }
 
     fn wall_limit_passed(&self) -> bool {

@@ -1,4 +1,5 @@
-//! What a run is asked to do: its seed, its limits, the ablation's lock and probe, video.
+//! What a run is asked to do: its seed, its limits, the ablation's lock and probe, video,
+//! faults and recovery.
 
 /// Run options.
 #[derive(Clone, Debug)]
@@ -27,6 +28,11 @@ pub struct RunOptions {
     /// With a lock: the relation whose progress it obstructs. The cosine similarity of their
     /// configuration-space natural-form forces is recorded at 100 Hz while both are active.
     pub probe: Option<String>,
+    /// Faults applied to the world ([`crate::fault`]).
+    pub faults: Vec<crate::fault::Fault>,
+    /// Regressions the executor may make when a relation an earlier phase established is
+    /// lost ([`runtime::recovery`]); 0 runs the phases strictly in order.
+    pub regressions: u32,
 }
 
 impl Default for RunOptions {
@@ -43,6 +49,8 @@ impl Default for RunOptions {
             watched: false,
             wall_limit: None,
             probe: None,
+            faults: Vec::new(),
+            regressions: 3,
         }
     }
 }

@@ -172,6 +172,11 @@ impl Recorder {
         }
     }
 
+    /// Marks an event (a fault acting, a regression) in the trace and on the plot.
+    pub fn mark(&mut self, time: f64, phase: usize, text: String) {
+        self.trace.mark(time, phase, text);
+    }
+
     /// Whether a probe sample is due at this step.
     pub fn probe_due(steps: u64) -> bool {
         steps.is_multiple_of(PROBE_EVERY)

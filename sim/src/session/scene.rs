@@ -64,15 +64,19 @@ impl Actuators {
 }
 
 /// The scene at time 0 for `seed`: the Panda at home with the gripper open, fixtures and free
-/// bodies placed.
+/// bodies placed; `mismatch` changes the simulated model (a fault) before it is used.
 pub(super) fn start(
     scene_xml: &str,
     catalog: &Catalog,
     seed: u64,
     (look, collision): (crate::mjcf::Look, crate::mjcf::Collision),
+    mismatch: impl FnOnce(&mut MjModel),
 ) -> Result<(MujocoPanda, Actuators), SimError> {
     let xml = crate::mjcf::model(scene_xml, look, collision);
-    let mut mj = MujocoPanda::from_xml_with(&xml, |model| place_articulated(model, catalog, seed))?;
+    let mut mj = MujocoPanda::from_xml_with(&xml, |model| {
+        place_articulated(model, catalog, seed);
+        mismatch(model);
+    })?;
     let actuators = Actuators::of(mj.data.model())?;
     mj.set_state(&Joints::from(HOME), &Joints::zeros());
     mj.data.ctrl_mut()[actuators.gripper] = OPEN;

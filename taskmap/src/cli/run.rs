@@ -44,8 +44,36 @@ pub struct RunArgs {
     /// Frame size of run.mp4, WIDTHxHEIGHT (at most 1920x1080).
     #[arg(long, default_value = "1280x720", value_parser = video_size)]
     video_size: (u32, u32),
+    /// A fault applied to the world, repeatable: drop@PHASE, nudge:ENTITY:METRES@SECONDS,
+    /// push:NEWTONS@SECONDS, noise:MM,DEG, mass:ENTITY:FACTOR, friction:FACTOR.
+    #[arg(long = "fault", value_name = "SPEC")]
+    faults: Vec<String>,
+    /// Regressions the executor may make when a relation an earlier phase established is
+    /// lost (0: phases strictly in order).
+    #[arg(long, default_value_t = 3)]
+    regressions: u32,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
+}
+
+/// Parses `--fault` specs and checks them against the topology and scene, one line each.
+pub(super) fn faults(
+    specs: &[String],
+    typed: &TypedTopology,
+    catalog: &Catalog,
+) -> Result<Vec<sim::fault::Fault>, UsageError> {
+    specs
+        .iter()
+        .map(|spec| {
+            let fault: sim::fault::Fault = spec
+                .parse()
+                .or_else(|e: sim::fault::FaultError| usage(format!("--fault: {e}")))?;
+            fault
+                .check(typed, catalog)
+                .or_else(|e| usage(format!("--fault: {e}")))?;
+            Ok(fault)
+        })
+        .collect()
 }
 
 /// A positive, finite speed-up.
@@ -141,6 +169,9 @@ pub(super) fn execute(
             bar.set_position(k as u64);
             bar.set_message(s.phase_name().to_string());
         }
+        if let (Some(_), Some(r)) = (stepped.regressed, s.regressions().last()) {
+            bar.println(r.line());
+        }
     })?;
     bar.finish_and_clear();
     session.finish().map(|(report, _)| report)
@@ -180,8 +211,11 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
             a.topology.display()
         ));
     }
+    let faults = faults(&a.faults, &typed, &catalog)?;
     let options = RunOptions {
         seed: a.seed,
+        faults,
+        regressions: a.regressions,
         lock,
         lock_phase: a.lock_phase,
         video_size: a.video_size,

@@ -1,0 +1,285 @@
+//! Faults as the session applies them ([`crate::fault`] declares and parses them): model
+//! mismatch written into the simulator's model before the run, and timed disturbances applied
+//! between control steps. Each fault draws its direction from its own seeded source, and what
+//! it did is reported.
+
+use mujoco_rs::prelude::*;
+use relations_dsl::sample::Sampler;
+use runtime::catalog::Catalog;
+use runtime::panda::Panda;
+use runtime::validate::TypedTopology;
+
+use super::scene::{Actuators, OPEN};
+use crate::fault::{DROP_AFTER, DROP_OPEN_FOR, Fault, FaultError, PUSH_FOR};
+use crate::mujoco_panda::MujocoPanda;
+use crate::report::FaultReport;
+
+/// A timed disturbance, resolved against the model.
+#[derive(Clone, Copy, Debug)]
+enum Timed {
+    /// Fingers forced open from `from` for [`DROP_OPEN_FOR`] once phase `phase` begins.
+    Drop { phase: usize, from: Option<f64> },
+    /// A free body moved by `offset` at `at`.
+    Nudge {
+        qpos: usize,
+        dof: usize,
+        offset: [f64; 2],
+        at: f64,
+    },
+    /// A force on the hand from `at` for [`PUSH_FOR`].
+    Push { force: [f64; 2], at: f64 },
+}
+
+/// The run's faults.
+pub(super) struct Faults {
+    timed: Vec<(usize, Timed)>,
+    /// The noise fault's σ (mm, degrees), for the estimator.
+    pub noise: Option<(f64, f64)>,
+    pub reports: Vec<FaultReport>,
+    hand: usize,
+    /// Whether the fingers are forced open now.
+    forcing: bool,
+    /// Per fault: whether its first action has been announced.
+    announced: Vec<bool>,
+}
+
+/// A horizontal unit vector drawn by fault `index` of a run of `seed`.
+fn direction(seed: u64, index: usize) -> [f64; 2] {
+    let mut rng = Sampler::new(seed ^ (0xfa17_u64 << 16) ^ index as u64);
+    let angle = rng.uniform(0.0, std::f64::consts::TAU);
+    [angle.cos(), angle.sin()]
+}
+
+fn free_joint(model: &MjModel, body: usize) -> Option<(usize, usize)> {
+    (0..model.ffi().njnt as usize)
+        .find(|&j| {
+            model.jnt_bodyid()[j] as usize == body && model.jnt_type()[j] == MjtJoint::mjJNT_FREE
+        })
+        .map(|j| {
+            (
+                model.jnt_qposadr()[j] as usize,
+                model.jnt_dofadr()[j] as usize,
+            )
+        })
+}
+
+fn body_of(
+    entity: &str,
+    typed: &TypedTopology,
+    catalog: &Catalog,
+    model: &MjModel,
+) -> Result<(String, usize), String> {
+    let name = Fault::entity(entity, typed, catalog)?;
+    let body = catalog.entities[name].body.as_deref().unwrap_or(name);
+    model
+        .name_to_id(MjtObjBase::mjOBJ_BODY, body)
+        .map(|b| (body.to_string(), b))
+        .ok_or_else(|| format!("ENTITY `{entity}` has no body `{body}` in the scene"))
+}
+
+/// Writes the model-mismatch faults into the simulator's model; what the controller assumes
+/// (the masses it feeds forward) is read before, by the caller.
+pub(super) fn mismatch(
+    faults: &[Fault],
+    (typed, catalog): (&TypedTopology, &Catalog),
+    model: &mut MjModel,
+) -> Result<Vec<String>, FaultError> {
+    let mut details = Vec::new();
+    for f in faults {
+        let error = |what: String| FaultError {
+            spec: f.to_string(),
+            what,
+        };
+        match f {
+            Fault::Mass { entity, factor } => {
+                let (name, b) = body_of(entity, typed, catalog, model).map_err(error)?;
+                let before = model.body_mass()[b];
+                model.body_mass_mut()[b] = before * factor;
+                for i in &mut model.body_inertia_mut()[b] {
+                    *i *= factor;
+                }
+                details.push(format!(
+                    "{name}: {:.3} kg simulated, {before:.3} kg assumed",
+                    before * factor
+                ));
+            }
+            Fault::Friction { factor } => {
+                for g in model.geom_friction_mut() {
+                    g[0] *= factor;
+                }
+                details.push(format!("every sliding friction coefficient × {factor}"));
+            }
+            _ => details.push(String::new()),
+        }
+    }
+    Ok(details)
+}
+
+impl Faults {
+    /// The run's faults resolved against the model; `details` are [`mismatch`]'s.
+    pub fn new(
+        faults: &[Fault],
+        (typed, catalog): (&TypedTopology, &Catalog),
+        mj: &MujocoPanda,
+        (seed, details): (u64, Vec<String>),
+    ) -> Result<Faults, FaultError> {
+        let model = mj.data.model();
+        let mut timed = Vec::new();
+        let mut noise = None;
+        let mut reports = Vec::new();
+        for (index, (f, mut detail)) in faults.iter().zip(details).enumerate() {
+            f.check(typed, catalog)?;
+            let error = |what: String| FaultError {
+                spec: f.to_string(),
+                what,
+            };
+            let [dx, dy] = direction(seed, index);
+            match f {
+                Fault::Drop { phase } => {
+                    let phase = typed.phases.iter().position(|(n, _)| n == phase);
+                    timed.push((
+                        index,
+                        Timed::Drop {
+                            phase: phase.unwrap_or(usize::MAX),
+                            from: None,
+                        },
+                    ));
+                    detail = format!(
+                        "fingers forced open {DROP_AFTER} s after the phase begins, for {DROP_OPEN_FOR} s"
+                    );
+                }
+                Fault::Nudge { entity, metres, at } => {
+                    let (name, b) = body_of(entity, typed, catalog, model).map_err(error)?;
+                    let (qpos, dof) = free_joint(model, b).ok_or_else(|| {
+                        error(format!("ENTITY `{entity}` has no free joint to move"))
+                    })?;
+                    let offset = [dx * metres, dy * metres];
+                    timed.push((
+                        index,
+                        Timed::Nudge {
+                            qpos,
+                            dof,
+                            offset,
+                            at: *at,
+                        },
+                    ));
+                    detail = format!("{name} moved by ({:+.3}, {:+.3}) m", offset[0], offset[1]);
+                }
+                Fault::Push { newtons, at } => {
+                    let force = [dx * newtons, dy * newtons];
+                    timed.push((index, Timed::Push { force, at: *at }));
+                    detail = format!(
+                        "({:+.1}, {:+.1}) N on the hand for {PUSH_FOR} s",
+                        force[0], force[1]
+                    );
+                }
+                Fault::Noise { mm, deg } => {
+                    noise = Some((*mm, *deg));
+                    detail = format!(
+                        "σ {mm} mm and {deg}° per axis, drawn at every perception (phase activation)"
+                    );
+                }
+                Fault::Mass { .. } | Fault::Friction { .. } => {}
+            }
+            reports.push(FaultReport {
+                fault: f.clone(),
+                times: Vec::new(),
+                detail,
+            });
+        }
+        Ok(Faults {
+            timed,
+            noise,
+            reports,
+            hand: mj.mj_body(Panda::HAND),
+            forcing: false,
+            announced: vec![false; faults.len()],
+        })
+    }
+
+    /// Phase `phase` begins at `t`: a drop waiting for it is armed (the first time only).
+    pub fn entered(&mut self, phase: usize, t: f64) {
+        for (_, timed) in &mut self.timed {
+            if let Timed::Drop { phase: p, from } = timed
+                && *p == phase
+                && from.is_none()
+            {
+                *from = Some(t + DROP_AFTER);
+            }
+        }
+    }
+
+    /// Applies what is due at time `t`, before the control step reads the state; `commanded`
+    /// is the gripper's commanded per-finger opening. Gives whether the state was moved (a
+    /// nudge), so the caller recomputes the derived quantities.
+    pub fn apply(
+        &mut self,
+        t: f64,
+        mj: &mut MujocoPanda,
+        actuators: &Actuators,
+        commanded: f64,
+    ) -> bool {
+        let mut moved = false;
+        let mut forcing = false;
+        let mut push = [0.0; 2];
+        for (index, timed) in &mut self.timed {
+            let report = &mut self.reports[*index];
+            match *timed {
+                Timed::Drop {
+                    from: Some(from), ..
+                } if t >= from && t < from + DROP_OPEN_FOR => {
+                    if report.times.is_empty() {
+                        report.times.push(t);
+                    }
+                    forcing = true;
+                }
+                Timed::Nudge {
+                    qpos,
+                    dof,
+                    offset,
+                    at,
+                } if t >= at && report.times.is_empty() => {
+                    report.times.push(t);
+                    let q = mj.data.qpos_mut();
+                    q[qpos] += offset[0];
+                    q[qpos + 1] += offset[1];
+                    mj.data.qvel_mut()[dof..dof + 6].fill(0.0);
+                    moved = true;
+                }
+                Timed::Push { force, at } if t >= at && t < at + PUSH_FOR => {
+                    if report.times.is_empty() {
+                        report.times.push(t);
+                    }
+                    push[0] += force[0];
+                    push[1] += force[1];
+                }
+                _ => {}
+            }
+        }
+        if forcing || self.forcing {
+            mj.data.ctrl_mut()[actuators.gripper] = if forcing { OPEN } else { commanded };
+            self.forcing = forcing;
+        }
+        if self
+            .timed
+            .iter()
+            .any(|(_, t)| matches!(t, Timed::Push { .. }))
+        {
+            let f = &mut mj.data.xfrc_applied_mut()[self.hand];
+            f[0] = push[0];
+            f[1] = push[1];
+        }
+        if moved {
+            mj.data.forward();
+        }
+        moved
+    }
+
+    /// A fault that has acted and was not announced yet (each is, once).
+    pub fn newly_acted(&mut self) -> Option<usize> {
+        let i = (0..self.reports.len())
+            .find(|&i| !self.announced[i] && !self.reports[i].times.is_empty())?;
+        self.announced[i] = true;
+        Some(i)
+    }
+}
