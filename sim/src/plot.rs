@@ -43,10 +43,13 @@ pub fn register_font() -> Result<(), String> {
 /// Residual norms below this are drawn at it (the plot's floor).
 const FLOOR: f64 = 1e-6;
 
-/// One relation's residual norm over time.
+/// A relation absent from the trace for longer than this (s) was inactive: its line breaks.
+const GAP: f64 = 0.05;
+
+/// One relation's residual norm over time, in the stretches it was active.
 struct Series {
     id: String,
-    points: Vec<(f64, f64)>,
+    segments: Vec<Vec<(f64, f64)>>,
 }
 
 fn series(trace: &Trace) -> Vec<Series> {
@@ -56,10 +59,15 @@ fn series(trace: &Trace) -> Vec<Series> {
             let id = &trace.ids[leaf.relation];
             let point = (row.time, leaf.norm.max(FLOOR));
             match by_id.iter_mut().find(|s| &s.id == id) {
-                Some(s) => s.points.push(point),
+                Some(s) => match s.segments.last_mut() {
+                    Some(last) if last.last().is_some_and(|p| point.0 - p.0 <= GAP) => {
+                        last.push(point)
+                    }
+                    _ => s.segments.push(vec![point]),
+                },
                 None => by_id.push(Series {
                     id: id.clone(),
-                    points: vec![point],
+                    segments: vec![vec![point]],
                 }),
             }
         }
@@ -86,7 +94,7 @@ pub fn residuals(
     let all = series(trace);
     let top = all
         .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .flat_map(|s| s.segments.iter().flatten().map(|p| p.1))
         .fold(1.0f64, f64::max);
     let mut chart = ChartBuilder::on(&root)
         .caption("Residual norm of each active relation", (FONT, 24))
@@ -122,13 +130,38 @@ pub fn residuals(
             )))
             .map_err(|e| err(&e))?;
     }
+    // Faults and regressions: red verticals, named at the bottom so phase names stay legible.
+    let red = RGBColor(200, 30, 30);
+    for (k, e) in trace.events.iter().enumerate() {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(e.time, FLOOR), (e.time, top * 2.0)],
+                6,
+                4,
+                red.stroke_width(2),
+            ))
+            .map_err(|e| err(&e))?;
+        let height = FLOOR * 3.0 * 4f64.powi(k as i32 % 3);
+        chart
+            .draw_series(std::iter::once(Text::new(
+                e.text.clone(),
+                (e.time + end * 0.004, height),
+                (FONT, 15).into_font().color(&red),
+            )))
+            .map_err(|e| err(&e))?;
+    }
     let mut legend = BTreeMap::new();
     for (i, s) in all.iter().enumerate() {
         let rgb = PALETTE[i % PALETTE.len()];
         let colour = RGBColor(rgb.0, rgb.1, rgb.2);
+        for later in s.segments.iter().skip(1) {
+            chart
+                .draw_series(LineSeries::new(later.iter().copied(), colour.stroke_width(2)))
+                .map_err(|e| err(&e))?;
+        }
         chart
             .draw_series(LineSeries::new(
-                s.points.iter().copied(),
+                s.segments[0].iter().copied(),
                 colour.stroke_width(2),
             ))
             .map_err(|e| err(&e))?

@@ -554,7 +554,7 @@ impl<'a> Session<'a> {
         };
         let ids: Vec<&str> = regression.lost.iter().map(|(id, _)| id.as_str()).collect();
         let text = format!(
-            "regress {} → {} ({} lost)",
+            "regression {} -> {} ({} lost)",
             regression.from,
             regression.to,
             ids.join(", ")
