@@ -28,3 +28,5 @@ pub mod bench_sim;
 pub mod e3;
 #[cfg(feature = "mujoco")]
 pub mod reuse;
+#[cfg(feature = "mujoco")]
+pub mod stress;

@@ -288,3 +288,98 @@ mod tests {
         std::fs::remove_file(&path).ok();
     }
 }
+
+/// Stress: success rate with its Wilson 95 % interval against the fault's magnitude, one
+/// line per family and fault kind; conditions without a magnitude are drawn side by side.
+#[cfg(feature = "mujoco")]
+pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
+    let root = canvas(path, (1100, 620))?;
+    let swept = rows.iter().all(|r| r.condition.magnitude.is_some());
+    let x = |i: usize, r: &crate::stress::Row| {
+        if swept {
+            r.condition.magnitude.unwrap_or(0.0)
+        } else {
+            i as f64
+        }
+    };
+    let xs: Vec<f64> = rows.iter().enumerate().map(|(i, r)| x(i, r)).collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let pad = ((hi - lo) * 0.05).max(0.5);
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "Stress: success rate (Wilson 95 % interval) under faults",
+            (FONT, 22),
+        )
+        .margin(16)
+        .x_label_area_size(56)
+        .y_label_area_size(64)
+        .build_cartesian_2d((lo - pad)..(hi + pad), -0.02f64..1.02)
+        .map_err(text)?;
+    let labels: Vec<String> = rows
+        .iter()
+        .map(|r| format!("{}: {}", r.condition.family, r.condition.fault))
+        .collect();
+    let label = |v: &f64| {
+        let k = v.round();
+        if (v - k).abs() < 1e-6 && k >= 0.0 {
+            labels.get(k as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        }
+    };
+    let mut mesh = chart.configure_mesh();
+    mesh.y_desc("success rate")
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17));
+    if swept {
+        mesh.x_desc("fault magnitude (N for push, m for nudge, mm for noise, factor for mass/friction)");
+    } else {
+        mesh.x_labels(rows.len().max(1)).x_label_formatter(&label);
+    }
+    mesh.draw().map_err(text)?;
+    let palette = [BLUE, ORANGE, GREEN, RED];
+    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let kind = r.condition.fault.split([':', '@']).next().unwrap_or("");
+        let key = format!("{} {kind}", r.condition.family);
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, members)) => members.push(i),
+            None => groups.push((key, vec![i])),
+        }
+    }
+    for (g, (key, members)) in groups.iter().enumerate() {
+        let colour = palette[g % palette.len()];
+        let points: Vec<(f64, f64)> = members.iter().map(|&i| (xs[i], rows[i].rate)).collect();
+        if swept {
+            chart
+                .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
+                .map_err(text)?
+                .label(key.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(3))
+                });
+        }
+        chart
+            .draw_series(members.iter().map(|&i| {
+                let [a, b] = rows[i].wilson;
+                ErrorBar::new_vertical(xs[i], a, rows[i].rate, b, colour.filled(), 8)
+            }))
+            .map_err(text)?;
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+            .map_err(text)?;
+    }
+    if swept {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK.mix(0.3))
+            .draw()
+            .map_err(text)?;
+    }
+    root.present().map_err(text)
+}

@@ -1,10 +1,11 @@
-//! What the controller perceives of the objects: their poses as a pose estimator gives them.
-//! Without a `noise` fault the estimate is the simulator's state. With one, each perception —
-//! every phase's activation, when C_ground reads the scene — draws a fresh Gaussian error per
-//! object (σ per axis in position and in rotation), and the object is tracked with that error
-//! until the next perception, as a tracker initialised from one detection would. The robot's
-//! own links come from its kinematics and carry no error; verification and the scene's
-//! measures read the true state.
+//! What the controller perceives of the objects: their poses as a pose tracker gives them.
+//! Without a `noise` fault the estimate is the simulator's state. With one, every object's
+//! pose is measured at [`FRAME_RATE`] with independent Gaussian error (σ per axis in position
+//! and rotation), and the tracker's estimate is the running mean of the measurements over
+//! the last [`WINDOW`] frames — a static-object filter that follows the body as it moves — so
+//! its error starts at σ with the first frame and settles near σ/√WINDOW. The robot's own
+//! links come from its kinematics and carry no error; verification and the scene's measures
+//! read the true state.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use relations_dsl::sample::Sampler;
@@ -14,11 +15,20 @@ use runtime::robot::Robot;
 use crate::mujoco_panda::MujocoPanda;
 use crate::observer::pose;
 
+/// Pose measurements per second.
+pub const FRAME_RATE: f64 = 30.0;
+/// Frames the tracker averages.
+pub const WINDOW: f64 = 30.0;
+
 /// The estimator: per body, the error of its current estimate.
 pub(super) struct Estimate {
     /// (σ position in m, σ rotation in rad) and the seeded source, with a `noise` fault.
     noise: Option<((f64, f64), Sampler)>,
+    /// Per body: position error and rotation error (rotation vector) of the estimate.
+    filtered: Vec<(Vector3<f64>, Vector3<f64>)>,
     errors: Vec<(Vector3<f64>, UnitQuaternion<f64>)>,
+    frames: f64,
+    next_frame: f64,
 }
 
 impl Estimate {
@@ -31,19 +41,30 @@ impl Estimate {
                     Sampler::new(seed ^ 0x0b5e_55ed),
                 )
             }),
+            filtered: vec![(Vector3::zeros(), Vector3::zeros()); bodies],
             errors: vec![(Vector3::zeros(), UnitQuaternion::identity()); bodies],
+            frames: 0.0,
+            next_frame: 0.0,
         }
     }
 
-    /// A new perception: every body's error drawn afresh.
-    pub fn perceive(&mut self) {
+    /// At time `t`: a new frame of measurements when one is due, folded into the estimates.
+    pub fn update(&mut self, t: f64) {
         let Some(((position, rotation), rng)) = &mut self.noise else {
             return;
         };
-        for e in &mut self.errors {
+        if t < self.next_frame {
+            return;
+        }
+        self.next_frame += 1.0 / FRAME_RATE;
+        self.frames = (self.frames + 1.0).min(WINDOW);
+        let gain = 1.0 / self.frames;
+        for (f, e) in self.filtered.iter_mut().zip(&mut self.errors) {
             let p = Vector3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * *position;
             let w = Vector3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * *rotation;
-            *e = (p, UnitQuaternion::from_scaled_axis(w));
+            f.0 += (p - f.0) * gain;
+            f.1 += (w - f.1) * gain;
+            *e = (f.0, UnitQuaternion::from_scaled_axis(f.1));
         }
     }
 

@@ -176,7 +176,9 @@ impl Faults {
                 Fault::Noise { mm, deg } => {
                     noise = Some((*mm, *deg));
                     detail = format!(
-                        "σ {mm} mm and {deg}° per axis, drawn at every perception (phase activation)"
+                        "σ {mm} mm and {deg}° per axis on every pose measured at {} Hz, tracked over {} frames",
+                        super::estimate::FRAME_RATE,
+                        super::estimate::WINDOW
                     );
                 }
                 Fault::Mass { .. } | Fault::Friction { .. } => {}

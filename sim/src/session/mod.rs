@@ -279,6 +279,7 @@ impl<'a> Session<'a> {
         if self.ended.is_some() {
             return Ok(stepped);
         }
+        self.estimate.update(self.time);
         if self.entering {
             self.entering = false;
             if !self.enter()? {
@@ -347,7 +348,6 @@ impl<'a> Session<'a> {
             completed: false,
             residuals: Default::default(),
         });
-        self.estimate.perceive();
         self.faults.entered(self.executor.current(), self.time);
         let grounding = Grounding {
             typed: self.typed,

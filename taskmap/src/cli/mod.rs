@@ -78,6 +78,9 @@ enum Command {
     Mcp(crate::mcp::McpArgs),
     /// Validates a topology against a scene: exit 0 valid, 1 with diagnostics, 2 unreadable.
     Validate(inspect::ValidateArgs),
+    /// Success under faults: families × faults × magnitudes × seeds, with recovery, Wilson
+    /// 95 % intervals, terminal errors and regressions.
+    Stress(stress::StressArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
@@ -117,6 +120,7 @@ mod inspect;
 mod language;
 mod reuse;
 mod run;
+mod stress;
 
 /// A refusal of user input: one line on stderr, exit code 2.
 pub struct UsageError(pub String);
@@ -209,5 +213,6 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::E1 { command } => language::e1_command(command),
         Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Validate(args) => inspect::validate(args),
+        Command::Stress(args) => stress::command(args),
     }
 }
