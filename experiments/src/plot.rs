@@ -305,7 +305,9 @@ pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
     let xs: Vec<f64> = rows.iter().enumerate().map(|(i, r)| x(i, r)).collect();
     let (lo, hi) = xs
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
     let pad = ((hi - lo) * 0.05).max(0.5);
     let mut chart = ChartBuilder::on(&root)
         .caption(
@@ -334,7 +336,9 @@ pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
         .label_style((FONT, 15))
         .axis_desc_style((FONT, 17));
     if swept {
-        mesh.x_desc("fault magnitude (N for push, m for nudge, mm for noise, factor for mass/friction)");
+        mesh.x_desc(
+            "fault magnitude (N for push, m for nudge, mm for noise, factor for mass/friction)",
+        );
     } else {
         mesh.x_labels(rows.len().max(1)).x_label_formatter(&label);
     }
@@ -354,7 +358,10 @@ pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
         let points: Vec<(f64, f64)> = members.iter().map(|&i| (xs[i], rows[i].rate)).collect();
         if swept {
             chart
-                .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    points.iter().copied(),
+                    colour.stroke_width(2),
+                ))
                 .map_err(text)?
                 .label(key.clone())
                 .legend(move |(x, y)| {

@@ -156,7 +156,10 @@ pub fn residuals(
         let colour = RGBColor(rgb.0, rgb.1, rgb.2);
         for later in s.segments.iter().skip(1) {
             chart
-                .draw_series(LineSeries::new(later.iter().copied(), colour.stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    later.iter().copied(),
+                    colour.stroke_width(2),
+                ))
                 .map_err(|e| err(&e))?;
         }
         chart

@@ -47,9 +47,7 @@ fn magnitudes(texts: Option<&[String]>) -> Result<Option<Vec<f64>>, UsageError> 
         .iter()
         .map(|t| match t.trim().parse::<f64>() {
             Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-            _ => usage(format!(
-                "--magnitudes: `{t}` is not a non-negative number"
-            )),
+            _ => usage(format!("--magnitudes: `{t}` is not a non-negative number")),
         })
         .collect::<Result<Vec<_>, _>>()
         .map(Some)
@@ -95,7 +93,9 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
     let rows = stress.rows(&outcomes);
     super::write_plot(a.plot, |p| experiments::plot::stress(&rows, p))?;
     if a.format == Format::Json {
-        print_json(&json!({"rows": rows, "wall_seconds": wall, "workers": pool.current_num_threads()}));
+        print_json(
+            &json!({"rows": rows, "wall_seconds": wall, "workers": pool.current_num_threads()}),
+        );
     } else {
         print_table(&rows);
         out!(
@@ -136,7 +136,9 @@ pub(crate) fn print_table(rows: &[Row]) {
             ]
         })
         .collect();
-    out!("Stress: success by the verdict under faults, recovery on (Wilson 95 % intervals; terminal errors: the largest clause verified at rest, median over the runs that came to rest)");
+    out!(
+        "Stress: success by the verdict under faults, recovery on (Wilson 95 % intervals; terminal errors: the largest clause verified at rest, median over the runs that came to rest)"
+    );
     out!(
         "{}",
         render(
@@ -154,7 +156,11 @@ pub(crate) fn print_table(rows: &[Row]) {
     );
     for r in rows {
         for (seed, why) in &r.failures {
-            out!("{} {} seed {seed}: {why}", r.condition.family, r.condition.fault);
+            out!(
+                "{} {} seed {seed}: {why}",
+                r.condition.family,
+                r.condition.fault
+            );
         }
     }
 }

@@ -1,0 +1,108 @@
+//! Faults and recovery end to end in MuJoCo, on the stacking topology: a block dropped in
+//! `carry` is found lost, the executor goes back to `approach` (open, reach, grasp again) and
+//! the run succeeds with the regression reported, traced and plotted; a block nudged while the
+//! hand approaches is followed without regression; with regressions off the drop ends the run.
+
+use std::path::Path;
+
+use runtime::catalog::Catalog;
+use runtime::validate::{TypedTopology, validate_str};
+use sim::fault::Fault;
+use sim::report::Report;
+use sim::session::{RunOptions, run};
+
+fn stacking() -> (Catalog, String, TypedTopology) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
+    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
+    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    (catalog, xml, typed)
+}
+
+fn faulted(fault: &str, regressions: u32, out: Option<&Path>) -> Report {
+    let (catalog, xml, typed) = stacking();
+    let options = RunOptions {
+        seed: 3,
+        faults: vec![fault.parse::<Fault>().unwrap()],
+        regressions,
+        video: false,
+        ..Default::default()
+    };
+    run(&typed, &catalog, &xml, &options, out).unwrap()
+}
+
+#[test]
+fn a_block_dropped_in_carry_is_grasped_again() {
+    let out = std::env::temp_dir().join(format!("taskmap-drop-{}", std::process::id()));
+    let report = faulted("drop@carry", 3, Some(&out));
+    assert!(report.success, "{:?}", report.verdict.reasons);
+    assert_eq!(report.regressions.len(), 1, "{:?}", report.regressions);
+    let r = &report.regressions[0];
+    assert_eq!((r.from.as_str(), r.to.as_str()), ("carry", "approach"));
+    assert!(r.lost.iter().any(|(id, _)| id == "hold"), "{r:?}");
+    let dropped = report.faults[0].times[0];
+    assert!(
+        r.time > dropped && r.time < dropped + 0.5,
+        "{r:?} after {dropped}"
+    );
+    let names: Vec<&str> = report.phases.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "approach", "grasp", "lift", "carry", "approach", "grasp", "lift", "carry", "seat",
+            "release"
+        ]
+    );
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.lines().next().unwrap().ends_with(",event"));
+    assert!(
+        trace.contains("\"fault drop@carry\""),
+        "the fault is not in the trace"
+    );
+    assert!(trace.contains("\"regression carry -> approach (hold lost)\""));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["regressions"][0]["to"], "approach");
+    assert_eq!(json["faults"][0]["fault"], "drop@carry");
+}
+
+#[test]
+fn without_regressions_a_drop_ends_the_run() {
+    let report = faulted("drop@carry", 0, None);
+    assert!(!report.success);
+    assert!(report.regressions.is_empty());
+    assert_eq!(
+        report.failure.as_ref().map(|f| f.phase.as_str()),
+        Some("carry")
+    );
+}
+
+#[test]
+fn a_nudged_block_is_followed_without_regression() {
+    let report = faulted("nudge:red:0.05@2.0", 3, None);
+    assert!(report.success, "{:?}", report.verdict.reasons);
+    assert!(report.regressions.is_empty(), "{:?}", report.regressions);
+    let f = &report.faults[0];
+    assert_eq!(f.times.len(), 1);
+    assert!(f.detail.starts_with("red_block moved by"), "{}", f.detail);
+}
+
+#[test]
+fn faults_that_name_what_the_scene_lacks_are_refused() {
+    let (catalog, _, typed) = stacking();
+    let check = |spec: &str| {
+        spec.parse::<Fault>()
+            .unwrap()
+            .check(&typed, &catalog)
+            .unwrap_err()
+            .to_string()
+    };
+    assert_eq!(
+        check("drop@fly"),
+        "fault `drop@fly`: PHASE `fly` is not a phase of the topology \
+         (approach, grasp, lift, carry, seat, release)"
+    );
+    assert!(check("nudge:ghost:0.05@1").contains("ENTITY `ghost` is neither"));
+    assert!(check("mass:table:2").contains("ENTITY `table` is not a movable object"));
+}
