@@ -276,19 +276,6 @@ mod closed_loop {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_invariance_plot_is_drawn_with_the_compiled_in_font() {
-        let forms = [relations::registry::form("line_coincidence").unwrap()];
-        let rows = crate::e2::invariance::run(&forms, 1, 2);
-        let path = std::env::temp_dir().join(format!("taskmap-e2-plot-{}.png", std::process::id()));
-        super::invariance(&rows, &path).unwrap();
-        assert!(std::fs::metadata(&path).unwrap().len() > 10_000);
-        std::fs::remove_file(&path).ok();
-    }
-}
-
 /// Stress: success rate with its Wilson 95 % interval against the fault's magnitude, one
 /// line per family and fault kind; conditions without a magnitude are drawn side by side.
 #[cfg(feature = "mujoco")]
@@ -389,4 +376,17 @@ pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
             .map_err(text)?;
     }
     root.present().map_err(text)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_invariance_plot_is_drawn_with_the_compiled_in_font() {
+        let forms = [relations::registry::form("line_coincidence").unwrap()];
+        let rows = crate::e2::invariance::run(&forms, 1, 2);
+        let path = std::env::temp_dir().join(format!("taskmap-e2-plot-{}.png", std::process::id()));
+        super::invariance(&rows, &path).unwrap();
+        assert!(std::fs::metadata(&path).unwrap().len() > 10_000);
+        std::fs::remove_file(&path).ok();
+    }
 }

@@ -143,6 +143,7 @@ fn reach_then_align_while_keeping_the_point() {
                 controller.relations.push(leaves[1].clone());
             }
             Outcome::Advanced { .. } => unreachable!("two phases"),
+            Outcome::Regressed { .. } => unreachable!("no recovery plan was given"),
             Outcome::Finished => {
                 finished = true;
                 eprintln!("reach complete at {advanced_at:?} s, aligned at {t:.3} s");

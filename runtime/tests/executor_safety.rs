@@ -77,6 +77,7 @@ fn stalls_and_timeouts_name_the_phase_and_residuals() {
         timeout: 10.0,
         stall_time: 1.0,
         progress: 0.01,
+        ..ExecutorConfig::default()
     };
     let mut ex = PhaseExecutor::new(phases(), 3, config);
     let mut t = 0.0;
