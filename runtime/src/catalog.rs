@@ -27,6 +27,59 @@ pub struct Catalog {
     /// Quality measures that are not relations, reported beside the verdict.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub measures: Vec<crate::scene_measure::SceneMeasure>,
+    /// How far a run's seed moves what the scene model places; a simulated scene needs it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub placement: Option<Placement>,
+}
+
+/// The ranges a seed draws initial conditions from, uniformly: each free object and each
+/// articulated fixture moved by up to ± `position` in x and in y and turned by up to ± `yaw`
+/// about the vertical, from where the scene model puts it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    /// Free objects.
+    pub objects: Range,
+    /// Articulated fixtures (required when the scene has one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixtures: Option<Range>,
+    /// What limits the ranges in this scene, in one line.
+    pub why: String,
+}
+
+/// One range of initial placement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    /// ± in x and in y (a length).
+    pub position: Quantity,
+    /// ± about the vertical (an angle).
+    pub yaw: Quantity,
+}
+
+impl Range {
+    /// (± metres, ± radians).
+    pub fn si(&self) -> (f64, f64) {
+        (
+            self.position.value * self.position.unit.to_si(),
+            self.yaw.value * self.yaw.unit.to_si(),
+        )
+    }
+
+    fn check(&self, at: &str, out: &mut Vec<Diagnostic>) {
+        for (field, q, quantity) in [
+            ("position", &self.position, "length"),
+            ("yaw", &self.yaw, "angle"),
+        ] {
+            if q.unit.quantity() != quantity || !q.value.is_finite() || q.value < 0.0 {
+                out.push(Diagnostic::error(
+                    "wrong-unit",
+                    format!("{at}/{field}"),
+                    format!("`{field}` is an {quantity} of at least zero, with its unit"),
+                ));
+            }
+        }
+    }
 }
 
 /// What an entity is.
@@ -226,9 +279,23 @@ impl Catalog {
         Self::parse(&name, &text)
     }
 
-    /// Semantic checks: primitives build, articulations refer to real features, capabilities agree.
+    /// Semantic checks: primitives build, articulations refer to real features, capabilities
+    /// agree, placement ranges have their units.
     pub fn check(&self) -> Vec<Diagnostic> {
         let mut out = Vec::new();
+        if let Some(p) = &self.placement {
+            p.objects.check("/placement/objects", &mut out);
+            let articulated = self.entities.values().any(|e| !e.articulations.is_empty());
+            match &p.fixtures {
+                Some(f) => f.check("/placement/fixtures", &mut out),
+                None if articulated => out.push(Diagnostic::error(
+                    "missing-field",
+                    "/placement/fixtures",
+                    "the scene has an articulated fixture: give its placement range",
+                )),
+                None => {}
+            }
+        }
         for (name, e) in &self.entities {
             let at = format!("/entities/{}", segment(name));
             if e.kind != EntityKind::Frame && e.body.is_none() {

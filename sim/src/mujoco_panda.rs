@@ -16,6 +16,11 @@ pub enum SimError {
     /// A named element is missing from the model.
     #[error("the model has no {0} `{1}`")]
     Missing(&'static str, String),
+    /// The scene's catalog does not say how a seed places its objects.
+    #[error(
+        "catalog `{0}` has no `placement`: a simulated scene gives the ranges its seeds draw initial poses from"
+    )]
+    NoPlacement(String),
 }
 
 /// A MuJoCo model and data with the Panda's indices resolved.

@@ -72,16 +72,22 @@ pub(super) fn start(
     (look, collision): (crate::mjcf::Look, crate::mjcf::Collision),
     mismatch: impl FnOnce(&mut MjModel),
 ) -> Result<(MujocoPanda, Actuators), SimError> {
+    let placement = catalog
+        .placement
+        .as_ref()
+        .ok_or_else(|| SimError::NoPlacement(catalog.scene.clone()))?;
     let xml = crate::mjcf::model(scene_xml, look, collision);
     let mut mj = MujocoPanda::from_xml_with(&xml, |model| {
-        place_articulated(model, catalog, seed);
+        if let Some(range) = &placement.fixtures {
+            place_articulated(model, catalog, seed, range.si());
+        }
         mismatch(model);
     })?;
     let actuators = Actuators::of(mj.data.model())?;
     mj.set_state(&Joints::from(HOME), &Joints::zeros());
     mj.data.ctrl_mut()[actuators.gripper] = OPEN;
     mj.data.qpos_mut()[actuators.finger_qpos] = OPEN;
-    perturb(&mut mj, seed);
+    perturb(&mut mj, seed, placement.objects.si());
     mj.data.forward();
     Ok((mj, actuators))
 }
@@ -112,8 +118,8 @@ impl Observation for SimObservation<'_> {
     }
 }
 
-/// Seeded perturbation of free bodies: ±2 cm in x, y and ±15° of yaw.
-fn perturb(mj: &mut MujocoPanda, seed: u64) {
+/// Seeded perturbation of free bodies: ± `position` (m) in x and y, ± `yaw` (rad), uniformly.
+fn perturb(mj: &mut MujocoPanda, seed: u64, (position, yaw): (f64, f64)) {
     let mut rng = relations_dsl::sample::Sampler::new(seed);
     let model = mj.data.model();
     let free: Vec<usize> = (0..model.ffi().njnt as usize)
@@ -122,10 +128,10 @@ fn perturb(mj: &mut MujocoPanda, seed: u64) {
         .collect();
     let qpos = mj.data.qpos_mut();
     for adr in free {
-        qpos[adr] += rng.uniform(-0.02, 0.02);
-        qpos[adr + 1] += rng.uniform(-0.02, 0.02);
-        let yaw = rng.uniform(-15f64, 15.0).to_radians();
-        let q = UnitQuaternion::from_scaled_axis(Vector3::z() * yaw);
+        qpos[adr] += rng.uniform(-position, position);
+        qpos[adr + 1] += rng.uniform(-position, position);
+        let turn = rng.uniform(-yaw, yaw);
+        let q = UnitQuaternion::from_scaled_axis(Vector3::z() * turn);
         qpos[adr + 3] = q.w;
         qpos[adr + 4] = q.i;
         qpos[adr + 5] = q.j;
@@ -134,8 +140,13 @@ fn perturb(mj: &mut MujocoPanda, seed: u64) {
 }
 
 /// Seeded placement of articulated fixtures (a cabinet), which free-joint perturbation does
-/// not reach: ±2 cm in x, y and ±10° of yaw about their origin.
-fn place_articulated(model: &mut MjModel, catalog: &Catalog, seed: u64) {
+/// not reach: ± `position` (m) in x and y and ± `yaw` (rad) about their origin.
+fn place_articulated(
+    model: &mut MjModel,
+    catalog: &Catalog,
+    seed: u64,
+    (position, yaw): (f64, f64),
+) {
     let mut rng = relations_dsl::sample::Sampler::new(seed ^ 0xa27c_u64);
     for entity in catalog
         .entities
@@ -149,9 +160,11 @@ fn place_articulated(model: &mut MjModel, catalog: &Catalog, seed: u64) {
         else {
             continue;
         };
-        let (dx, dy) = (rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02));
-        let yaw =
-            UnitQuaternion::from_scaled_axis(Vector3::z() * rng.uniform(-10f64, 10.0).to_radians());
+        let (dx, dy) = (
+            rng.uniform(-position, position),
+            rng.uniform(-position, position),
+        );
+        let yaw = UnitQuaternion::from_scaled_axis(Vector3::z() * rng.uniform(-yaw, yaw));
         let pos = &mut model.body_pos_mut()[b];
         pos[0] += dx;
         pos[1] += dy;
