@@ -6,7 +6,9 @@
 //! ([`mod@bench`]) need no simulator and build without MuJoCo (`--no-default-features`); the
 //! closed-loop experiments — the coordinate-lock ablation ([`ablation`]), Table V
 //! ([`reuse`]), E3 ([`e3`]) and the simulation benchmark ([`bench_sim`]) — run sessions of
-//! [`sim`] and come with the default feature `mujoco`. Each sweep can draw its plot ([`plot`]).
+//! [`sim`] and come with the default feature `mujoco`. Each sweep can draw its plot ([`plot`]),
+//! and the closed-loop sweeps are lists of items that [`shard`] splits over processes or
+//! machines and merges back into the same tables.
 //!
 //! ```
 //! let forms = [relations::registry::form("line_coincidence").unwrap()];
@@ -19,6 +21,7 @@ pub mod bench;
 pub mod e2;
 pub mod geometry;
 pub mod plot;
+pub mod shard;
 
 #[cfg(feature = "mujoco")]
 pub mod ablation;
