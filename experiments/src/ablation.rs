@@ -3,17 +3,20 @@
 //! condition (one coordinate the alignment relation leaves free is fixed at its value when the
 //! phase begins), with matched seeds. Progress and retained relation errors are measured from
 //! the simulator's state; the cosine similarity of the lock's and the progress relation's
-//! configuration-space natural-form forces comes from the runner's probe.
+//! configuration-space natural-form forces comes from the runner's probe. The sweep is a list
+//! of items, one per composition, condition and seed ([`Params::keys`]), run by [`run_item`]
+//! and put into rows by [`assemble`], so that shards ([`crate::shard`]) merge into the same
+//! rows.
 
 use std::path::Path;
 
-use rayon::prelude::*;
 use relations::primitive::AnyPrimitive;
 use runtime::lock::LockCoordinate;
 use runtime::validate::{ResolvedBinding, TypedAction, TypedRelation};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::reuse::{Family, load_topology};
+use crate::shard::float::finite_or_nan;
 use sim::measure::{feature_at, undirected_angle};
 use sim::observer::Track;
 use sim::report::Report;
@@ -104,7 +107,7 @@ pub const COMPOSITIONS: [Composition; 3] = [
 ];
 
 /// The two conditions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Condition {
     /// The topology as written.
     Relation,
@@ -112,8 +115,9 @@ pub enum Condition {
     Lock,
 }
 
-/// One run.
-#[derive(Clone, Debug, Serialize)]
+/// One run. Its numbers are NaN when not measured (`null` in JSON), never infinite, so a
+/// trial read back from a shard's line is the trial that was run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Trial {
     /// Seed.
     pub seed: u64,
@@ -125,8 +129,10 @@ pub struct Trial {
     pub success: bool,
     /// Terminal progress error at the phase's end (mm): the axial seating error, the path
     /// endpoint error, or the remaining vertical progress (the progress relation's residual).
+    #[serde(deserialize_with = "crate::shard::float::or_nan")]
     pub progress_error: f64,
     /// Each retained relation's error over the phase, in [`COMPOSITIONS`]' order.
+    #[serde(deserialize_with = "crate::shard::float::each_or_nan")]
     pub retained: Vec<f64>,
     /// Median cosine similarity of the lock's and the progress relation's natural-form forces
     /// over the phase (lock condition only).
@@ -339,7 +345,8 @@ fn measure(
         .retained
         .iter()
         .map(|(id, how)| {
-            relation(family, id).map(|r| retained_error(family, r, *how, track, first..=last))
+            relation(family, id)
+                .map(|r| finite_or_nan(retained_error(family, r, *how, track, first..=last)))
         })
         .collect::<Result<Vec<f64>, String>>()?;
     let cosines: Vec<f64> = report
@@ -353,126 +360,198 @@ fn measure(
         condition,
         completed: phase.completed,
         success: report.success,
-        progress_error: progress_error(progress, phase.residuals.get(c.progress)),
+        progress_error: finite_or_nan(progress_error(progress, phase.residuals.get(c.progress))),
         retained,
-        cosine: (!cosines.is_empty()).then(|| Spread::of(&cosines).median),
+        // No finite cosine is no cosine, as in a line (where NaN is `null`, read as none).
+        cosine: Some(Spread::of(&cosines).median).filter(|m| m.is_finite()),
         error: None,
     })
 }
 
-/// How many runs [`ablate`] makes.
+/// The sweep's name in its lines (`taskmap ablate lock --lines`).
+pub const SWEEP: &str = "ablate lock";
+
+/// What decides the sweep's items.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Seeds per composition and condition: 0 to `seeds - 1`.
+    pub seeds: u64,
+}
+
+const CONDITIONS: [Condition; 2] = [Condition::Relation, Condition::Lock];
+
+impl Params {
+    /// The items, composition by composition, relation before lock, seed by seed:
+    /// `SCENE/CONDITION/seedN`.
+    pub fn keys(&self) -> Vec<String> {
+        let mut keys = Vec::new();
+        for c in &COMPOSITIONS {
+            for condition in CONDITIONS {
+                for seed in 0..self.seeds {
+                    keys.push(format!("{}/{}/seed{seed}", c.scene, condition.name()));
+                }
+            }
+        }
+        keys
+    }
+
+    /// Item `i`'s composition (its index in [`COMPOSITIONS`]), condition and seed.
+    fn item(&self, i: usize) -> (usize, Condition, u64) {
+        let seeds = self.seeds.max(1) as usize;
+        (
+            i / (2 * seeds),
+            CONDITIONS[i / seeds % 2],
+            (i % seeds) as u64,
+        )
+    }
+}
+
+impl Condition {
+    /// `relation` or `lock`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Condition::Relation => "relation",
+            Condition::Lock => "lock",
+        }
+    }
+}
+
+/// One item's result.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ItemResult {
+    /// The trial, measured or with why it could not be.
+    Trial(Trial),
+    /// The composition's topology did not load.
+    NotRun(String),
+}
+
+/// How many runs the ablation makes.
 pub fn runs(seeds: u64) -> u64 {
     COMPOSITIONS.len() as u64 * 2 * seeds
 }
 
-/// Runs every composition under both conditions for `seeds` seeds on the rayon pool; `out`
-/// gets each run's report (`out/COMPOSITION/CONDITION/seedN/`); `tick` follows each run.
-pub fn ablate(
-    root: &Path,
-    seeds: u64,
+/// Every composition's topology, loaded and validated once, or why it cannot run.
+pub struct Compositions(Vec<Result<Family, String>>);
+
+impl Compositions {
+    /// Loads the compositions' topologies from the repository at `root`.
+    pub fn load(root: &Path) -> Compositions {
+        Compositions(
+            COMPOSITIONS
+                .iter()
+                .map(|c| load_topology(root, c.scene, c.topology))
+                .collect(),
+        )
+    }
+}
+
+/// Runs item `i` of the sweep (`params.keys()[i]`); `out` gets its report
+/// (`out/SCENE/CONDITION/seedN/`).
+pub fn run_item(
+    compositions: &Compositions,
+    params: &Params,
+    i: usize,
     out: Option<&Path>,
-    tick: &(dyn Fn(&str) + Sync),
-) -> Vec<CompositionRow> {
-    let families: Vec<Result<Family, String>> = COMPOSITIONS
-        .iter()
-        .map(|c| load_topology(root, c.scene, c.topology))
-        .collect();
-    let jobs: Vec<(usize, Condition, u64)> = (0..COMPOSITIONS.len())
-        .filter(|&k| families[k].is_ok())
-        .flat_map(|k| {
-            [Condition::Relation, Condition::Lock]
-                .into_iter()
-                .flat_map(move |cond| (0..seeds).map(move |s| (k, cond, s)))
-        })
-        .collect();
-    let trials: Vec<(usize, Trial)> = jobs
-        .par_iter()
-        .map(|&(k, condition, seed)| {
-            let (c, Ok(family)) = (&COMPOSITIONS[k], &families[k]) else {
-                unreachable!("only loaded compositions are scheduled")
-            };
-            let locked = condition == Condition::Lock;
-            let options = RunOptions {
-                seed,
-                video: false,
-                lock: locked.then(|| (c.locked.to_string(), c.coordinate)),
-                lock_phase: locked.then(|| c.phase.to_string()),
-                probe: locked.then(|| c.progress.to_string()),
-                ..Default::default()
-            };
-            let dir = out.map(|o| {
-                o.join(c.scene)
-                    .join(format!("{condition:?}").to_lowercase())
-                    .join(format!("seed{seed}"))
-            });
-            let trial = run_tracked(
-                &family.typed,
-                &family.catalog,
-                &family.xml,
-                &options,
-                dir.as_deref(),
-            )
-            .map_err(|e| e.to_string())
-            .and_then(|(report, track)| measure(family, c, condition, seed, &report, &track))
-            .unwrap_or_else(|error| Trial {
-                seed,
-                condition,
-                completed: false,
-                success: false,
-                progress_error: f64::NAN,
-                retained: vec![f64::NAN; c.retained.len()],
-                cosine: None,
-                error: Some(error),
-            });
-            tick(c.name);
-            (k, trial)
-        })
-        .collect();
+) -> ItemResult {
+    let (k, condition, seed) = params.item(i);
+    let c = &COMPOSITIONS[k];
+    let family = match &compositions.0[k] {
+        Err(why) => return ItemResult::NotRun(why.clone()),
+        Ok(family) => family,
+    };
+    let locked = condition == Condition::Lock;
+    let options = RunOptions {
+        seed,
+        video: false,
+        lock: locked.then(|| (c.locked.to_string(), c.coordinate)),
+        lock_phase: locked.then(|| c.phase.to_string()),
+        probe: locked.then(|| c.progress.to_string()),
+        ..Default::default()
+    };
+    let dir = out.map(|o| {
+        o.join(c.scene)
+            .join(condition.name())
+            .join(format!("seed{seed}"))
+    });
+    let trial = run_tracked(
+        &family.typed,
+        &family.catalog,
+        &family.xml,
+        &options,
+        dir.as_deref(),
+    )
+    .map_err(|e| e.to_string())
+    .and_then(|(report, track)| measure(family, c, condition, seed, &report, &track))
+    .unwrap_or_else(|error| Trial {
+        seed,
+        condition,
+        completed: false,
+        success: false,
+        progress_error: f64::NAN,
+        retained: vec![f64::NAN; c.retained.len()],
+        cosine: None,
+        error: Some(error),
+    });
+    ItemResult::Trial(trial)
+}
+
+fn condition_row(c: &Composition, condition: Condition, trials: &[Trial]) -> ConditionRow {
+    let these: Vec<&Trial> = trials.iter().filter(|t| t.condition == condition).collect();
+    let cosines: Vec<f64> = these.iter().filter_map(|t| t.cosine).collect();
+    ConditionRow {
+        condition,
+        progress_error: Spread::of(&these.iter().map(|t| t.progress_error).collect::<Vec<_>>()),
+        completed: these.iter().filter(|t| t.completed).count(),
+        succeeded: these.iter().filter(|t| t.success).count(),
+        trials: these.len(),
+        retained: c
+            .retained
+            .iter()
+            .enumerate()
+            .map(|(n, (id, how))| {
+                let values: Vec<f64> = these.iter().map(|t| t.retained[n]).collect();
+                (format!("{id}: {}", how.label()), Spread::of(&values))
+            })
+            .collect(),
+        cosine: (!cosines.is_empty()).then(|| Spread::of(&cosines)),
+    }
+}
+
+/// Table IV's closed-loop rows from every item's result, in `params.keys()` order; a
+/// composition that did not load is a row that says why.
+pub fn assemble(params: &Params, results: &[ItemResult]) -> Vec<CompositionRow> {
+    let per = 2 * params.seeds as usize;
     COMPOSITIONS
         .iter()
         .enumerate()
         .map(|(k, c)| {
-            let mut mine: Vec<Trial> = trials
-                .iter()
-                .filter(|(j, _)| *j == k)
-                .map(|(_, t)| t.clone())
-                .collect();
-            mine.sort_by_key(|t| (t.condition == Condition::Lock, t.seed));
-            let conditions: Vec<ConditionRow> = [Condition::Relation, Condition::Lock]
+            let mine = &results[k * per..(k + 1) * per];
+            let skipped = mine.iter().find_map(|r| match r {
+                ItemResult::NotRun(why) => Some(why.clone()),
+                ItemResult::Trial(_) => None,
+            });
+            let trials: Vec<Trial> = match skipped {
+                Some(_) => Vec::new(),
+                None => mine
+                    .iter()
+                    .filter_map(|r| match r {
+                        ItemResult::Trial(t) => Some(t.clone()),
+                        ItemResult::NotRun(_) => None,
+                    })
+                    .collect(),
+            };
+            let conditions: Vec<ConditionRow> = CONDITIONS
                 .into_iter()
-                .map(|condition| {
-                    let these: Vec<&Trial> =
-                        mine.iter().filter(|t| t.condition == condition).collect();
-                    let cosines: Vec<f64> = these.iter().filter_map(|t| t.cosine).collect();
-                    ConditionRow {
-                        condition,
-                        progress_error: Spread::of(
-                            &these.iter().map(|t| t.progress_error).collect::<Vec<_>>(),
-                        ),
-                        completed: these.iter().filter(|t| t.completed).count(),
-                        succeeded: these.iter().filter(|t| t.success).count(),
-                        trials: these.len(),
-                        retained: c
-                            .retained
-                            .iter()
-                            .enumerate()
-                            .map(|(n, (id, how))| {
-                                let values: Vec<f64> =
-                                    these.iter().map(|t| t.retained[n]).collect();
-                                (format!("{id}: {}", how.label()), Spread::of(&values))
-                            })
-                            .collect(),
-                        cosine: (!cosines.is_empty()).then(|| Spread::of(&cosines)),
-                    }
-                })
+                .map(|condition| condition_row(c, condition, &trials))
                 .collect();
             CompositionRow {
                 name: c.name.into(),
                 scene: c.scene.into(),
                 increase: conditions[1].progress_error.median - conditions[0].progress_error.median,
                 conditions,
-                trials: mine,
-                skipped: families[k].as_ref().err().cloned(),
+                trials,
+                skipped,
             }
         })
         .collect()

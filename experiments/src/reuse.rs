@@ -1,15 +1,19 @@
 //! Table V: the same registered forms reused across the task families. Every family's example
 //! topology runs in its scene for several seeds, in parallel, and succeeds or fails by its own
 //! measures of the simulator's state.
+//!
+//! The sweep is a list of items, one per family and seed ([`Params::keys`]), each run by
+//! [`run_item`] and put into rows by [`assemble`]: a run split into shards
+//! ([`crate::shard`]) merges into the same rows.
 
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
 use relations::vocabulary::RelationType;
 use runtime::validate::TypedAction;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
+use sim::mjcf::Collision;
 use sim::session::{RunOptions, run};
 
 /// The families of the paper's Table V, in its order.
@@ -22,6 +26,45 @@ pub const FAMILIES: [&str; 7] = [
     "door_articulation",
     "transfer",
 ];
+
+/// The sweep's name in its lines (`taskmap table reuse --lines`).
+pub const SWEEP: &str = "table reuse";
+
+/// What decides the sweep's items and their results (not where files go).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Params {
+    /// Families, in [`FAMILIES`]' order.
+    pub families: Vec<String>,
+    /// Seeds per family: 0 to `seeds - 1`.
+    pub seeds: u64,
+    /// What the robot collides with.
+    #[serde(with = "CollisionName")]
+    pub collision: Collision,
+}
+
+/// [`Collision`] in a line, by name.
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "Collision", rename_all = "lowercase")]
+enum CollisionName {
+    Primitives,
+    Meshes,
+}
+
+impl Params {
+    /// The items, family by family and seed by seed: `FAMILY/seedN`.
+    pub fn keys(&self) -> Vec<String> {
+        self.families
+            .iter()
+            .flat_map(|f| (0..self.seeds).map(move |s| format!("{f}/seed{s}")))
+            .collect()
+    }
+
+    /// Item `i`'s family (its index in [`Params::families`]) and seed.
+    fn item(&self, i: usize) -> (usize, u64) {
+        let seeds = self.seeds.max(1) as usize;
+        (i / seeds, (i % seeds) as u64)
+    }
+}
 
 /// One family's row.
 #[derive(Clone, Debug, Serialize)]
@@ -45,7 +88,7 @@ pub struct Row {
 }
 
 /// One seed's result.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Outcome {
     /// Seed.
     pub seed: u64,
@@ -55,6 +98,36 @@ pub struct Outcome {
     pub failure: Option<String>,
     /// Simulated seconds.
     pub duration: f64,
+}
+
+/// What a family's topology uses: the row's description columns.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Description {
+    /// Primitive kinds the continuous relations bind.
+    pub primitives: Vec<String>,
+    /// Relation types used, in Table I order, by abbreviation.
+    pub relations: Vec<String>,
+    /// Registered forms retrieved.
+    pub forms: Vec<String>,
+}
+
+/// One item's result: the family's description and the seed's outcome, or why the family
+/// could not run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ItemResult {
+    /// The run.
+    Ran {
+        /// The family's description.
+        description: Description,
+        /// The seed's outcome.
+        outcome: Outcome,
+    },
+    /// The family did not load.
+    NotRun {
+        /// Why.
+        why: String,
+    },
 }
 
 /// A family's inputs, loaded and validated.
@@ -93,7 +166,7 @@ pub fn load_topology(root: &Path, name: &str, topology: &str) -> Result<Family, 
     })
 }
 
-fn describe(typed: &runtime::validate::TypedTopology) -> (Vec<String>, Vec<String>, Vec<String>) {
+fn describe(typed: &runtime::validate::TypedTopology) -> Description {
     let mut kinds = BTreeSet::new();
     let mut forms = BTreeSet::new();
     let used: BTreeSet<RelationType> = typed.relations.iter().map(|r| r.relation).collect();
@@ -109,115 +182,118 @@ fn describe(typed: &runtime::validate::TypedTopology) -> (Vec<String>, Vec<Strin
         .filter(|t| used.contains(t) && !t.is_event())
         .map(|t| t.abbreviation().to_string())
         .collect();
-    (
-        kinds.into_iter().map(str::to_string).collect(),
+    Description {
+        primitives: kinds.into_iter().map(str::to_string).collect(),
         relations,
-        forms.into_iter().map(str::to_string).collect(),
-    )
+        forms: forms.into_iter().map(str::to_string).collect(),
+    }
 }
 
-/// Every family of [`FAMILIES`], loaded and validated once, or why it cannot run.
-pub struct Families(Vec<Result<Family, (String, String)>>);
+/// The families of a sweep, loaded and validated once, or why each cannot run.
+pub struct Families(Vec<Result<(Family, Description), String>>);
 
 impl Families {
     /// Loads each family's catalog, example topology (validated) and scene model.
-    pub fn load(root: &Path) -> Families {
+    pub fn load(root: &Path, names: &[String]) -> Families {
         Families(
-            FAMILIES
+            names
                 .iter()
-                .map(|f| load(root, f).map_err(|e| (f.to_string(), e)))
+                .map(|f| {
+                    load(root, f).map(|family| {
+                        let description = describe(&family.typed);
+                        (family, description)
+                    })
+                })
                 .collect(),
         )
     }
+}
 
-    /// How many runs a sweep of `seeds` seeds makes, for a progress bar.
-    pub fn runs(&self, seeds: u64) -> u64 {
-        self.0.iter().filter(|f| f.is_ok()).count() as u64 * seeds
+/// Runs item `i` of the sweep (`params.keys()[i]`) of the `families` loaded for `params`;
+/// `out` gets its report and plot (`out/FAMILY/seedN/`), with its video when `video`.
+pub fn run_item(
+    families: &Families,
+    params: &Params,
+    i: usize,
+    (out, video): (Option<&Path>, bool),
+) -> ItemResult {
+    let (k, seed) = params.item(i);
+    let (f, description) = match &families.0[k] {
+        Err(why) => return ItemResult::NotRun { why: why.clone() },
+        Ok(loaded) => loaded,
+    };
+    let dir: Option<PathBuf> = out.map(|o| o.join(&f.name).join(format!("seed{seed}")));
+    let options = RunOptions {
+        seed,
+        video,
+        collision: params.collision,
+        ..Default::default()
+    };
+    let outcome = match run(&f.typed, &f.catalog, &f.xml, &options, dir.as_deref()) {
+        Err(e) => Outcome {
+            seed,
+            success: false,
+            failure: Some(e.to_string()),
+            duration: 0.0,
+        },
+        Ok(report) => Outcome {
+            seed,
+            success: report.success,
+            failure: report.verdict.reasons.first().cloned(),
+            duration: report.duration,
+        },
+    };
+    ItemResult::Ran {
+        description: description.clone(),
+        outcome,
     }
 }
 
-/// Runs every family for `seeds` seeds on the rayon pool; `out` gets each run's report and
-/// plot (`out/FAMILY/seedN/`); `tick` is called after each run.
-pub fn sweep(
-    families: &Families,
-    seeds: u64,
-    (out, video): (Option<&Path>, bool),
-    collision: sim::mjcf::Collision,
-    tick: &(dyn Fn(&str) + Sync),
-) -> Vec<Row> {
-    let families = &families.0;
-    let jobs: Vec<(usize, u64)> = families
+/// Table V's rows from every item's result, in `params.keys()` order: one row per family,
+/// its seeds in order; a family that did not load is a row that says why.
+pub fn assemble(params: &Params, results: &[ItemResult]) -> Vec<Row> {
+    let seeds = params.seeds as usize;
+    params
+        .families
         .iter()
         .enumerate()
-        .filter(|(_, f)| f.is_ok())
-        .flat_map(|(i, _)| (0..seeds).map(move |s| (i, s)))
-        .collect();
-    let results: Vec<(usize, Outcome)> = jobs
-        .par_iter()
-        .map(|&(i, seed)| {
-            let Ok(f) = &families[i] else {
-                unreachable!("only loaded families are scheduled")
-            };
-            let dir: Option<PathBuf> = out.map(|o| o.join(&f.name).join(format!("seed{seed}")));
-            let options = RunOptions {
-                seed,
-                video,
-                collision,
-                ..Default::default()
-            };
-            let outcome = match run(&f.typed, &f.catalog, &f.xml, &options, dir.as_deref()) {
-                Err(e) => Outcome {
-                    seed,
-                    success: false,
-                    failure: Some(e.to_string()),
-                    duration: 0.0,
-                },
-                Ok(report) => {
-                    let failure = report.verdict.reasons.first().cloned();
-                    Outcome {
-                        seed,
-                        success: report.success,
-                        failure,
-                        duration: report.duration,
-                    }
-                }
-            };
-            tick(&f.name);
-            (i, outcome)
-        })
-        .collect();
-    families
-        .iter()
-        .enumerate()
-        .map(|(i, f)| match f {
-            Err((name, why)) => Row {
-                family: name.clone(),
-                primitives: Vec::new(),
-                relations: Vec::new(),
-                forms: Vec::new(),
-                seeds: 0,
-                successes: 0,
-                outcomes: Vec::new(),
-                skipped: Some(why.clone()),
-            },
-            Ok(f) => {
-                let (primitives, relations, forms) = describe(&f.typed);
-                let mut outcomes: Vec<Outcome> = results
-                    .iter()
-                    .filter(|(j, _)| *j == i)
-                    .map(|(_, o)| o.clone())
-                    .collect();
-                outcomes.sort_by_key(|o| o.seed);
-                Row {
-                    family: f.name.clone(),
-                    primitives,
-                    relations,
-                    forms,
-                    seeds,
-                    successes: outcomes.iter().filter(|o| o.success).count() as u64,
-                    outcomes,
+        .map(|(k, family)| {
+            let mine = &results[k * seeds..(k + 1) * seeds];
+            let why = mine.iter().find_map(|r| match r {
+                ItemResult::NotRun { why } => Some(why.clone()),
+                ItemResult::Ran { .. } => None,
+            });
+            let ran: Vec<(&Description, &Outcome)> = mine
+                .iter()
+                .filter_map(|r| match r {
+                    ItemResult::Ran {
+                        description,
+                        outcome,
+                    } => Some((description, outcome)),
+                    ItemResult::NotRun { .. } => None,
+                })
+                .collect();
+            match (why, ran.first()) {
+                (None, Some((d, _))) => Row {
+                    family: family.clone(),
+                    primitives: d.primitives.clone(),
+                    relations: d.relations.clone(),
+                    forms: d.forms.clone(),
+                    seeds: params.seeds,
+                    successes: ran.iter().filter(|(_, o)| o.success).count() as u64,
+                    outcomes: ran.iter().map(|(_, o)| (*o).clone()).collect(),
                     skipped: None,
-                }
+                },
+                (why, _) => Row {
+                    family: family.clone(),
+                    primitives: Vec::new(),
+                    relations: Vec::new(),
+                    forms: Vec::new(),
+                    seeds: 0,
+                    successes: 0,
+                    outcomes: Vec::new(),
+                    skipped: Some(why.unwrap_or_else(|| "no seeds".into())),
+                },
             }
         })
         .collect()

@@ -138,6 +138,21 @@ pub fn read(path: &Path) -> Result<Vec<CallRecord>, ReadError> {
     Ok(records)
 }
 
+/// Whether `path` looks like a call log: its first line is an object with a request hash.
+/// Unreadable files are not (reading them says why).
+pub fn is_call_log(path: &Path) -> bool {
+    let Ok(file) = std::fs::File::open(path) else {
+        return false;
+    };
+    let first = std::io::BufReader::new(file)
+        .lines()
+        .map_while(Result::ok)
+        .find(|l| !l.trim().is_empty());
+    first
+        .and_then(|l| serde_json::from_str::<serde_json::Value>(&l).ok())
+        .is_some_and(|v| v.get("request_hash").is_some())
+}
+
 /// Makes one call and logs it.
 pub fn call(
     model: &dyn ChatModel,

@@ -8,7 +8,12 @@ use serde_json::json;
 
 use super::{Format, UsageError, print_json, usage};
 use crate::table::render;
-use experiments::ablation::{CompositionRow, Condition, LOCK_EFFECT, RELATION_BOUND};
+use experiments::ablation::{
+    CompositionRow, Compositions, Condition, ItemResult, LOCK_EFFECT, Params, RELATION_BOUND, SWEEP,
+};
+use experiments::shard::lines::Lines;
+
+use super::shard::{ShardArgs, Timing};
 
 /// `taskmap ablate`.
 #[derive(Subcommand, Debug)]
@@ -34,6 +39,8 @@ pub struct LockArgs {
     /// Draw each trial's terminal progress error here (default: DIR/ablation.png with --out).
     #[arg(long)]
     plot: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -66,112 +73,79 @@ fn spread(s: &experiments::ablation::Spread, digits: usize) -> String {
 }
 
 pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> {
-    let AblateCommand::Lock(LockArgs {
-        seeds,
-        jobs,
-        out,
-        plot,
-        format,
-    }) = args;
-    if seeds == 0 {
+    let AblateCommand::Lock(a) = args;
+    if a.seeds == 0 {
         return usage("--seeds must be at least 1");
     }
-    let root = super::repository();
-    let pool = pool(jobs)?;
-    let bar = bar(format, experiments::ablation::runs(seeds));
+    let params = Params { seeds: a.seeds };
+    a.shard.whole_only("--plot", a.plot.is_some())?;
+    let keys = params.keys();
+    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
+    let pool = pool(a.jobs)?;
+    let compositions = Compositions::load(&super::repository());
+    let bar = bar(a.format, run.pending().len() as u64);
     let started = std::time::Instant::now();
-    let tick = |name: &str| {
-        bar.set_message(name.to_string());
+    let item = |i: usize| {
+        let result = experiments::ablation::run_item(&compositions, &params, i, a.out.as_deref());
+        bar.set_message(keys[i].clone());
         bar.inc(1);
+        result
     };
-    let rows: Vec<CompositionRow> =
-        pool.install(|| experiments::ablation::ablate(&root, seeds, out.as_deref(), &tick));
+    pool.install(|| run.execute(&item)).or_else(usage)?;
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
+    let timing = Timing::Wall {
+        seconds: started.elapsed().as_secs_f64(),
+        workers: pool.current_num_threads(),
+    };
+    let lines = a.shard.lines.as_deref();
+    let Some(results) = super::shard::finish(run, SWEEP, lines, a.format) else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let rows = experiments::ablation::assemble(&params, &results);
+    let plot = super::plot_path(a.plot, a.out.as_deref(), "ablation");
+    show(&params, &rows, plot, a.format, &timing)
+}
+
+/// `taskmap merge` of `ablate lock` shards: the table of the whole sweep.
+pub(super) fn merged(
+    lines: &Lines,
+    plot: Option<std::path::PathBuf>,
+    format: Format,
+) -> Result<ExitCode, UsageError> {
+    let m = lines
+        .merge::<Params, ItemResult>(Params::keys)
+        .or_else(usage)?;
+    let rows = experiments::ablation::assemble(&m.params, &m.results);
+    let timing = Timing::Merged {
+        seconds: m.seconds,
+        shards: m.shards,
+    };
+    show(&m.params, &rows, plot, format, &timing)
+}
+
+/// Draws and prints Table IV's closed-loop columns; exit 1 unless the lock effect is
+/// reproduced.
+fn show(
+    params: &Params,
+    rows: &[CompositionRow],
+    plot: Option<std::path::PathBuf>,
+    format: Format,
+    timing: &Timing,
+) -> Result<ExitCode, UsageError> {
     let reproduced = rows.iter().all(CompositionRow::reproduces);
-    super::write_plot(super::plot_path(plot, out.as_deref(), "ablation"), |p| {
-        experiments::plot::ablation(&rows, p)
-    })?;
+    super::write_plot(plot, |p| experiments::plot::ablation(rows, p))?;
     if format == Format::Json {
-        print_json(&json!({
-            "rows": rows,
-            "reproduced": reproduced,
-            "wall_seconds": wall,
-            "workers": pool.current_num_threads(),
-        }));
+        let mut v = serde_json::Map::new();
+        v.insert("rows".into(), json!(rows));
+        v.insert("reproduced".into(), json!(reproduced));
+        timing.add_to(&mut v);
+        print_json(&v);
     } else {
-        let mut table = Vec::new();
-        for r in &rows {
-            if let Some(why) = &r.skipped {
-                table.push(vec![r.name.clone(), "not run".into(), why.clone()]);
-                continue;
-            }
-            for c in &r.conditions {
-                let retained = c
-                    .retained
-                    .iter()
-                    .map(|(label, s)| format!("{label} {}", spread(s, 2)))
-                    .collect::<Vec<_>>()
-                    .join("; ");
-                table.push(vec![
-                    if c.condition == Condition::Relation {
-                        r.name.clone()
-                    } else {
-                        String::new()
-                    },
-                    format!("{:?}", c.condition).to_lowercase(),
-                    spread(&c.progress_error, 2),
-                    format!("{}/{}", c.completed, c.trials),
-                    format!("{}/{}", c.succeeded, c.trials),
-                    retained,
-                    c.cosine
-                        .as_ref()
-                        .map_or_else(|| "—".into(), |s| spread(s, 3)),
-                ]);
-            }
-        }
+        print_table(params.seeds, rows);
         println!(
-            "Table IV (closed loop): coordinate-lock ablation, {seeds} matched seeds per condition"
-        );
-        println!(
-            "{}",
-            render(
-                &[
-                    "composition",
-                    "condition",
-                    "terminal progress error (mm) median [min, max]",
-                    "phase completed",
-                    "verdict success",
-                    "retained relation error median [min, max]",
-                    "cos(lock, progress)",
-                ],
-                &table
-            )
-        );
-        for r in rows.iter().filter(|r| r.skipped.is_none()) {
-            println!(
-                "{}: lock − relation median = {:+.2} mm{}",
-                r.name,
-                r.increase,
-                if r.reproduces() {
-                    ""
-                } else {
-                    "  (effect NOT reproduced)"
-                }
-            );
-            for t in r.trials.iter().filter(|t| t.error.is_some()) {
-                println!(
-                    "  {:?} seed {}: {}",
-                    t.condition,
-                    t.seed,
-                    t.error.as_deref().unwrap_or_default()
-                );
-            }
-        }
-        println!(
-            "{} runs on {} workers in {wall:.1} s wall; the effect holds when every relation trial completes within {RELATION_BOUND} mm and each lock median is ≥ {LOCK_EFFECT} mm worse: {}",
-            experiments::ablation::runs(seeds),
-            pool.current_num_threads(),
+            "{} runs {}; the effect holds when every relation trial completes within {RELATION_BOUND} mm and each lock median is ≥ {LOCK_EFFECT} mm worse: {}",
+            experiments::ablation::runs(params.seeds),
+            timing.phrase(),
             if reproduced { "yes" } else { "no" }
         );
     }
@@ -180,6 +154,77 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     } else {
         ExitCode::FAILURE
     })
+}
+
+fn print_table(seeds: u64, rows: &[CompositionRow]) {
+    let mut table = Vec::new();
+    for r in rows {
+        if let Some(why) = &r.skipped {
+            table.push(vec![r.name.clone(), "not run".into(), why.clone()]);
+            continue;
+        }
+        for c in &r.conditions {
+            let retained = c
+                .retained
+                .iter()
+                .map(|(label, s)| format!("{label} {}", spread(s, 2)))
+                .collect::<Vec<_>>()
+                .join("; ");
+            table.push(vec![
+                if c.condition == Condition::Relation {
+                    r.name.clone()
+                } else {
+                    String::new()
+                },
+                format!("{:?}", c.condition).to_lowercase(),
+                spread(&c.progress_error, 2),
+                format!("{}/{}", c.completed, c.trials),
+                format!("{}/{}", c.succeeded, c.trials),
+                retained,
+                c.cosine
+                    .as_ref()
+                    .map_or_else(|| "—".into(), |s| spread(s, 3)),
+            ]);
+        }
+    }
+    println!(
+        "Table IV (closed loop): coordinate-lock ablation, {seeds} matched seeds per condition"
+    );
+    println!(
+        "{}",
+        render(
+            &[
+                "composition",
+                "condition",
+                "terminal progress error (mm) median [min, max]",
+                "phase completed",
+                "verdict success",
+                "retained relation error median [min, max]",
+                "cos(lock, progress)",
+            ],
+            &table
+        )
+    );
+    for r in rows.iter().filter(|r| r.skipped.is_none()) {
+        println!(
+            "{}: lock − relation median = {:+.2} mm{}",
+            r.name,
+            r.increase,
+            if r.reproduces() {
+                ""
+            } else {
+                "  (effect NOT reproduced)"
+            }
+        );
+        for t in r.trials.iter().filter(|t| t.error.is_some()) {
+            println!(
+                "  {:?} seed {}: {}",
+                t.condition,
+                t.seed,
+                t.error.as_deref().unwrap_or_default()
+            );
+        }
+    }
 }
 
 /// `taskmap e3`.

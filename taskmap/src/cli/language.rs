@@ -84,26 +84,33 @@ pub struct PlanArgs {
     format: Format,
 }
 
+/// The paper's response-time limit for E1 (s).
+const E1_LIMIT: f64 = 180.0;
+
 /// `taskmap e1 …`.
 #[derive(Subcommand, Debug)]
 pub enum E1Command {
-    /// Makes the 120 isolated calls (60 items × R, G; no repair), resuming from the log.
+    /// Makes the 120 isolated calls (60 items × R, G; no repair), resuming from the log; with
+    /// a shard, only its share (`taskmap merge` combines the shards' logs).
     Run {
         #[command(flatten)]
         model: ModelArgs,
         /// Concurrent calls.
         #[arg(long, default_value_t = 4)]
         jobs: usize,
-        /// The call log (appended to; settled calls are skipped).
-        #[arg(long, default_value = "out/e1/calls.jsonl")]
-        log: PathBuf,
+        /// The call log (appended to; settled calls are skipped). Default:
+        /// out/e1/calls.jsonl; needed with a shard.
+        #[arg(long)]
+        log: Option<PathBuf>,
+        #[command(flatten)]
+        shard: super::shard::ShardSelect,
     },
     /// Scores a log: the paper's Table II and the error breakdown.
     Score {
         /// The call log.
         log: PathBuf,
         /// Response-time limit (s).
-        #[arg(long, default_value_t = 180.0)]
+        #[arg(long, default_value_t = E1_LIMIT)]
         limit: f64,
         /// Also list every error.
         #[arg(long)]
@@ -237,7 +244,12 @@ pub fn e1_command(command: E1Command) -> Result<ExitCode, UsageError> {
         );
     }
     match command {
-        E1Command::Run { model, jobs, log } => e1_run(&suite, &model, jobs, &log),
+        E1Command::Run {
+            model,
+            jobs,
+            log,
+            shard,
+        } => e1_run(&suite, &model, jobs, log, &shard),
         E1Command::Score {
             log,
             limit,
@@ -247,21 +259,33 @@ pub fn e1_command(command: E1Command) -> Result<ExitCode, UsageError> {
     }
 }
 
-/// `taskmap e1 run`: the calls the log does not hold yet.
+/// `taskmap e1 run`: the calls the log does not hold yet (of this shard's share).
 fn e1_run(
     suite: &Suite,
     model: &ModelArgs,
     jobs: usize,
-    log: &std::path::Path,
+    log: Option<PathBuf>,
+    shard: &super::shard::ShardSelect,
 ) -> Result<ExitCode, UsageError> {
+    let (shard, source) = shard.resolve()?;
+    let log = match log {
+        Some(log) => log,
+        None if shard.is_whole() => PathBuf::from("out/e1/calls.jsonl"),
+        None => {
+            return usage(format!(
+                "shard {shard} (from {source}) needs --log FILE of its own, e.g. out/e1/calls-{}.jsonl",
+                shard.index
+            ));
+        }
+    };
     let client = model.client()?;
     let done = if log.exists() {
-        planner::log::read(log).or_else(|e| usage(e.to_string()))?
+        planner::log::read(&log).or_else(|e| usage(e.to_string()))?
     } else {
         Vec::new()
     };
-    let pending = planner::e1::pending(suite, &done);
-    let writer = CallLog::append_to(log)
+    let pending = planner::e1::pending(suite, &done, &|n| shard.owns(n));
+    let writer = CallLog::append_to(&log)
         .or_else(|e| usage(format!("cannot open the log {}: {e}", log.display())))?;
     let bar = indicatif::ProgressBar::new(pending.len() as u64);
     bar.set_style(
@@ -275,13 +299,39 @@ fn e1_run(
     };
     planner::e1::run(&client, &pending, &load, &writer, jobs, &on_done).or_else(usage)?;
     bar.finish();
-    out!(
-        "{} calls made ({} already settled in the log); score with `taskmap e1 score {}`",
-        pending.len(),
-        2 * suite.items.len() - pending.len(),
-        log.display()
-    );
+    let owned = (0..2 * suite.items.len())
+        .filter(|&n| shard.owns(n))
+        .count();
+    if shard.is_whole() {
+        out!(
+            "{} calls made ({} already settled in the log); score with `taskmap e1 score {}`",
+            pending.len(),
+            owned - pending.len(),
+            log.display()
+        );
+    } else {
+        out!(
+            "e1 run, shard {shard}: {} calls made ({} of its {owned} already settled in {}); `taskmap merge` the shards' logs for the table",
+            pending.len(),
+            owned - pending.len(),
+            log.display()
+        );
+    }
     Ok(ExitCode::SUCCESS)
+}
+
+/// `taskmap merge` of E1 shards' logs: `e1 score`'s tables of them all.
+pub(super) fn e1_merge(files: &[PathBuf], format: Format) -> Result<ExitCode, UsageError> {
+    let suite = Suite::shipped().or_else(|e| usage(e.to_string()))?;
+    let logs = files
+        .iter()
+        .map(|f| {
+            let records = planner::log::read(f).or_else(|e| usage(e.to_string()))?;
+            Ok((f.display().to_string(), records))
+        })
+        .collect::<Result<Vec<_>, UsageError>>()?;
+    let records = planner::e1::gather(&suite, logs).or_else(usage)?;
+    e1_tables(&suite, &records, E1_LIMIT, false, format)
 }
 
 /// `taskmap e1 score`: the paper's E1 tables from a log.
@@ -293,7 +343,18 @@ fn e1_score(
     format: Format,
 ) -> Result<ExitCode, UsageError> {
     let records = planner::log::read(log).or_else(|e| usage(e.to_string()))?;
-    let scores = score_log(suite, &records, limit);
+    e1_tables(suite, &records, limit, details, format)
+}
+
+/// E1's tables from call records.
+fn e1_tables(
+    suite: &Suite,
+    records: &[planner::log::CallRecord],
+    limit: f64,
+    details: bool,
+    format: Format,
+) -> Result<ExitCode, UsageError> {
+    let scores = score_log(suite, records, limit);
     let summary = summarize(&scores);
     if format == Format::Json {
         print_json(&json!({"summary": summary, "items": scores}));

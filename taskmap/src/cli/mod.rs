@@ -78,6 +78,9 @@ enum Command {
     Mcp(crate::mcp::McpArgs),
     /// Validates a topology against a scene: exit 0 valid, 1 with diagnostics, 2 unreadable.
     Validate(inspect::ValidateArgs),
+    /// Combines the shards of a sweep (their `--lines` files, or E1 logs) into the table and
+    /// plot of the whole sweep, with its exit code.
+    Merge(merge::MergeArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
@@ -115,14 +118,27 @@ mod e2;
 mod forms;
 mod inspect;
 mod language;
+mod merge;
 mod reuse;
 mod run;
+mod shard;
 
 /// A refusal of user input: one line on stderr, exit code 2.
 pub struct UsageError(pub String);
 
 pub(crate) fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
     Err(UsageError(msg.into()))
+}
+
+/// Whether the command line parses, without running anything (the deploy/ scripts' test).
+pub fn accepts<I, T>(args: I) -> Result<(), String>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    Cli::try_parse_from(args)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// Parses arguments and runs the command.
@@ -209,5 +225,6 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::E1 { command } => language::e1_command(command),
         Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Validate(args) => inspect::validate(args),
+        Command::Merge(args) => merge::command(args),
     }
 }

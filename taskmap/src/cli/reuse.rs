@@ -1,12 +1,14 @@
 //! `taskmap table reuse`: Table V, every task family's example topology in its scene over
-//! several seeds, in parallel.
+//! several seeds, in parallel, or a shard of them (`--shard I/N --lines FILE`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use serde_json::json;
+use experiments::reuse::{FAMILIES, Families, ItemResult, Params, Row, SWEEP};
+use experiments::shard::lines::Lines;
 
+use super::shard::{ShardArgs, Timing};
 use super::{Format, UsageError, print_json, usage};
 use crate::table::render;
 
@@ -24,6 +26,9 @@ pub struct ReuseArgs {
     /// Seeds per family.
     #[arg(long, default_value_t = 5)]
     seeds: u64,
+    /// Only these families (comma-separated; the table keeps Table V's order).
+    #[arg(long, value_delimiter = ',', value_name = "A,B")]
+    families: Vec<String>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     jobs: Option<usize>,
@@ -39,6 +44,8 @@ pub struct ReuseArgs {
     /// What the robot collides with: the fitted primitives, or Franka's collision meshes.
     #[arg(long, value_enum, default_value = "primitives")]
     collision: CollisionArg,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -59,101 +66,152 @@ pub(super) fn command(command: TableCommand) -> Result<ExitCode, UsageError> {
     }
 }
 
+/// `--families`, checked, in Table V's order; every family when none is named.
+fn families(asked: &[String]) -> Result<Vec<String>, UsageError> {
+    if let Some(f) = asked.iter().find(|f| !FAMILIES.contains(&f.as_str())) {
+        return usage(format!(
+            "--families: no family `{f}` (families: {})",
+            FAMILIES.join(", ")
+        ));
+    }
+    Ok(FAMILIES
+        .iter()
+        .filter(|f| asked.is_empty() || asked.iter().any(|a| a == *f))
+        .map(|f| f.to_string())
+        .collect())
+}
+
+fn collision(arg: CollisionArg) -> Result<sim::mjcf::Collision, UsageError> {
+    match arg {
+        CollisionArg::Primitives => Ok(sim::mjcf::Collision::Primitives),
+        CollisionArg::Meshes if sim::mjcf::collision_meshes_installed() => {
+            Ok(sim::mjcf::Collision::Meshes)
+        }
+        CollisionArg::Meshes => usage(format!(
+            "--collision meshes: the meshes are not installed in {} (scripts/setup.sh installs them)",
+            sim::mjcf::meshes_dir().display()
+        )),
+    }
+}
+
 fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
-    let ReuseArgs {
-        seeds,
-        jobs,
-        out,
-        video,
-        plot,
-        collision,
-        format,
-    } = a;
-    if seeds == 0 {
+    if a.seeds == 0 {
         return usage("--seeds must be at least 1");
     }
-    let root = super::repository();
-    let pool = super::ablation::pool(jobs)?;
-    let families = experiments::reuse::Families::load(&root);
-    let bar = super::ablation::bar(format, families.runs(seeds));
-    let collision = match collision {
-        CollisionArg::Primitives => sim::mjcf::Collision::Primitives,
-        CollisionArg::Meshes if sim::mjcf::collision_meshes_installed() => {
-            sim::mjcf::Collision::Meshes
-        }
-        CollisionArg::Meshes => {
-            return usage(format!(
-                "--collision meshes: the meshes are not installed in {} (scripts/setup.sh installs them)",
-                sim::mjcf::meshes_dir().display()
-            ));
-        }
+    let params = Params {
+        families: families(&a.families)?,
+        seeds: a.seeds,
+        collision: collision(a.collision)?,
     };
+    a.shard.whole_only("--plot", a.plot.is_some())?;
+    let keys = params.keys();
+    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
+    let pool = super::ablation::pool(a.jobs)?;
+    let loaded = Families::load(&super::repository(), &params.families);
+    let bar = super::ablation::bar(a.format, run.pending().len() as u64);
     let started = std::time::Instant::now();
-    let tick = |family: &str| {
-        bar.set_message(family.to_string());
+    let item = |i: usize| {
+        let result = experiments::reuse::run_item(&loaded, &params, i, (a.out.as_deref(), a.video));
+        bar.set_message(keys[i].clone());
         bar.inc(1);
+        result
     };
-    let rows = pool.install(|| {
-        experiments::reuse::sweep(&families, seeds, (out.as_deref(), video), collision, &tick)
-    });
+    pool.install(|| run.execute(&item)).or_else(usage)?;
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
-    super::write_plot(super::plot_path(plot, out.as_deref(), "reuse"), |p| {
-        experiments::plot::reuse(&rows, p)
-    })?;
+    let timing = Timing::Wall {
+        seconds: started.elapsed().as_secs_f64(),
+        workers: pool.current_num_threads(),
+    };
+    let lines = a.shard.lines.as_deref();
+    let Some(results) = super::shard::finish(run, SWEEP, lines, a.format) else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    let rows = experiments::reuse::assemble(&params, &results);
+    let plot = super::plot_path(a.plot, a.out.as_deref(), "reuse");
+    show(&rows, plot, a.format, &timing)
+}
+
+/// `taskmap merge` of `table reuse` shards: the table of the whole sweep.
+pub(super) fn merged(
+    lines: &Lines,
+    plot: Option<PathBuf>,
+    format: Format,
+) -> Result<ExitCode, UsageError> {
+    let m = lines
+        .merge::<Params, ItemResult>(Params::keys)
+        .or_else(usage)?;
+    let rows = experiments::reuse::assemble(&m.params, &m.results);
+    let timing = Timing::Merged {
+        seconds: m.seconds,
+        shards: m.shards,
+    };
+    show(&rows, plot, format, &timing)
+}
+
+/// Draws and prints Table V; exit 1 unless every family ran and every seed succeeded.
+fn show(
+    rows: &[Row],
+    plot: Option<PathBuf>,
+    format: Format,
+    timing: &Timing,
+) -> Result<ExitCode, UsageError> {
+    super::write_plot(plot, |p| experiments::plot::reuse(rows, p))?;
     if format == Format::Json {
-        print_json(
-            &json!({"rows": rows, "wall_seconds": wall, "workers": pool.current_num_threads()}),
-        );
+        let mut v = serde_json::Map::new();
+        v.insert("rows".into(), serde_json::json!(rows));
+        timing.add_to(&mut v);
+        print_json(&v);
     } else {
-        let table: Vec<Vec<String>> = rows
-            .iter()
-            .map(|r| {
-                vec![
-                    r.family.clone(),
-                    r.primitives.join(", "),
-                    r.relations.join(", "),
-                    match &r.skipped {
-                        Some(_) => "not run".into(),
-                        None => format!("{}/{}", r.successes, r.seeds),
-                    },
-                ]
-            })
-            .collect();
+        print_table(rows);
         out!(
-            "Table V: relation reuse across task families (success by the verdict: relations verified in the world and the scene's measures)"
-        );
-        out!(
-            "{}",
-            render(&["family", "primitives", "relations", "success"], &table)
-        );
-        for r in &rows {
-            if let Some(why) = &r.skipped {
-                out!("{}: not run: {why}", r.family);
-            }
-            for o in r.outcomes.iter().filter(|o| !o.success) {
-                out!(
-                    "{} seed {}: {}",
-                    r.family,
-                    o.seed,
-                    o.failure.as_deref().unwrap_or("failed")
-                );
-            }
-        }
-        out!(
-            "{} runs on {} workers in {wall:.1} s wall",
+            "{} runs {}",
             rows.iter().map(|r| r.outcomes.len()).sum::<usize>(),
-            pool.current_num_threads()
+            timing.phrase()
         );
     }
-    Ok(
-        if rows
-            .iter()
-            .all(|r| r.skipped.is_none() && r.successes == r.seeds)
-        {
-            ExitCode::SUCCESS
-        } else {
-            ExitCode::FAILURE
-        },
-    )
+    let all = rows
+        .iter()
+        .all(|r| r.skipped.is_none() && r.successes == r.seeds);
+    Ok(if all {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
+}
+
+fn print_table(rows: &[Row]) {
+    let table: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.family.clone(),
+                r.primitives.join(", "),
+                r.relations.join(", "),
+                match &r.skipped {
+                    Some(_) => "not run".into(),
+                    None => format!("{}/{}", r.successes, r.seeds),
+                },
+            ]
+        })
+        .collect();
+    out!(
+        "Table V: relation reuse across task families (success by the verdict: relations verified in the world and the scene's measures)"
+    );
+    out!(
+        "{}",
+        render(&["family", "primitives", "relations", "success"], &table)
+    );
+    for r in rows {
+        if let Some(why) = &r.skipped {
+            out!("{}: not run: {why}", r.family);
+        }
+        for o in r.outcomes.iter().filter(|o| !o.success) {
+            out!(
+                "{} seed {}: {}",
+                r.family,
+                o.seed,
+                o.failure.as_deref().unwrap_or("failed")
+            );
+        }
+    }
 }
