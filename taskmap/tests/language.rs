@@ -11,8 +11,17 @@ use planner::prompt::Condition;
 use serde_json::{Value, json};
 
 fn taskmap(args: &[&str]) -> Output {
+    taskmap_with(args, &[])
+}
+
+/// With `env`, and none of the schedulers' variables that say a shard.
+fn taskmap_with(args: &[&str], env: &[(&str, &str)]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_taskmap"))
         .args(args)
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("SLURM_ARRAY_TASK_COUNT")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .envs(env.iter().copied())
         .env_remove("OPENAI_API_KEY")
         .env_remove("TASKMAP_LLM_BASE_URL")
         .env_remove("TASKMAP_LLM_MODEL")
@@ -178,6 +187,96 @@ fn e1_runs_resumes_and_scores_the_table() {
     ] {
         assert!(table.contains(row), "{row}\n{table}");
     }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn e1_in_two_shards_merges_into_the_tables_of_one_run() {
+    let dir = temp("e1-shards");
+    let (url, count) = serve(e1_model);
+    let log = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let run = |more: &[&str], env: &[(&str, &str)]| {
+        let base = ["e1", "run", "--endpoint", &url, "--model", "recorded"];
+        let args: Vec<&str> = base
+            .iter()
+            .copied()
+            .chain(["--jobs", "4", "--timeout", "3"])
+            .chain(more.iter().copied())
+            .collect();
+        let o = taskmap_with(&args, env);
+        assert!(o.status.success(), "{}", text(&o));
+        text(&o)
+    };
+    let (whole, first, second) = (
+        log("whole.jsonl"),
+        log("shard-0.jsonl"),
+        log("shard-1.jsonl"),
+    );
+    run(&["--log", &whole], &[]);
+    assert_eq!(count.load(Ordering::SeqCst), 120);
+    let out = run(&["--shard", "0/2", "--log", &first], &[]);
+    assert!(
+        out.contains("e1 run, shard 0/2: 60 calls made (0 of its 60 already settled"),
+        "{out}"
+    );
+    let slurm = [
+        ("SLURM_ARRAY_TASK_ID", "1"),
+        ("SLURM_ARRAY_TASK_COUNT", "2"),
+    ];
+    let out = run(&["--log", &second], &slurm);
+    assert!(out.contains("shard 1/2: 60 calls made"), "{out}");
+    assert_eq!(
+        count.load(Ordering::SeqCst),
+        240,
+        "each call made once more, by one shard"
+    );
+    // A shard resumes from its own log.
+    let out = run(&["--shard", "0/2", "--log", &first], &[]);
+    assert!(
+        out.contains("0 calls made (60 of its 60 already settled"),
+        "{out}"
+    );
+
+    let merged = taskmap(&["merge", &first, &second]);
+    assert!(merged.status.success(), "{}", text(&merged));
+    let score = taskmap(&["e1", "score", &whole]);
+    assert_eq!(
+        String::from_utf8_lossy(&merged.stdout),
+        String::from_utf8_lossy(&score.stdout)
+    );
+    let summary =
+        |o: Output| serde_json::from_slice::<Value>(&o.stdout).unwrap()["summary"].clone();
+    assert_eq!(
+        summary(taskmap(&["merge", &second, &first, "--format", "json"])),
+        summary(taskmap(&["e1", "score", &whole, "--format", "json"]))
+    );
+    // A shard's log left out, or one log given twice, is named.
+    let o = taskmap(&["merge", &first]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).starts_with("error: missing 60 of 120 calls: e1/"),
+        "{}",
+        text(&o)
+    );
+    let o = taskmap(&["merge", &first, &second, &first]);
+    assert!(text(&o).contains("settled twice"), "{}", text(&o));
+    // A shard needs a log of its own.
+    let o = taskmap(&[
+        "e1",
+        "run",
+        "--endpoint",
+        &url,
+        "--model",
+        "m",
+        "--shard",
+        "1/2",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        text(&o).contains("needs --log FILE of its own"),
+        "{}",
+        text(&o)
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 
