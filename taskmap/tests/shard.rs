@@ -178,7 +178,7 @@ fn table_reuse_in_three_shards_merges_into_exactly_the_unsharded_table() {
     let alone = taskmap(&["merge", path(whole_lines.parent().unwrap())], &[]);
     assert_eq!(body_and_timing(&stdout(&alone)).0, body);
     assert!(
-        stdout(&alone).contains("4 runs from 1 shards in"),
+        stdout(&alone).contains("4 runs from 1 shard in"),
         "{}",
         stdout(&alone)
     );

@@ -136,7 +136,8 @@ impl Timing {
                 format!("on {workers} workers in {seconds:.1} s wall")
             }
             Timing::Merged { seconds, shards } => {
-                format!("from {shards} shards in {seconds:.1} s of run time (summed over runs)")
+                let s = if *shards == 1 { "" } else { "s" };
+                format!("from {shards} shard{s} in {seconds:.1} s of run time (summed over runs)")
             }
         }
     }
