@@ -85,6 +85,34 @@ fn sweep<'a>(more: &[&'a str]) -> Vec<&'a str> {
     SWEEP.iter().copied().chain(more.iter().copied()).collect()
 }
 
+/// Merging a shard's files with one left out or one given twice is refused with the items
+/// named; a shard run again with its file runs nothing.
+fn refusals_and_resume(files: &[&str]) {
+    // A shard left out, or given twice, is named; nothing is printed but the one line.
+    let o = taskmap(&["merge", files[0], files[2]], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o).trim_end(),
+        "error: missing 1 of 4 items: stacking/seed1 (was a shard's file left out, or a shard not finished?)"
+    );
+    assert!(o.stdout.is_empty());
+    let o = taskmap(&["merge", files[0], files[1], files[2], files[1]], &[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).starts_with("error: 1 item(s) appear twice: stacking/seed1 ("),
+        "{}",
+        stderr(&o)
+    );
+
+    // A shard run again with its file runs nothing.
+    let again = taskmap(&sweep(&["--shard", "2/3", "--lines", files[2]]), &[]);
+    assert!(
+        stdout(&again).contains("1 items, 0 run now, 1 already in"),
+        "{}",
+        stdout(&again)
+    );
+}
+
 #[test]
 fn table_reuse_in_three_shards_merges_into_exactly_the_unsharded_table() {
     let dir = temp("reuse");
@@ -183,29 +211,7 @@ fn table_reuse_in_three_shards_merges_into_exactly_the_unsharded_table() {
         stdout(&alone)
     );
 
-    // A shard left out, or given twice, is named; nothing is printed but the one line.
-    let o = taskmap(&["merge", files[0], files[2]], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert_eq!(
-        stderr(&o).trim_end(),
-        "error: missing 1 of 4 items: stacking/seed1 (was a shard's file left out, or a shard not finished?)"
-    );
-    assert!(o.stdout.is_empty());
-    let o = taskmap(&["merge", files[0], files[1], files[2], files[1]], &[]);
-    assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).starts_with("error: 1 item(s) appear twice: stacking/seed1 ("),
-        "{}",
-        stderr(&o)
-    );
-
-    // A shard run again with its file runs nothing.
-    let again = taskmap(&sweep(&["--shard", "2/3", "--lines", files[2]]), &[]);
-    assert!(
-        stdout(&again).contains("1 items, 0 run now, 1 already in"),
-        "{}",
-        stdout(&again)
-    );
+    refusals_and_resume(&files);
     std::fs::remove_dir_all(dir).ok();
 }
 
