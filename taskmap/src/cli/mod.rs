@@ -81,6 +81,9 @@ enum Command {
     /// Success under faults: families × faults × magnitudes × seeds, with recovery, Wilson
     /// 95 % intervals, terminal errors and regressions.
     Stress(stress::StressArgs),
+    /// Combines the shards of a sweep (their `--lines` files, or E1 logs) into the table and
+    /// plot of the whole sweep, with its exit code.
+    Merge(merge::MergeArgs),
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
@@ -118,8 +121,10 @@ mod e2;
 mod forms;
 mod inspect;
 mod language;
+mod merge;
 mod reuse;
 mod run;
+mod shard;
 mod stress;
 
 /// A refusal of user input: one line on stderr, exit code 2.
@@ -127,6 +132,17 @@ pub struct UsageError(pub String);
 
 pub(crate) fn usage<T>(msg: impl Into<String>) -> Result<T, UsageError> {
     Err(UsageError(msg.into()))
+}
+
+/// Whether the command line parses, without running anything (the deploy/ scripts' test).
+pub fn accepts<I, T>(args: I) -> Result<(), String>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    Cli::try_parse_from(args)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
 }
 
 /// Parses arguments and runs the command.
@@ -214,5 +230,6 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Validate(args) => inspect::validate(args),
         Command::Stress(args) => stress::command(args),
+        Command::Merge(args) => merge::command(args),
     }
 }
