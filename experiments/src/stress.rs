@@ -3,9 +3,10 @@
 //! comes with its Wilson 95 % interval, the median terminal errors of the runs that came to
 //! rest, and the regressions the executor used.
 //!
-//! A sweep is a list of [`Item`]s — one run each, in a fixed order — so it can be split
-//! between processes or machines and merged back: [`Stress::run`] runs one item,
-//! [`Stress::rows`] summarises any complete set of outcomes.
+//! A sweep is its [`Params`]: its items — one run each, condition by condition, seed by seed —
+//! have keys in a fixed order, so it can be split between processes or machines
+//! ([`crate::shard`]) and merged back; [`Stress::run_item`] runs one, and [`assemble`] makes
+//! the rows from all outcomes, wherever they ran.
 
 use std::path::Path;
 
@@ -27,19 +28,95 @@ pub struct Condition {
     pub magnitude: Option<f64>,
 }
 
-/// One run of a sweep: a condition and a seed.
+/// The sweep's name in its lines.
+pub const SWEEP: &str = "stress";
+
+/// What decides the sweep's items and their results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Item {
-    /// Index into [`Stress::conditions`].
-    pub condition: usize,
-    /// Seed.
-    pub seed: u64,
+pub struct Params {
+    /// Families, in [`FAMILIES`]' order.
+    pub families: Vec<String>,
+    /// The faults, as given.
+    pub faults: Vec<String>,
+    /// The magnitudes each fault runs at, instead of its own.
+    pub magnitudes: Option<Vec<f64>>,
+    /// Seeds per condition: 0 to `seeds - 1`.
+    pub seeds: u64,
+}
+
+impl Params {
+    /// The sweep of `family` (a family of Table V or `all`).
+    pub fn new(
+        family: &str,
+        (faults, magnitudes): (&[Fault], Option<&[f64]>),
+        seeds: u64,
+    ) -> Result<Params, StressError> {
+        let families = match family {
+            "all" => FAMILIES.iter().map(|f| f.to_string()).collect(),
+            f if FAMILIES.contains(&f) => vec![f.to_string()],
+            f => return Err(StressError::UnknownFamily(f.to_string())),
+        };
+        let params = Params {
+            families,
+            faults: faults.iter().map(Fault::to_string).collect(),
+            magnitudes: magnitudes.map(<[f64]>::to_vec),
+            seeds,
+        };
+        params.conditions()?;
+        Ok(params)
+    }
+
+    /// The conditions in sweep order, each with its fault: family by family, fault by fault,
+    /// magnitude by magnitude.
+    pub fn conditions(&self) -> Result<Vec<(Condition, Fault)>, StressError> {
+        let mut out = Vec::new();
+        for family in &self.families {
+            let error = |error| StressError::Fault {
+                family: family.clone(),
+                error,
+            };
+            for spec in &self.faults {
+                let fault: Fault = spec.parse().map_err(error)?;
+                // A fault without a size (a drop) runs once whatever the magnitudes.
+                let sized: Vec<(Option<f64>, Fault)> = match &self.magnitudes {
+                    Some(ms) if fault.magnitude().is_some() => ms
+                        .iter()
+                        .map(|&m| fault.with_magnitude(m).map(|f| (Some(m), f)))
+                        .collect::<Result<_, _>>()
+                        .map_err(error)?,
+                    _ => vec![(None, fault)],
+                };
+                out.extend(sized.into_iter().map(|(magnitude, f)| {
+                    (
+                        Condition {
+                            family: family.clone(),
+                            fault: f.to_string(),
+                            magnitude,
+                        },
+                        f,
+                    )
+                }));
+            }
+        }
+        Ok(out)
+    }
+
+    /// Every item's key, in sweep order: `FAMILY/FAULT/seedN`.
+    pub fn keys(&self) -> Vec<String> {
+        let conditions = self.conditions().unwrap_or_default();
+        conditions
+            .iter()
+            .flat_map(|(c, _)| {
+                (0..self.seeds).map(move |s| format!("{}/{}/seed{s}", c.family, c.fault))
+            })
+            .collect()
+    }
 }
 
 /// What one run gave.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Outcome {
-    /// Index into [`Stress::conditions`].
+    /// Index into [`Params::conditions`].
     pub condition: usize,
     /// Seed.
     pub seed: u64,
@@ -55,8 +132,6 @@ pub struct Outcome {
     pub terminal_deg: Option<f64>,
     /// Simulated seconds.
     pub duration: f64,
-    /// Wall-clock seconds of the run.
-    pub wall: f64,
 }
 
 /// One condition's summary.
@@ -81,20 +156,16 @@ pub struct Row {
     pub regressions: u64,
     /// Runs that made at least one.
     pub runs_regressed: u64,
-    /// Wall-clock seconds of the runs, summed.
-    pub wall_seconds: f64,
     /// Each seed's failure, for those that failed.
     pub failures: Vec<(u64, String)>,
 }
 
-/// A stress sweep: families × faults × magnitudes × seeds.
+/// A stress sweep loaded: its families and each condition's fault, checked against them.
 pub struct Stress {
     families: Vec<Family>,
-    /// The conditions, in sweep order.
-    pub conditions: Vec<Condition>,
+    /// Per condition: its family's index and its fault.
     faults: Vec<(usize, Fault)>,
-    /// Seeds per condition.
-    pub seeds: u64,
+    seeds: u64,
 }
 
 /// z for a two-sided 95 % interval.
@@ -151,134 +222,100 @@ pub enum StressError {
 }
 
 impl Stress {
-    /// The sweep of `family` (or `all`) for `seeds` seeds under each of `faults`, each at
-    /// every one of `magnitudes` when given; every fault is checked against every family.
-    pub fn new(
-        root: &Path,
-        family: &str,
-        (faults, magnitudes): (&[Fault], Option<&[f64]>),
-        seeds: u64,
-    ) -> Result<Stress, StressError> {
-        let names: Vec<&str> = match family {
-            "all" => FAMILIES.to_vec(),
-            f if FAMILIES.contains(&f) => vec![f],
-            f => return Err(StressError::UnknownFamily(f.to_string())),
-        };
+    /// Loads the families of `params` and checks every condition's fault against its family.
+    pub fn new(root: &Path, params: &Params) -> Result<Stress, StressError> {
         let mut families = Vec::new();
-        let mut conditions = Vec::new();
-        let mut resolved = Vec::new();
-        for (k, name) in names.iter().enumerate() {
-            let loaded = load_topology(root, name, &format!("examples/{name}.topology.json"))
-                .map_err(|e| StressError::Family(name.to_string(), e))?;
-            let error = |error| StressError::Fault {
-                family: name.to_string(),
-                error,
-            };
-            for fault in faults {
-                let sized: Vec<(Option<f64>, Fault)> = match magnitudes {
-                    None => vec![(None, fault.clone())],
-                    Some(ms) => ms
-                        .iter()
-                        .map(|&m| fault.with_magnitude(m).map(|f| (Some(m), f)))
-                        .collect::<Result<_, _>>()
-                        .map_err(error)?,
-                };
-                for (magnitude, f) in sized {
-                    f.check(&loaded.typed, &loaded.catalog).map_err(error)?;
-                    conditions.push(Condition {
-                        family: name.to_string(),
-                        fault: f.to_string(),
-                        magnitude,
-                    });
-                    resolved.push((k, f));
-                }
-            }
-            families.push(loaded);
+        for name in &params.families {
+            let f = load_topology(root, name, &format!("examples/{name}.topology.json"))
+                .map_err(|e| StressError::Family(name.clone(), e))?;
+            families.push(f);
+        }
+        let mut faults = Vec::new();
+        for (condition, fault) in params.conditions()? {
+            let k = params
+                .families
+                .iter()
+                .position(|f| *f == condition.family)
+                .unwrap_or_default();
+            fault
+                .check(&families[k].typed, &families[k].catalog)
+                .map_err(|error| StressError::Fault {
+                    family: condition.family.clone(),
+                    error,
+                })?;
+            faults.push((k, fault));
         }
         Ok(Stress {
             families,
-            conditions,
-            faults: resolved,
-            seeds,
+            faults,
+            seeds: params.seeds,
         })
     }
 
-    /// Every run of the sweep, in order: condition by condition, seed by seed.
-    pub fn items(&self) -> Vec<Item> {
-        (0..self.conditions.len())
-            .flat_map(|condition| (0..self.seeds).map(move |seed| Item { condition, seed }))
-            .collect()
-    }
-
-    /// Runs one item (no files written).
-    pub fn run(&self, item: &Item) -> Outcome {
-        let (family, fault) = &self.faults[item.condition];
+    /// Runs item `i` of the sweep (no files written).
+    pub fn run_item(&self, i: usize) -> Outcome {
+        let seeds = self.seeds.max(1) as usize;
+        let (condition, seed) = (i / seeds, (i % seeds) as u64);
+        let (family, fault) = &self.faults[condition];
         let f = &self.families[*family];
         let options = RunOptions {
-            seed: item.seed,
+            seed,
             faults: vec![fault.clone()],
             video: false,
             ..Default::default()
         };
-        let started = std::time::Instant::now();
-        let report = run(&f.typed, &f.catalog, &f.xml, &options, None);
-        let wall = started.elapsed().as_secs_f64();
-        match report {
+        match run(&f.typed, &f.catalog, &f.xml, &options, None) {
             Err(e) => Outcome {
-                condition: item.condition,
-                seed: item.seed,
+                condition,
+                seed,
                 success: false,
                 failure: Some(e.to_string()),
                 regressions: 0,
                 terminal_mm: None,
                 terminal_deg: None,
                 duration: 0.0,
-                wall,
             },
-            Ok(report) => outcome(item, &report, wall),
+            Ok(report) => outcome((condition, seed), &report),
         }
-    }
-
-    /// One row per condition from the outcomes of every item (in any order).
-    pub fn rows(&self, outcomes: &[Outcome]) -> Vec<Row> {
-        self.conditions
-            .iter()
-            .enumerate()
-            .map(|(c, condition)| {
-                let mut mine: Vec<&Outcome> =
-                    outcomes.iter().filter(|o| o.condition == c).collect();
-                mine.sort_by_key(|o| o.seed);
-                let runs = mine.len() as u64;
-                let successes = mine.iter().filter(|o| o.success).count() as u64;
-                Row {
-                    condition: condition.clone(),
-                    runs,
-                    successes,
-                    rate: if runs == 0 {
-                        0.0
-                    } else {
-                        successes as f64 / runs as f64
-                    },
-                    wilson: wilson(successes, runs),
-                    median_terminal_mm: median(mine.iter().filter_map(|o| o.terminal_mm).collect()),
-                    median_terminal_deg: median(
-                        mine.iter().filter_map(|o| o.terminal_deg).collect(),
-                    ),
-                    regressions: mine.iter().map(|o| u64::from(o.regressions)).sum(),
-                    runs_regressed: mine.iter().filter(|o| o.regressions > 0).count() as u64,
-                    wall_seconds: mine.iter().map(|o| o.wall).sum(),
-                    failures: mine
-                        .iter()
-                        .filter(|o| !o.success)
-                        .map(|o| (o.seed, o.failure.clone().unwrap_or_else(|| "failed".into())))
-                        .collect(),
-                }
-            })
-            .collect()
     }
 }
 
-fn outcome(item: &Item, report: &Report, wall: f64) -> Outcome {
+/// One row per condition of `params` from the outcomes of its items (in any order).
+pub fn assemble(params: &Params, outcomes: &[Outcome]) -> Vec<Row> {
+    let conditions = params.conditions().unwrap_or_default();
+    conditions
+        .into_iter()
+        .enumerate()
+        .map(|(c, (condition, _))| {
+            let mut mine: Vec<&Outcome> = outcomes.iter().filter(|o| o.condition == c).collect();
+            mine.sort_by_key(|o| o.seed);
+            let runs = mine.len() as u64;
+            let successes = mine.iter().filter(|o| o.success).count() as u64;
+            Row {
+                condition,
+                runs,
+                successes,
+                rate: if runs == 0 {
+                    0.0
+                } else {
+                    successes as f64 / runs as f64
+                },
+                wilson: wilson(successes, runs),
+                median_terminal_mm: median(mine.iter().filter_map(|o| o.terminal_mm).collect()),
+                median_terminal_deg: median(mine.iter().filter_map(|o| o.terminal_deg).collect()),
+                regressions: mine.iter().map(|o| u64::from(o.regressions)).sum(),
+                runs_regressed: mine.iter().filter(|o| o.regressions > 0).count() as u64,
+                failures: mine
+                    .iter()
+                    .filter(|o| !o.success)
+                    .map(|o| (o.seed, o.failure.clone().unwrap_or_else(|| "failed".into())))
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+fn outcome((condition, seed): (usize, u64), report: &Report) -> Outcome {
     let at_rest = report
         .verified
         .iter()
@@ -293,14 +330,13 @@ fn outcome(item: &Item, report: &Report, wall: f64) -> Outcome {
     };
     let rested = report.rest.as_ref().is_some_and(|r| r.at_rest);
     Outcome {
-        condition: item.condition,
-        seed: item.seed,
+        condition,
+        seed,
         success: report.success,
         failure: report.verdict.reasons.first().cloned(),
         regressions: report.regressions.len() as u32,
         terminal_mm: worst("mm").filter(|_| rested),
         terminal_deg: worst("deg").filter(|_| rested),
         duration: report.duration,
-        wall,
     }
 }

@@ -1,5 +1,5 @@
-//! Sweeps in shards: `table reuse` run as three processes (`--shard I/3 --lines FILE`) and
-//! merged by `taskmap merge` prints exactly the unsharded table, JSON and plot; the shard
+//! Sweeps in shards: `table reuse` and `stress` run as three processes (`--shard I/3 --lines
+//! FILE`) and merged by `taskmap merge` print exactly the unsharded table, JSON and plot; the shard
 //! comes from Slurm's or Kubernetes' variables when not given; bad shard arguments are one
 //! line and exit code 2.
 
@@ -212,6 +212,83 @@ fn table_reuse_in_three_shards_merges_into_exactly_the_unsharded_table() {
     );
 
     refusals_and_resume(&files);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn stress_in_three_shards_merges_into_exactly_the_unsharded_table() {
+    let dir = temp("stress");
+    let stress = |more: &[&str]| -> Vec<String> {
+        [
+            "stress",
+            "stacking",
+            "--seeds",
+            "2",
+            "--fault",
+            "drop@carry",
+            "--fault",
+            "push:0@5.5",
+            "--magnitudes",
+            "20,60",
+            "--jobs",
+            "1",
+        ]
+        .iter()
+        .chain(more)
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let run = |args: Vec<String>| spawn(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (whole_png, merged_png) = (dir.join("whole.png"), dir.join("merged.png"));
+    let whole = run(stress(&["--plot", path(&whole_png)]));
+    let whole_json = run(stress(&["--format", "json"]));
+    let shards: Vec<PathBuf> = (0..3).map(|i| dir.join(format!("s{i}.jsonl"))).collect();
+    let parts: Vec<Child> = (0..3)
+        .map(|i| {
+            run(stress(&[
+                "--shard",
+                &format!("{i}/3"),
+                "--lines",
+                path(&shards[i]),
+            ]))
+        })
+        .collect();
+    for (i, part) in parts.into_iter().map(done).enumerate() {
+        assert!(part.status.success(), "shard {i}: {}", stderr(&part));
+    }
+    let (whole, whole_json) = (done(whole), done(whole_json));
+    assert!(whole.status.success(), "{}", stderr(&whole));
+    let files: Vec<&str> = shards.iter().map(|p| path(p)).collect();
+    let merge = |more: &[&str]| {
+        let args: Vec<&str> = ["merge"]
+            .iter()
+            .chain(&files)
+            .chain(more)
+            .copied()
+            .collect();
+        taskmap(&args, &[])
+    };
+    let merged = merge(&["--plot", path(&merged_png)]);
+    assert!(merged.status.success(), "{}", stderr(&merged));
+    let (body, _) = body_and_timing(&stdout(&whole));
+    assert_eq!(body_and_timing(&stdout(&merged)).0, body);
+    assert!(
+        body.contains("push:20@5.5") && body.contains("push:60@5.5"),
+        "{body}"
+    );
+    assert_eq!(
+        std::fs::read(&merged_png).unwrap(),
+        std::fs::read(&whole_png).unwrap(),
+        "the same plot"
+    );
+    let json = |o: &Output| -> serde_json::Value { serde_json::from_slice(&o.stdout).unwrap() };
+    assert_eq!(
+        without(
+            json(&merge(&["--format", "json"])),
+            ["run_seconds", "shards"]
+        ),
+        without(json(&whole_json), ["wall_seconds", "workers"])
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 

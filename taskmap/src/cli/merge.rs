@@ -24,7 +24,11 @@ pub struct MergeArgs {
 }
 
 /// The sweeps `taskmap merge` knows, by the name their lines carry.
-const SWEEPS: [&str; 2] = [experiments::reuse::SWEEP, experiments::ablation::SWEEP];
+const SWEEPS: [&str; 3] = [
+    experiments::reuse::SWEEP,
+    experiments::ablation::SWEEP,
+    experiments::stress::SWEEP,
+];
 
 pub(super) fn command(a: MergeArgs) -> Result<ExitCode, UsageError> {
     let files = experiments::shard::lines::files(&a.files).or_else(usage)?;
@@ -38,6 +42,7 @@ pub(super) fn command(a: MergeArgs) -> Result<ExitCode, UsageError> {
     match lines.sweep().or_else(usage)? {
         s if s == experiments::reuse::SWEEP => super::reuse::merged(&lines, a.plot, a.format),
         s if s == experiments::ablation::SWEEP => super::ablation::merged(&lines, a.plot, a.format),
+        s if s == experiments::stress::SWEEP => super::stress::merged(&lines, a.plot, a.format),
         other => usage(format!(
             "`{other}` is not a sweep this taskmap merges ({})",
             SWEEPS.join(", ")

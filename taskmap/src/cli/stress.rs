@@ -1,14 +1,14 @@
 //! `taskmap stress`: success under faults, per family, fault and magnitude, with Wilson 95 %
-//! intervals, in parallel.
+//! intervals, in parallel, or a shard of it (`--shard I/N --lines FILE`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use experiments::stress::{Row, Stress};
-use rayon::prelude::*;
-use serde_json::json;
+use experiments::shard::lines::Lines;
+use experiments::stress::{Outcome, Params, Row, SWEEP, Stress};
 
+use super::shard::{ShardArgs, Timing};
 use super::{Format, UsageError, print_json, usage};
 use crate::table::render;
 
@@ -25,8 +25,9 @@ pub struct StressArgs {
     /// friction:FACTOR.
     #[arg(long = "fault", value_name = "SPEC", required = true)]
     faults: Vec<String>,
-    /// Run every fault at each of these magnitudes instead of its own (newtons for push,
-    /// metres for nudge, millimetres for noise, the factor for mass and friction).
+    /// Run every fault that has a size at each of these magnitudes instead of its own
+    /// (newtons for push, metres for nudge, millimetres for noise, the factor for mass and
+    /// friction); a drop runs once.
     #[arg(long, value_delimiter = ',', value_name = "A,B,…")]
     magnitudes: Option<Vec<String>>,
     /// Worker threads (default: one per core).
@@ -35,6 +36,8 @@ pub struct StressArgs {
     /// Draw success against magnitude here.
     #[arg(long)]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -67,41 +70,75 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
         })
         .collect::<Result<Vec<_>, _>>()?;
     let magnitudes = magnitudes(a.magnitudes.as_deref())?;
-    let stress = Stress::new(
-        &super::repository(),
-        &a.family,
-        (&faults, magnitudes.as_deref()),
-        a.seeds,
-    )
-    .or_else(|e| usage(e.to_string()))?;
+    let params = Params::new(&a.family, (&faults, magnitudes.as_deref()), a.seeds)
+        .or_else(|e| usage(e.to_string()))?;
+    let stress = Stress::new(&super::repository(), &params).or_else(|e| usage(e.to_string()))?;
+    a.shard.whole_only("--plot", a.plot.is_some())?;
+    let keys = params.keys();
+    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
     let pool = super::ablation::pool(a.jobs)?;
-    let items = stress.items();
-    let bar = super::ablation::bar(a.format, items.len() as u64);
+    let bar = super::ablation::bar(a.format, run.pending().len() as u64);
     let started = std::time::Instant::now();
-    let outcomes: Vec<_> = pool.install(|| {
-        items
-            .par_iter()
-            .map(|item| {
-                let o = stress.run(item);
-                bar.inc(1);
-                o
-            })
-            .collect()
-    });
+    let item = |i: usize| {
+        let outcome = stress.run_item(i);
+        bar.set_message(keys[i].clone());
+        bar.inc(1);
+        outcome
+    };
+    pool.install(|| run.execute(&item)).or_else(usage)?;
     bar.finish_and_clear();
-    let wall = started.elapsed().as_secs_f64();
-    let rows = stress.rows(&outcomes);
-    super::write_plot(a.plot, |p| experiments::plot::stress(&rows, p))?;
-    if a.format == Format::Json {
-        print_json(
-            &json!({"rows": rows, "wall_seconds": wall, "workers": pool.current_num_threads()}),
-        );
+    let timing = Timing::Wall {
+        seconds: started.elapsed().as_secs_f64(),
+        workers: pool.current_num_threads(),
+    };
+    let lines = a.shard.lines.as_deref();
+    let Some(outcomes) = super::shard::finish(run, SWEEP, lines, a.format) else {
+        return Ok(ExitCode::SUCCESS);
+    };
+    show(
+        &experiments::stress::assemble(&params, &outcomes),
+        a.plot,
+        a.format,
+        &timing,
+    )
+}
+
+/// `taskmap merge` of a stress sweep's lines.
+pub(super) fn merged(
+    lines: &Lines,
+    plot: Option<PathBuf>,
+    format: Format,
+) -> Result<ExitCode, UsageError> {
+    let m = lines
+        .merge::<Params, Outcome>(Params::keys)
+        .or_else(usage)?;
+    let rows = experiments::stress::assemble(&m.params, &m.results);
+    let timing = Timing::Merged {
+        seconds: m.seconds,
+        shards: m.shards,
+    };
+    show(&rows, plot, format, &timing)
+}
+
+/// Failures are what a stress sweep measures: it exits 0 once every run has a result.
+fn show(
+    rows: &[Row],
+    plot: Option<PathBuf>,
+    format: Format,
+    timing: &Timing,
+) -> Result<ExitCode, UsageError> {
+    super::write_plot(plot, |p| experiments::plot::stress(rows, p))?;
+    if format == Format::Json {
+        let mut v = serde_json::Map::new();
+        v.insert("rows".into(), serde_json::json!(rows));
+        timing.add_to(&mut v);
+        print_json(&v);
     } else {
-        print_table(&rows);
+        print_table(rows);
         out!(
-            "{} runs on {} workers in {wall:.1} s wall",
-            outcomes.len(),
-            pool.current_num_threads()
+            "{} runs {}",
+            rows.iter().map(|r| r.runs).sum::<u64>(),
+            timing.phrase()
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -112,7 +149,7 @@ fn optional(v: Option<f64>, digits: usize) -> String {
 }
 
 /// The table of rows, then each failed seed's reason.
-pub(crate) fn print_table(rows: &[Row]) {
+fn print_table(rows: &[Row]) {
     let table: Vec<Vec<String>> = rows
         .iter()
         .map(|r| {
@@ -132,7 +169,6 @@ pub(crate) fn print_table(rows: &[Row]) {
                     optional(r.median_terminal_deg, 2)
                 ),
                 format!("{} ({} runs)", r.regressions, r.runs_regressed),
-                format!("{:.1}", r.wall_seconds),
             ]
         })
         .collect();
@@ -149,7 +185,6 @@ pub(crate) fn print_table(rows: &[Row]) {
                 "rate [95 %]",
                 "median terminal",
                 "regressions",
-                "wall s"
             ],
             &table
         )
