@@ -47,6 +47,25 @@ pub struct Placement {
     pub why: String,
 }
 
+/// The play of fits by quantity: what a verification at rest allows on top of a tolerance.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Play {
+    /// On length tolerances (m).
+    pub length: f64,
+    /// On angle tolerances (rad).
+    pub angle: f64,
+}
+
+impl std::ops::Add for Play {
+    type Output = Play;
+    fn add(self, o: Play) -> Play {
+        Play {
+            length: self.length + o.length,
+            angle: self.angle + o.angle,
+        }
+    }
+}
+
 /// One range of initial placement.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -138,9 +157,10 @@ pub struct Feature {
     pub primitive: PrimitiveJson,
     /// One line for the world description (no numbers).
     pub meaning: String,
-    /// The clearance of a physical fit on this feature (a bore's play around a peg's axis):
-    /// how far a part released onto it can settle from it. Relations to the feature verified
-    /// at rest allow it on top of each length tolerance; the controller's tolerances stay.
+    /// The clearance of a physical fit on this feature, a length (a bore's play around a
+    /// peg's axis) or an angle (how far a keyed bore can turn on its peg): how far a part
+    /// released onto it can settle from it. Relations to the feature verified at rest allow
+    /// it on top of each tolerance of its quantity; the controller's tolerances stay.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub play: Option<Quantity>,
 }
@@ -203,11 +223,24 @@ impl CatalogEntity {
     }
 
     /// The play a fit on a feature leaves, in metres (zero when none is declared).
-    pub fn play(&self, feature: Option<&str>) -> f64 {
-        feature
+    pub fn play(&self, feature: Option<&str>) -> Play {
+        let Some(q) = feature
             .and_then(|f| self.features.get(f))
             .and_then(|f| f.play.as_ref())
-            .map_or(0.0, |q| q.value * q.unit.to_si())
+        else {
+            return Play::default();
+        };
+        let v = q.value * q.unit.to_si();
+        match q.unit.quantity() {
+            "angle" => Play {
+                length: 0.0,
+                angle: v,
+            },
+            _ => Play {
+                length: v,
+                angle: 0.0,
+            },
+        }
     }
 
     /// The kind of a feature (the entity's own frame is a Frame).
@@ -314,12 +347,14 @@ impl Catalog {
                     ));
                 }
                 if let Some(play) = &f.play
-                    && (play.unit.quantity() != "length" || play.value.is_nan() || play.value < 0.0)
+                    && (!matches!(play.unit.quantity(), "length" | "angle")
+                        || play.value.is_nan()
+                        || play.value < 0.0)
                 {
                     out.push(Diagnostic::error(
                         "wrong-unit",
                         format!("{at}/features/{}/play", segment(fname)),
-                        "a play is a length of at least zero (`{\"value\": 2, \"unit\": \"mm\"}`)",
+                        "a play is a length or an angle of at least zero (`{\"value\": 2, \"unit\": \"mm\"}`)",
                     ));
                 }
                 if f.meaning.trim().is_empty() {

@@ -18,7 +18,7 @@ use relations::{Capture, Cmp, Sense};
 use serde::Serialize;
 
 use crate::carry::Carry;
-use crate::catalog::Catalog;
+use crate::catalog::{Catalog, Play};
 use crate::ground::{Carried, GroundError, GroundedRelation, Observation, place};
 use crate::validate::{TypedAction, TypedTopology};
 
@@ -112,8 +112,8 @@ fn fmt_bound(v: f64, unit: &str) -> String {
 struct AtRest {
     relation: usize,
     grounded: GroundedRelation,
-    /// The play of the operands' fits (m).
-    play: f64,
+    /// The play of the operands' fits.
+    play: Play,
 }
 
 /// Why a relation of the final phases is not verified at rest.
@@ -192,7 +192,7 @@ impl<'a> Verifier<'a> {
                     i,
                     w,
                     (Moment::PhaseEnd(name.clone()), time),
-                    0.0,
+                    Play::default(),
                     obs,
                 ),
                 Err(e) => failed(typed, i, Moment::PhaseEnd(name.clone()), time, e),
@@ -350,24 +350,24 @@ fn failed(typed: &TypedTopology, i: usize, at: Moment, time: f64, e: &GroundErro
     }
 }
 
-/// The play the catalog declares for a relation's operand features, together (m).
-fn play(typed: &TypedTopology, i: usize, catalog: &Catalog) -> f64 {
+/// The play the catalog declares for a relation's operand features, together.
+fn play(typed: &TypedTopology, i: usize, catalog: &Catalog) -> Play {
     let r = &typed.relations[i];
     [&r.subject, &r.reference]
         .into_iter()
         .flatten()
         .filter_map(|b| Some(catalog.entities.get(&b.catalog)?.play(b.feature.as_deref())))
-        .sum()
+        .fold(Play::default(), |a, b| a + b)
 }
 
-/// The relation's registered predicate, clause by clause, on the observed poses; `play` (m)
-/// widens each length tolerance that bounds from above.
+/// The relation's registered predicate, clause by clause, on the observed poses; `play`
+/// widens each length or angle tolerance that bounds from above.
 fn check(
     typed: &TypedTopology,
     i: usize,
     g: &GroundedRelation,
     (at, time): (Moment, f64),
-    play: f64,
+    play: Play,
     obs: &impl Observation,
 ) -> Check {
     let mut out = header(typed, i, at, time);
@@ -390,9 +390,9 @@ fn check(
 }
 
 /// The relation's registered predicate for its sense, clause by clause, on the form's output
-/// `x`, in the units a person reads (mm, deg); `play` (m) widens each length tolerance that
-/// bounds from above.
-pub fn clauses(g: &GroundedRelation, x: &[f64], play: f64) -> Result<Vec<ClauseCheck>, String> {
+/// `x`, in the units a person reads (mm, deg); `play` widens each length or angle tolerance
+/// that bounds from above.
+pub fn clauses(g: &GroundedRelation, x: &[f64], play: Play) -> Result<Vec<ClauseCheck>, String> {
     let sense: Sense = g.registration.sense;
     let predicate = g
         .registration
@@ -411,8 +411,12 @@ pub fn clauses(g: &GroundedRelation, x: &[f64], play: f64) -> Result<Vec<ClauseC
                 "angle" => (180.0 / std::f64::consts::PI, "deg"),
                 _ => (1.0, ""),
             };
-            let widened = c.quantity == "length" && matches!(c.cmp, Cmp::Lt | Cmp::Le);
-            let play = if widened { play } else { 0.0 };
+            let bounded_above = matches!(c.cmp, Cmp::Lt | Cmp::Le);
+            let play = match c.quantity {
+                "length" if bounded_above => play.length,
+                "angle" if bounded_above => play.angle,
+                _ => 0.0,
+            };
             let (value, bound) = (c.measure(x), c.bound(&g.params));
             let holds = x.iter().all(|v| v.is_finite()) && c.cmp.holds(value, bound + play);
             ClauseCheck {

@@ -1,6 +1,8 @@
 <!-- Bodies of the nut-insertion scene: a square nut with a square (keyed) bore lying on the
      table, and a square peg standing on a low base, turned 10° about the vertical so the key
-     must be aligned. The bore leaves 2 mm of play on each side of the peg. The runner wraps
+     must be aligned. The bore leaves 2 mm of play on each side of the peg, and turns up to 17°
+     on it before a corner of the 16 mm peg meets a wall of the 20 mm bore (asin(10 / (8√2)) − 45°).
+     The runner wraps
      them with the Panda. -->
 <body name="table" pos="0 0 0">
   <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>

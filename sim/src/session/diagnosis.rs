@@ -39,7 +39,7 @@ pub(super) fn diagnose(
             clauses: runtime::verdict::clauses(
                 &leaf.grounded,
                 &leaf.state.x[..leaf.state.dim],
-                0.0,
+                runtime::catalog::Play::default(),
             )
             .unwrap_or_default(),
         })
