@@ -13,7 +13,10 @@ use crate::e2::invariance::InvarianceRow;
 const FONT: &str = "sans-serif";
 const BLUE: RGBColor = RGBColor(31, 119, 180);
 const ORANGE: RGBColor = RGBColor(255, 127, 14);
+// Only the closed-loop plots (feature `mujoco`) use these two.
+#[cfg_attr(not(feature = "mujoco"), allow(dead_code))]
 const GREEN: RGBColor = RGBColor(44, 160, 44);
+#[cfg_attr(not(feature = "mujoco"), allow(dead_code))]
 const RED: RGBColor = RGBColor(214, 39, 40);
 
 /// Registers the shipped font (once per process); the error

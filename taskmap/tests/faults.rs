@@ -62,11 +62,11 @@ fn malformed_faults_are_one_line_and_exit_2() {
             "stress",
             "stacking",
             "--fault",
-            "drop@carry",
+            "mass:red:2",
             "--magnitudes",
-            "1",
+            "1,0",
         ],
-        "`drop` has no magnitude to vary",
+        "factor 0 must be positive",
     );
     refused(
         &[
