@@ -178,6 +178,33 @@ pub struct StepRow {
     pub target_ns: Option<f64>,
 }
 
+/// What one more relation leaf adds to a control step (ns): the least-squares slope of the
+/// control-step rows' medians against their leaf counts.
+///
+/// ```
+/// use experiments::bench::{StepRow, per_leaf};
+/// let row = |leaves, median_ns| StepRow { case: String::new(), leaves, median_ns, target_ns: None };
+/// let rows = [row(1, 1500.0), row(5, 3100.0), row(10, 5100.0), row(20, 9100.0)];
+/// assert!((per_leaf(&rows).unwrap() - 400.0).abs() < 1e-9);
+/// ```
+pub fn per_leaf(rows: &[StepRow]) -> Option<f64> {
+    let steps: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.leaves > 0)
+        .map(|r| (r.leaves as f64, r.median_ns))
+        .collect();
+    let n = steps.len() as f64;
+    if n < 2.0 {
+        return None;
+    }
+    let (mx, my) = steps
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let sxx: f64 = steps.iter().map(|(x, _)| (x - mx).powi(2)).sum();
+    let sxy: f64 = steps.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    (sxx > 0.0).then(|| sxy / sxx)
+}
+
 /// Times control steps for 1, 5, 10 and 20 relation leaves, and one leaf in joint space.
 pub fn run_step(quick: bool) -> Vec<StepRow> {
     use runtime::robot::Robot;
@@ -199,7 +226,11 @@ pub fn run_step(quick: bool) -> Vec<StepRow> {
             case: format!("control step, {n} relation leaves + 20 spheres"),
             leaves: n,
             median_ns: ns,
-            target_ns: (n == 5).then_some(5000.0),
+            target_ns: match n {
+                5 => Some(5000.0),
+                20 => Some(10_000.0),
+                _ => None,
+            },
         });
     }
     let (mut robot, ctl, q, qd) = runtime::fixture::controller(2);

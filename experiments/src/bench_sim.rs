@@ -1,5 +1,8 @@
 //! `taskmap bench sim`: simulated seconds per wall second of the stacking run with rendering
-//! off, and where the wall time goes.
+//! off, where the wall time goes, and the same run's physics alone: a bare `mj_step` loop on
+//! the same model from the same start state, replaying the actuator commands the run sent,
+//! timed in the same process, so the run's overhead over stepping is a ratio of two
+//! measurements made side by side.
 
 use serde::Serialize;
 
@@ -28,6 +31,16 @@ pub struct SimBench {
     pub other: f64,
     /// The run's verdict.
     pub success: bool,
+    /// Control steps the run took until its phases ended.
+    pub steps: u64,
+    /// Wall time of those steps (s).
+    pub stepping_s: f64,
+    /// Wall time of as many bare `mj_step`s replaying the run's commands (s).
+    pub bare_s: f64,
+    /// Simulated / bare stepping: the physics' own real-time factor.
+    pub bare_real_time_factor: f64,
+    /// `stepping_s / bare_s - 1`: what control, observation and recording add to the physics.
+    pub overhead: f64,
 }
 
 /// Times the stacking example (seed 0) with rendering off, once per collision geometry (the
@@ -47,8 +60,27 @@ fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, 
         collision,
         ..Default::default()
     };
-    let report = sim::session::run(&family.typed, &family.catalog, &family.xml, &options, None)
-        .map_err(|e| e.to_string())?;
+    let session = || {
+        sim::session::Session::new(&family.typed, &family.catalog, &family.xml, &options, None)
+            .map_err(|e| e.to_string())
+    };
+    let mut run = session()?;
+    let nu = run.data().model().ffi().nu as usize;
+    // Reserved for the longest run the options allow, so recording costs no allocation.
+    let most = ((options.phase_timeout * run.phase_count() as f64 + 1.0) * 1e3) as usize;
+    let mut commands: Vec<f64> = Vec::with_capacity(most * nu);
+    let started = std::time::Instant::now();
+    loop {
+        let stepped = run.step().map_err(|e| e.to_string())?;
+        if stepped.ended.is_some() {
+            break;
+        }
+        commands.extend_from_slice(run.data().ctrl());
+    }
+    let stepping_s = started.elapsed().as_secs_f64();
+    let (report, _) = run.finish().map_err(|e| e.to_string())?;
+    let bare_s = bare(session()?, &commands, nu);
+    let steps = (commands.len() / nu.max(1)) as u64;
     let t = report.timing;
     Ok(SimBench {
         collision: match collision {
@@ -63,5 +95,22 @@ fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, 
         logging: t.logging / t.total,
         other: 1.0 - (t.physics + t.control + t.logging) / t.total,
         success: report.success,
+        steps,
+        stepping_s,
+        bare_s,
+        bare_real_time_factor: report.duration / bare_s,
+        overhead: stepping_s / bare_s - 1.0,
     })
+}
+
+/// Wall time of bare `mj_step`s from `session`'s start state, each with the next of the
+/// recorded `commands` (`nu` per step) in `ctrl`; the session itself is not stepped.
+fn bare(mut session: sim::session::Session<'_>, commands: &[f64], nu: usize) -> f64 {
+    let data = session.data_mut();
+    let started = std::time::Instant::now();
+    for command in commands.chunks_exact(nu.max(1)) {
+        data.ctrl_mut().copy_from_slice(command);
+        data.step();
+    }
+    started.elapsed().as_secs_f64()
 }

@@ -56,6 +56,11 @@ fn sim(format: Format) -> Result<ExitCode, UsageError> {
                     "wall_s": b.wall_s,
                     "real_time_factor": b.real_time_factor,
                     "share": {"physics": b.physics, "control": b.control, "logging": b.logging, "other": b.other},
+                    "steps": b.steps,
+                    "stepping_s": b.stepping_s,
+                    "bare_mj_step_s": b.bare_s,
+                    "bare_real_time_factor": b.bare_real_time_factor,
+                    "overhead_over_bare": b.overhead,
                     "success": b.success,
                 })
             })
@@ -79,14 +84,23 @@ fn sim(format: Format) -> Result<ExitCode, UsageError> {
             100.0 * b.logging,
             100.0 * b.other
         );
+        out!(
+            "  the same {} steps as bare mj_step (the run's commands replayed, same model and start): {:.3} s = {:.0}x real time; the run's stepping took {:.3} s, {:+.0} % over bare (target ≤ 15 %)",
+            b.steps,
+            b.bare_s,
+            b.bare_real_time_factor,
+            b.stepping_s,
+            100.0 * b.overhead
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
 
 fn step(quick: bool, format: Format) -> Result<ExitCode, UsageError> {
     let rows = experiments::bench::run_step(quick);
+    let per_leaf = experiments::bench::per_leaf(&rows);
     if format == Format::Json {
-        print_json(&rows);
+        print_json(&serde_json::json!({"rows": rows, "per_added_leaf_ns": per_leaf}));
     } else {
         let body: Vec<Vec<String>> = rows
             .iter()
@@ -112,6 +126,11 @@ fn step(quick: bool, format: Format) -> Result<ExitCode, UsageError> {
             "{}",
             render(&["case", "median ns", "target", "meets"], &body)
         );
+        if let Some(ns) = per_leaf {
+            out!(
+                "cost per added relation leaf: {ns:.0} ns (least-squares slope over the control-step rows)"
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
