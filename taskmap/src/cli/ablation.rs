@@ -45,23 +45,6 @@ pub struct LockArgs {
     format: Format,
 }
 
-/// A rayon pool of `jobs` workers (one per core by default) for a sweep of runs.
-pub(crate) fn pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, UsageError> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))
-}
-
-/// A progress bar over `runs` runs, hidden when the output is JSON.
-pub(crate) fn bar(format: Format, runs: u64) -> indicatif::ProgressBar {
-    if format == Format::Json {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(runs)
-    }
-}
-
 fn spread(s: &experiments::ablation::Spread, digits: usize) -> String {
     format!(
         "{:.d$} [{:.d$}, {:.d$}]",
@@ -80,25 +63,13 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     let params = Params { seeds: a.seeds };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
-    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let pool = pool(a.jobs)?;
+    let run = a.shard.open(SWEEP, &params, keys.clone())?;
     let compositions = Compositions::load(&super::repository());
-    let bar = bar(a.format, run.pending().len() as u64);
-    let started = std::time::Instant::now();
-    let item = |i: usize| {
-        let result = experiments::ablation::run_item(&compositions, &params, i, a.out.as_deref());
-        bar.set_message(keys[i].clone());
-        bar.inc(1);
-        result
-    };
-    pool.install(|| run.execute(&item)).or_else(usage)?;
-    bar.finish_and_clear();
-    let timing = Timing::Wall {
-        seconds: started.elapsed().as_secs_f64(),
-        workers: pool.current_num_threads(),
-    };
+    let item =
+        |i: usize| experiments::ablation::run_item(&compositions, &params, i, a.out.as_deref());
     let lines = a.shard.lines.as_deref();
-    let Some(results) = super::shard::finish(run, SWEEP, lines, a.format) else {
+    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
+    let Some((results, timing)) = ran else {
         return Ok(ExitCode::SUCCESS);
     };
     let rows = experiments::ablation::assemble(&params, &results);
@@ -116,10 +87,7 @@ pub(super) fn merged(
         .merge::<Params, ItemResult>(Params::keys)
         .or_else(usage)?;
     let rows = experiments::ablation::assemble(&m.params, &m.results);
-    let timing = Timing::Merged {
-        seconds: m.seconds,
-        shards: m.shards,
-    };
+    let timing = Timing::merged(&m);
     show(&m.params, &rows, plot, format, &timing)
 }
 

@@ -9,7 +9,7 @@ use experiments::reuse::{FAMILIES, Families, ItemResult, Params, Row, SWEEP};
 use experiments::shard::lines::Lines;
 
 use super::shard::{ShardArgs, Timing};
-use super::{Format, UsageError, print_json, usage};
+use super::{Format, UsageError, usage};
 use crate::table::render;
 
 /// `taskmap table` commands.
@@ -105,25 +105,13 @@ fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
     };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
-    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let pool = super::ablation::pool(a.jobs)?;
+    let run = a.shard.open(SWEEP, &params, keys.clone())?;
     let loaded = Families::load(&super::repository(), &params.families);
-    let bar = super::ablation::bar(a.format, run.pending().len() as u64);
-    let started = std::time::Instant::now();
-    let item = |i: usize| {
-        let result = experiments::reuse::run_item(&loaded, &params, i, (a.out.as_deref(), a.video));
-        bar.set_message(keys[i].clone());
-        bar.inc(1);
-        result
-    };
-    pool.install(|| run.execute(&item)).or_else(usage)?;
-    bar.finish_and_clear();
-    let timing = Timing::Wall {
-        seconds: started.elapsed().as_secs_f64(),
-        workers: pool.current_num_threads(),
-    };
+    let item =
+        |i: usize| experiments::reuse::run_item(&loaded, &params, i, (a.out.as_deref(), a.video));
     let lines = a.shard.lines.as_deref();
-    let Some(results) = super::shard::finish(run, SWEEP, lines, a.format) else {
+    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
+    let Some((results, timing)) = ran else {
         return Ok(ExitCode::SUCCESS);
     };
     let rows = experiments::reuse::assemble(&params, &results);
@@ -141,10 +129,7 @@ pub(super) fn merged(
         .merge::<Params, ItemResult>(Params::keys)
         .or_else(usage)?;
     let rows = experiments::reuse::assemble(&m.params, &m.results);
-    let timing = Timing::Merged {
-        seconds: m.seconds,
-        shards: m.shards,
-    };
+    let timing = Timing::merged(&m);
     show(&rows, plot, format, &timing)
 }
 
@@ -157,10 +142,7 @@ fn show(
 ) -> Result<ExitCode, UsageError> {
     super::write_plot(plot, |p| experiments::plot::reuse(rows, p))?;
     if format == Format::Json {
-        let mut v = serde_json::Map::new();
-        v.insert("rows".into(), serde_json::json!(rows));
-        timing.add_to(&mut v);
-        print_json(&v);
+        timing.print_rows(&rows);
     } else {
         print_table(rows);
         out!(

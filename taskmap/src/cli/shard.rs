@@ -82,6 +82,41 @@ impl ShardArgs {
     }
 }
 
+/// Runs this process's items of `run` (keyed by `keys`) on `jobs` workers (one per core by
+/// default), `item(i)` each, with a progress bar naming each item as it ends; then as
+/// [`finish`]: every item's result and the wall time when the run is the whole sweep, or
+/// nothing once a part has printed what it did.
+pub fn execute<R: Serialize + DeserializeOwned + Send>(
+    mut run: Run<R>,
+    (sweep, keys): (&'static str, &[String]),
+    (jobs, lines, format): (Option<usize>, Option<&std::path::Path>, Format),
+    item: &(dyn Fn(usize) -> R + Sync),
+) -> Result<Option<(Vec<R>, Timing)>, UsageError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))?;
+    let bar = if format == Format::Json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(run.pending().len() as u64)
+    };
+    let started = std::time::Instant::now();
+    let shown = |i: usize| {
+        let result = item(i);
+        bar.set_message(keys[i].clone());
+        bar.inc(1);
+        result
+    };
+    pool.install(|| run.execute(&shown)).or_else(usage)?;
+    bar.finish_and_clear();
+    let timing = Timing::Wall {
+        seconds: started.elapsed().as_secs_f64(),
+        workers: pool.current_num_threads(),
+    };
+    Ok(finish(run, sweep, lines, format).map(|results| (results, timing)))
+}
+
 /// The results of every item when the run is the whole sweep; otherwise prints what this
 /// shard did (its lines hold its results) and gives none.
 pub fn finish<R: Serialize + DeserializeOwned + Send>(
@@ -128,6 +163,14 @@ pub enum Timing {
 }
 
 impl Timing {
+    /// The timing of merged shards.
+    pub fn merged<P, R>(m: &experiments::shard::lines::Merged<P, R>) -> Timing {
+        Timing::Merged {
+            seconds: m.seconds,
+            shards: m.shards,
+        }
+    }
+
     /// `on 2 workers in 12.3 s wall`, or `from 3 shards in 40.1 s of run time (summed over
     /// runs)`.
     pub fn phrase(&self) -> String {
@@ -140,6 +183,14 @@ impl Timing {
                 format!("from {shards} shard{s} in {seconds:.1} s of run time (summed over runs)")
             }
         }
+    }
+
+    /// Prints `{"rows": rows}` with the timing's fields, as every sweep's `--format json`.
+    pub fn print_rows(&self, rows: &impl Serialize) {
+        let mut v = Map::new();
+        v.insert("rows".into(), json!(rows));
+        self.add_to(&mut v);
+        print_json(&v);
     }
 
     /// `wall_seconds` and `workers`, or `run_seconds` and `shards`, added to a JSON object.

@@ -9,7 +9,7 @@ use experiments::shard::lines::Lines;
 use experiments::stress::{Outcome, Params, Row, SWEEP, Stress};
 
 use super::shard::{ShardArgs, Timing};
-use super::{Format, UsageError, print_json, usage};
+use super::{Format, UsageError, usage};
 use crate::table::render;
 
 /// `taskmap stress` arguments.
@@ -75,24 +75,11 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
     let stress = Stress::new(&super::repository(), &params).or_else(|e| usage(e.to_string()))?;
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
-    let mut run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let pool = super::ablation::pool(a.jobs)?;
-    let bar = super::ablation::bar(a.format, run.pending().len() as u64);
-    let started = std::time::Instant::now();
-    let item = |i: usize| {
-        let outcome = stress.run_item(i);
-        bar.set_message(keys[i].clone());
-        bar.inc(1);
-        outcome
-    };
-    pool.install(|| run.execute(&item)).or_else(usage)?;
-    bar.finish_and_clear();
-    let timing = Timing::Wall {
-        seconds: started.elapsed().as_secs_f64(),
-        workers: pool.current_num_threads(),
-    };
+    let run = a.shard.open(SWEEP, &params, keys.clone())?;
+    let item = |i: usize| stress.run_item(i);
     let lines = a.shard.lines.as_deref();
-    let Some(outcomes) = super::shard::finish(run, SWEEP, lines, a.format) else {
+    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
+    let Some((outcomes, timing)) = ran else {
         return Ok(ExitCode::SUCCESS);
     };
     show(
@@ -113,10 +100,7 @@ pub(super) fn merged(
         .merge::<Params, Outcome>(Params::keys)
         .or_else(usage)?;
     let rows = experiments::stress::assemble(&m.params, &m.results);
-    let timing = Timing::Merged {
-        seconds: m.seconds,
-        shards: m.shards,
-    };
+    let timing = Timing::merged(&m);
     show(&rows, plot, format, &timing)
 }
 
@@ -129,10 +113,7 @@ fn show(
 ) -> Result<ExitCode, UsageError> {
     super::write_plot(plot, |p| experiments::plot::stress(rows, p))?;
     if format == Format::Json {
-        let mut v = serde_json::Map::new();
-        v.insert("rows".into(), serde_json::json!(rows));
-        timing.add_to(&mut v);
-        print_json(&v);
+        timing.print_rows(&rows);
     } else {
         print_table(rows);
         out!(
