@@ -8,7 +8,9 @@
 
 use serde::Serialize;
 
+use crate::catalog::Catalog;
 use crate::recovery::Recovery;
+use crate::validate::{TypedAction, TypedTopology};
 
 /// One phase: indices of its continuous relations and of its events.
 #[derive(Clone, Debug, PartialEq)]
@@ -19,6 +21,26 @@ pub struct PhaseSpec {
     pub relations: Vec<usize>,
     /// Events active in it.
     pub events: Vec<usize>,
+}
+
+impl PhaseSpec {
+    /// The phase plan of a topology: each phase's continuous relations and gripper events.
+    pub fn plan(typed: &TypedTopology) -> Vec<PhaseSpec> {
+        typed
+            .phases
+            .iter()
+            .map(|(name, active)| {
+                let (events, relations) = active
+                    .iter()
+                    .partition(|&&i| matches!(typed.relations[i].action, TypedAction::Gripper(_)));
+                PhaseSpec {
+                    name: name.clone(),
+                    relations,
+                    events,
+                }
+            })
+            .collect()
+    }
 }
 
 /// Timing rules.
@@ -146,6 +168,18 @@ impl PhaseExecutor {
         self.recovery = recovery;
         self.drives = drives;
         self
+    }
+
+    /// The executor of a topology in its scene: its phase plan, and recovery by the plan
+    /// [`Recovery::of`] derives, each relation driving or monitoring as its form declares.
+    pub fn of_topology(typed: &TypedTopology, catalog: &Catalog, config: ExecutorConfig) -> Self {
+        let drives = typed
+            .relations
+            .iter()
+            .map(|r| r.behaviour().is_none_or(|b| b.drives))
+            .collect();
+        PhaseExecutor::new(PhaseSpec::plan(typed), typed.relations.len(), config)
+            .recovering(Recovery::of(typed, catalog), drives)
     }
 
     /// Regressions made so far.

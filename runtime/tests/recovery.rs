@@ -5,9 +5,9 @@
 use std::path::Path;
 
 use runtime::catalog::Catalog;
-use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, PhaseSpec, RelationStatus};
+use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, RelationStatus};
 use runtime::recovery::Recovery;
-use runtime::validate::{TypedAction, TypedTopology, validate_str};
+use runtime::validate::{TypedTopology, validate_str};
 
 fn stacking() -> (TypedTopology, Catalog) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -20,34 +20,14 @@ fn stacking() -> (TypedTopology, Catalog) {
 }
 
 fn executor(typed: &TypedTopology, catalog: &Catalog, regressions: u32) -> PhaseExecutor {
-    let phases = typed
-        .phases
-        .iter()
-        .map(|(name, active)| {
-            let (events, relations) = active
-                .iter()
-                .partition(|&&i| matches!(typed.relations[i].action, TypedAction::Gripper(_)));
-            PhaseSpec {
-                name: name.clone(),
-                relations,
-                events,
-            }
-        })
-        .collect();
-    let drives = typed
-        .relations
-        .iter()
-        .map(|r| r.behaviour().is_none_or(|b| b.drives))
-        .collect();
-    PhaseExecutor::new(
-        phases,
-        typed.relations.len(),
+    PhaseExecutor::of_topology(
+        typed,
+        catalog,
         ExecutorConfig {
             regressions,
             ..ExecutorConfig::default()
         },
     )
-    .recovering(Recovery::of(typed, catalog), drives)
 }
 
 /// Every relation complete and every event acknowledged.

@@ -25,10 +25,9 @@ use std::time::Instant;
 
 use runtime::catalog::Catalog;
 use runtime::collision::CollisionSphere;
-use runtime::executor::{ExecutorConfig, FailureReport, PhaseExecutor, PhaseSpec, RelationStatus};
+use runtime::executor::{ExecutorConfig, FailureReport, PhaseExecutor, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::Holds;
-use runtime::recovery::Recovery;
 use runtime::robot::{Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
 use runtime::topology::GripperCommand;
@@ -141,24 +140,6 @@ pub enum RunError {
     Io(String, std::io::Error),
 }
 
-/// The phase plan: each phase's continuous relations and gripper events.
-fn plan(typed: &TypedTopology) -> Vec<PhaseSpec> {
-    typed
-        .phases
-        .iter()
-        .map(|(name, active)| {
-            let (events, relations) = active
-                .iter()
-                .partition(|&&i| matches!(typed.relations[i].action, TypedAction::Gripper(_)));
-            PhaseSpec {
-                name: name.clone(),
-                relations,
-                events,
-            }
-        })
-        .collect()
-}
-
 impl<'a> Session<'a> {
     /// A session at time 0 in the scene whose bodies are `scene_xml`, the objects placed by
     /// `options.seed`. With `out`, [`Session::finish`] writes the report, trace, plot and (if
@@ -206,10 +187,9 @@ impl<'a> Session<'a> {
             (options.seed, mismatch?),
         )?;
         let estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
-        let phases = plan(typed);
         let controller = Controller::new();
         let dt = controller.dt;
-        let max_time = options.phase_timeout * phases.len() as f64 + 1.0;
+        let max_time = options.phase_timeout * typed.phases.len() as f64 + 1.0;
         let max_steps = (max_time / dt).ceil() as u64;
         let nv = mj.data.model().ffi().nv as usize;
         let video = options.video.then_some(options.video_size);
@@ -218,23 +198,15 @@ impl<'a> Session<'a> {
             recorder.expect_probe(max_steps);
         }
         Ok(Session {
-            executor: PhaseExecutor::new(
-                phases,
-                typed.relations.len(),
+            executor: PhaseExecutor::of_topology(
+                typed,
+                catalog,
                 ExecutorConfig {
                     timeout: options.phase_timeout,
                     stall_time: options.stall_time,
                     regressions: options.regressions,
                     ..ExecutorConfig::default()
                 },
-            )
-            .recovering(
-                Recovery::of(typed, catalog),
-                typed
-                    .relations
-                    .iter()
-                    .map(|r| r.behaviour().is_none_or(|b| b.drives))
-                    .collect(),
             ),
             observer: Observer::new(&mj.data, catalog)?,
             verifier: Verifier::new(typed, catalog),
