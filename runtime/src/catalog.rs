@@ -43,6 +43,11 @@ pub struct Placement {
     /// Articulated fixtures (required when the scene has one).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixtures: Option<Range>,
+    /// The least horizontal distance between two free objects' origins (a length): a draw
+    /// that puts one closer to another is drawn again, so no seed starts with objects
+    /// overlapping or too close for the open hand to pass between them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clearance: Option<Quantity>,
     /// What limits the ranges in this scene, in one line.
     pub why: String,
 }
@@ -327,6 +332,15 @@ impl Catalog {
                     "the scene has an articulated fixture: give its placement range",
                 )),
                 None => {}
+            }
+            if let Some(c) = &p.clearance {
+                if c.unit.quantity() != "length" || !c.value.is_finite() || c.value < 0.0 {
+                    out.push(Diagnostic::error(
+                        "wrong-unit",
+                        "/placement/clearance",
+                        "`clearance` is a length of at least zero, with its unit",
+                    ));
+                }
             }
         }
         for (name, e) in &self.entities {

@@ -78,6 +78,10 @@ impl Default for ExecutorConfig {
 pub struct RelationStatus {
     /// Completion predicate (continuous relations).
     pub complete: bool,
+    /// The predicate holds as perceived but not by the margin the perception's uncertainty
+    /// asks for: the phase waits for a surer estimate rather than advancing on a guess, and
+    /// does not count the wait as a stall (continuous relations).
+    pub uncertain: bool,
     /// Residual norm |x| (continuous relations).
     pub norm: f64,
     /// Acknowledged (events).
@@ -238,10 +242,15 @@ impl PhaseExecutor {
         let Some(phase) = self.phases.get(self.current) else {
             return Outcome::Finished;
         };
-        let geometric = phase
+        let perceived = phase
             .relations
             .iter()
             .all(|&r| status.get(r).is_some_and(|s| s.complete));
+        let geometric = perceived
+            && phase
+                .relations
+                .iter()
+                .all(|&r| status.get(r).is_some_and(|s| !s.uncertain));
         let events = phase
             .events
             .iter()
@@ -270,10 +279,10 @@ impl PhaseExecutor {
                 self.last_progress = t;
             }
         }
-        let waiting_on_events = geometric && !events;
+        let waiting = (geometric && !events) || (perceived && !geometric);
         let reason = if t - self.started > self.config.timeout {
             Some("timeout")
-        } else if !waiting_on_events && t - self.last_progress > self.config.stall_time {
+        } else if !waiting && t - self.last_progress > self.config.stall_time {
             Some("stall")
         } else {
             None
@@ -312,7 +321,7 @@ impl PhaseExecutor {
             residuals: phase
                 .relations
                 .iter()
-                .filter(|&&r| !status.get(r).is_some_and(|s| s.complete))
+                .filter(|&&r| !status.get(r).is_some_and(|s| s.complete && !s.uncertain))
                 .map(|&r| (r, status.get(r).map_or(f64::NAN, |s| s.norm)))
                 .collect(),
             pending_events: phase

@@ -432,6 +432,39 @@ pub fn clauses(g: &GroundedRelation, x: &[f64], play: Play) -> Result<Vec<Clause
         .collect())
 }
 
+/// Whether the relation's registered predicate holds on output `x` with `margin` to spare
+/// on every length and angle clause: an upper bound is lowered by it, a lower bound raised.
+/// A controller that perceives its operands through an estimate asks this, with the
+/// estimate's uncertainty as the margin, before it calls a relation achieved. It allocates
+/// nothing; a form without a predicate for the relation's sense never holds.
+pub fn holds_with_margin(g: &GroundedRelation, x: &[f64], margin: Play) -> bool {
+    let sense: Sense = g.registration.sense;
+    let Some(predicate) = g
+        .registration
+        .form
+        .info()
+        .predicates
+        .iter()
+        .find(|p| p.sense == sense)
+    else {
+        return false;
+    };
+    x.iter().all(|v| v.is_finite())
+        && predicate.clauses.iter().all(|c| {
+            let m = match c.quantity {
+                "length" => margin.length,
+                "angle" => margin.angle,
+                _ => 0.0,
+            };
+            let m = if matches!(c.cmp, Cmp::Lt | Cmp::Le) {
+                -m
+            } else {
+                m
+            };
+            c.cmp.holds(c.measure(x), c.bound(&g.params) + m)
+        })
+}
+
 /// Clauses as a person reads them: `9.612 mm ✗ < 1 mm, 0.4 deg < 0.5 deg`.
 pub fn clauses_line(clauses: &[ClauseCheck]) -> String {
     clauses

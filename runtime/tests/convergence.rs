@@ -131,6 +131,7 @@ fn reach_then_align_while_keeping_the_point() {
             let which = if leaf.grounded.id == "reach" { 0 } else { 1 };
             status[which] = RelationStatus {
                 complete: leaf.state.complete,
+                uncertain: false,
                 norm: leaf.state.norm,
                 acknowledged: false,
             };

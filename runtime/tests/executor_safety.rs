@@ -28,11 +28,13 @@ fn status(open_ack: bool, reach: (bool, f64), align: (bool, f64)) -> [RelationSt
         },
         RelationStatus {
             complete: reach.0,
+            uncertain: false,
             norm: reach.1,
             acknowledged: false,
         },
         RelationStatus {
             complete: align.0,
+            uncertain: false,
             norm: align.1,
             acknowledged: false,
         },
@@ -69,6 +71,40 @@ fn a_phase_needs_every_predicate_and_every_acknowledgment() {
         ex.step(0.5, &status(true, (true, 0.0), (true, 0.0))),
         Outcome::Finished
     );
+}
+
+#[test]
+fn an_uncertain_predicate_waits_without_stalling_and_still_times_out() {
+    let config = ExecutorConfig {
+        timeout: 5.0,
+        stall_time: 1.0,
+        ..ExecutorConfig::default()
+    };
+    let mut ex = PhaseExecutor::new(phases(), 3, config);
+    let mut unsure = status(true, (true, 0.0009), (false, 1.0));
+    unsure[1].uncertain = true;
+    // Holding as perceived but not surely: no advance, and no stall for 3 s of no progress.
+    for k in 0..300 {
+        assert_eq!(ex.step(k as f64 * 0.01, &unsure), Outcome::Running);
+    }
+    // Sure now: the phase advances.
+    assert_eq!(
+        ex.step(3.0, &status(true, (true, 0.0009), (false, 1.0))),
+        Outcome::Advanced { from: 0, to: 1 }
+    );
+    // Uncertain for good: the phase's timeout ends it.
+    let mut ex = PhaseExecutor::new(phases(), 3, config);
+    let mut t = 0.0;
+    let failure = loop {
+        t += 0.01;
+        match ex.step(t, &unsure) {
+            Outcome::Running => continue,
+            Outcome::Failed(report) => break report,
+            other => panic!("{other:?}"),
+        }
+    };
+    assert_eq!(failure.reason, "timeout");
+    assert!(t > 5.0, "failed at {t}");
 }
 
 #[test]

@@ -35,6 +35,7 @@ fn all_met(n: usize) -> Vec<RelationStatus> {
     vec![
         RelationStatus {
             complete: true,
+            uncertain: false,
             norm: 0.0,
             acknowledged: true,
         };
@@ -88,6 +89,7 @@ fn a_lost_grasp_goes_back_to_approach() {
     assert_eq!(run_for(&mut ex, &mut t, 0.5, &status), None);
     status[hold] = RelationStatus {
         complete: false,
+        uncertain: false,
         norm: 0.05,
         acknowledged: false,
     };

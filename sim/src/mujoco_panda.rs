@@ -21,6 +21,11 @@ pub enum SimError {
         "catalog `{0}` has no `placement`: a simulated scene gives the ranges its seeds draw initial poses from"
     )]
     NoPlacement(String),
+    /// The ranges cannot keep the free objects apart by the clearance.
+    #[error(
+        "catalog `{0}`: 1000 draws within its `placement` ranges found no start keeping the free objects {1} m apart; widen the ranges or lower `clearance`"
+    )]
+    Crowded(String, f64),
 }
 
 /// A MuJoCo model and data with the Panda's indices resolved.

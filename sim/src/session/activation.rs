@@ -6,7 +6,7 @@
 use mujoco_rs::prelude::*;
 use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
-use runtime::catalog::Catalog;
+use runtime::catalog::{Catalog, Play};
 use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::executor::PhaseSpec;
 use runtime::flow::Controller;
@@ -23,6 +23,11 @@ use super::estimate::{Estimate, Perceived};
 use super::options::RunOptions;
 use crate::mujoco_panda::MujocoPanda;
 use crate::observer::pose;
+
+/// The anchor's distance from its body's origin (zero for primitives without an anchor).
+fn lever(local: &AnyPrimitive) -> f64 {
+    local.anchor().map_or(0.0, |a| a.norm())
+}
 
 /// Standard gravity (m/s²), as in the generated MJCF's default option.
 const GRAVITY: f64 = 9.81;
@@ -42,6 +47,9 @@ struct MovingOperand {
     body: usize,
     /// The body's free joint's first dof, when it has one.
     free_dof: Option<usize>,
+    /// Distance of the operand's anchor from the body's origin (m): a rotation error of the
+    /// body's estimate moves the anchor by this lever.
+    lever: f64,
 }
 
 /// An operand on an object the hand holds, carried at the object's observed pose in the hand.
@@ -222,6 +230,7 @@ impl Grounding<'_> {
                     side,
                     body,
                     free_dof,
+                    lever: lever(&carried.local),
                 });
             }
         }
@@ -337,6 +346,28 @@ impl Activation {
             }
         }
         load
+    }
+
+    /// The standard deviation per axis of leaf `leaf`'s perceived operands, together: what
+    /// the estimate may be off by in the relation's output, to first order.
+    pub fn spread(&self, leaf: usize, estimate: &Estimate) -> Play {
+        let moving = self
+            .moving
+            .iter()
+            .filter(|m| m.leaf == leaf)
+            .map(|m| estimate.spread(m.body, m.lever));
+        let held = self
+            .held
+            .iter()
+            .filter(|h| h.leaf == leaf)
+            .map(|h| estimate.spread(h.object, lever(&h.feature)));
+        let (length, angle) = moving.chain(held).fold((0.0, 0.0), |(l, a), s| {
+            (l + s.length * s.length, a + s.angle * s.angle)
+        });
+        Play {
+            length: f64::sqrt(length),
+            angle: f64::sqrt(angle),
+        }
     }
 
     /// The hand let go: nothing is carried any more.

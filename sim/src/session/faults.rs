@@ -176,9 +176,9 @@ impl Faults {
                 Fault::Noise { mm, deg } => {
                     noise = Some((*mm, *deg));
                     detail = format!(
-                        "σ {mm} mm and {deg}° per axis on every pose measured at {} Hz, tracked over {} frames",
+                        "σ {mm} mm and {deg}° per axis on every pose measured at {} Hz, averaged over the last {} frames while the body moves and over its whole rest while it rests",
                         super::estimate::FRAME_RATE,
-                        super::estimate::WINDOW
+                        super::estimate::MOVING_WINDOW
                     );
                 }
                 Fault::Mass { .. } | Fault::Friction { .. } => {}

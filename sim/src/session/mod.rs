@@ -23,7 +23,7 @@ mod scene;
 use std::path::Path;
 use std::time::Instant;
 
-use runtime::catalog::Catalog;
+use runtime::catalog::{Catalog, Play};
 use runtime::collision::CollisionSphere;
 use runtime::executor::{ExecutorConfig, FailureReport, PhaseExecutor, RelationStatus};
 use runtime::flow::Controller;
@@ -32,7 +32,7 @@ use runtime::robot::{Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
 use runtime::topology::GripperCommand;
 use runtime::validate::{TypedAction, TypedTopology};
-use runtime::verdict::Verifier;
+use runtime::verdict::{Verifier, holds_with_margin};
 
 use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
@@ -60,6 +60,11 @@ pub struct Stepped {
     /// How the run ended, if it did in this step (or before it).
     pub ended: Option<Ending>,
 }
+
+/// Standard deviations of a perceived operand's estimate by which a completion predicate
+/// must hold before a phase counts it achieved. Three leave a 0.3 % chance per axis that the
+/// world is on the wrong side of a bound the estimate is just inside.
+pub const CONFIDENCE: f64 = 3.0;
 
 /// The state a step commanded from and what the safety layer changed in it.
 #[derive(Clone, Copy, Debug)]
@@ -250,7 +255,7 @@ impl<'a> Session<'a> {
         if self.ended.is_some() {
             return Ok(stepped);
         }
-        self.estimate.update(self.time);
+        self.estimate.update(self.time, &self.mj);
         if self.entering {
             self.entering = false;
             if !self.enter()? {
@@ -418,14 +423,16 @@ impl<'a> Session<'a> {
             at,
             ((&q, &qd), interventions),
         );
-        for (leaf, &i) in self
+        for (k, (leaf, &i)) in self
             .controller
             .relations
             .iter()
             .zip(&self.activation.relation_of_leaf)
+            .enumerate()
         {
             self.status[i] = RelationStatus {
                 complete: leaf.state.complete,
+                uncertain: leaf.state.complete && !self.sure(k),
                 norm: leaf.state.norm,
                 acknowledged: false,
             };
@@ -441,6 +448,22 @@ impl<'a> Session<'a> {
         }
         self.observer.contacts(&self.mj.data, self.controller.dt);
         acknowledged
+    }
+
+    /// Whether leaf `leaf`'s predicate holds by [`CONFIDENCE`] standard deviations of its
+    /// perceived operands' estimates, so that it holds in the world too and not only in the
+    /// estimate. Exact perception has no spread, and then it is the predicate itself.
+    fn sure(&self, leaf: usize) -> bool {
+        let spread = self.activation.spread(leaf, &self.estimate);
+        if spread == Play::default() {
+            return true;
+        }
+        let l = &self.controller.relations[leaf];
+        let margin = Play {
+            length: CONFIDENCE * spread.length,
+            angle: CONFIDENCE * spread.angle,
+        };
+        holds_with_margin(&l.grounded, &l.state.x[..l.state.dim], margin)
     }
 
     /// Simulated time (s).

@@ -87,7 +87,12 @@ pub(super) fn start(
     mj.set_state(&Joints::from(HOME), &Joints::zeros());
     mj.data.ctrl_mut()[actuators.gripper] = OPEN;
     mj.data.qpos_mut()[actuators.finger_qpos] = OPEN;
-    perturb(&mut mj, seed, placement.objects.si());
+    let clearance = placement
+        .clearance
+        .as_ref()
+        .map_or(0.0, |c| c.value * c.unit.to_si());
+    perturb(&mut mj, seed, placement.objects.si(), clearance)
+        .map_err(|()| SimError::Crowded(catalog.scene.clone(), clearance))?;
     mj.data.forward();
     Ok((mj, actuators))
 }
@@ -118,8 +123,17 @@ impl Observation for SimObservation<'_> {
     }
 }
 
-/// Seeded perturbation of free bodies: ± `position` (m) in x and y, ± `yaw` (rad), uniformly.
-fn perturb(mj: &mut MujocoPanda, seed: u64, (position, yaw): (f64, f64)) {
+/// Draws per free body before a crowded placement is given up.
+const PLACEMENT_DRAWS: usize = 1000;
+
+/// Seeded perturbation of free bodies: ± `position` (m) in x and y, ± `yaw` (rad), uniformly,
+/// each body drawn again while it lies within `clearance` (m) of one placed before it.
+fn perturb(
+    mj: &mut MujocoPanda,
+    seed: u64,
+    (position, yaw): (f64, f64),
+    clearance: f64,
+) -> Result<(), ()> {
     let mut rng = relations_dsl::sample::Sampler::new(seed);
     let model = mj.data.model();
     let free: Vec<usize> = (0..model.ffi().njnt as usize)
@@ -127,16 +141,34 @@ fn perturb(mj: &mut MujocoPanda, seed: u64, (position, yaw): (f64, f64)) {
         .map(|j| model.jnt_qposadr()[j] as usize)
         .collect();
     let qpos = mj.data.qpos_mut();
+    let mut placed: Vec<(f64, f64)> = Vec::with_capacity(free.len());
     for adr in free {
-        qpos[adr] += rng.uniform(-position, position);
-        qpos[adr + 1] += rng.uniform(-position, position);
-        let turn = rng.uniform(-yaw, yaw);
+        let home = (qpos[adr], qpos[adr + 1]);
+        let at = (0..PLACEMENT_DRAWS)
+            .map(|_| {
+                let xy = (
+                    home.0 + rng.uniform(-position, position),
+                    home.1 + rng.uniform(-position, position),
+                );
+                (xy, rng.uniform(-yaw, yaw))
+            })
+            .find(|&((x, y), _)| {
+                placed
+                    .iter()
+                    .all(|&(px, py)| (x - px).hypot(y - py) >= clearance)
+            })
+            .ok_or(())?;
+        let ((x, y), turn) = at;
+        placed.push((x, y));
+        qpos[adr] = x;
+        qpos[adr + 1] = y;
         let q = UnitQuaternion::from_scaled_axis(Vector3::z() * turn);
         qpos[adr + 3] = q.w;
         qpos[adr + 4] = q.i;
         qpos[adr + 5] = q.j;
         qpos[adr + 6] = q.k;
     }
+    Ok(())
 }
 
 /// Seeded placement of articulated fixtures (a cabinet), which free-joint perturbation does
