@@ -19,11 +19,14 @@ use crate::report::FaultReport;
 enum Timed {
     /// Fingers forced open from `from` for [`DROP_OPEN_FOR`] once phase `phase` begins.
     Drop { phase: usize, from: Option<f64> },
-    /// A free body moved by `offset` at `at`.
+    /// A free body moved by `metres` at `at`, in the first of its seeded directions that
+    /// leaves it `clearance` from every other free body.
     Nudge {
         qpos: usize,
         dof: usize,
-        offset: [f64; 2],
+        metres: f64,
+        directions: Directions,
+        clearance: f64,
         at: f64,
     },
     /// A force on the hand from `at` for [`PUSH_FOR`].
@@ -43,11 +46,57 @@ pub(super) struct Faults {
     announced: Vec<bool>,
 }
 
-/// A horizontal unit vector drawn by fault `index` of a run of `seed`.
-fn direction(seed: u64, index: usize) -> [f64; 2] {
-    let mut rng = Sampler::new(seed ^ (0xfa17_u64 << 16) ^ index as u64);
-    let angle = rng.uniform(0.0, std::f64::consts::TAU);
-    [angle.cos(), angle.sin()]
+/// The horizontal directions fault `index` of a run of `seed` draws, in order.
+#[derive(Clone, Copy, Debug)]
+struct Directions(u64);
+
+impl Directions {
+    fn of(seed: u64, index: usize) -> Directions {
+        Directions(seed ^ (0xfa17_u64 << 16) ^ index as u64)
+    }
+
+    /// The first `n` directions, as unit vectors.
+    fn take(self, n: usize) -> impl Iterator<Item = [f64; 2]> {
+        let mut rng = Sampler::new(self.0);
+        (0..n).map(move |_| {
+            let angle = rng.uniform(0.0, std::f64::consts::TAU);
+            [angle.cos(), angle.sin()]
+        })
+    }
+
+    fn first(self) -> [f64; 2] {
+        self.take(1).next().unwrap_or([1.0, 0.0])
+    }
+}
+
+/// Directions a nudge tries before it takes its first one regardless of the clearance.
+const NUDGE_DRAWS: usize = 64;
+
+/// Where a nudge of the free body at `qpos` moves it: `metres` in the first of its directions
+/// that lands it `clearance` from every other free body now, as the scene's placement keeps
+/// them; a bump that shoved one object against another would leave a start no seed may.
+fn nudge_offset(
+    model: &MjModel,
+    state: &[f64],
+    qpos: usize,
+    metres: f64,
+    (directions, clearance): (Directions, f64),
+) -> [f64; 2] {
+    let others = (0..model.ffi().njnt as usize)
+        .filter(|&j| model.jnt_type()[j] == MjtJoint::mjJNT_FREE)
+        .map(|j| model.jnt_qposadr()[j] as usize)
+        .filter(|&adr| adr != qpos);
+    let clear = |[dx, dy]: [f64; 2]| {
+        let (x, y) = (state[qpos] + dx * metres, state[qpos + 1] + dy * metres);
+        others
+            .clone()
+            .all(|adr| (x - state[adr]).hypot(y - state[adr + 1]) >= clearance)
+    };
+    let [dx, dy] = directions
+        .take(NUDGE_DRAWS)
+        .find(|&d| clear(d))
+        .unwrap_or_else(|| directions.first());
+    [dx * metres, dy * metres]
 }
 
 fn free_joint(model: &MjModel, body: usize) -> Option<(usize, usize)> {
@@ -133,7 +182,8 @@ impl Faults {
                 spec: f.to_string(),
                 what,
             };
-            let [dx, dy] = direction(seed, index);
+            let directions = Directions::of(seed, index);
+            let [dx, dy] = directions.first();
             match f {
                 Fault::Drop { phase } => {
                     let phase = typed.phases.iter().position(|(n, _)| n == phase);
@@ -153,17 +203,23 @@ impl Faults {
                     let (qpos, dof) = free_joint(model, b).ok_or_else(|| {
                         error(format!("ENTITY `{entity}` has no free joint to move"))
                     })?;
-                    let offset = [dx * metres, dy * metres];
+                    let clearance = catalog
+                        .placement
+                        .as_ref()
+                        .and_then(|p| p.clearance.as_ref())
+                        .map_or(0.0, |c| c.value * c.unit.to_si());
                     timed.push((
                         index,
                         Timed::Nudge {
                             qpos,
                             dof,
-                            offset,
+                            metres: *metres,
+                            directions,
+                            clearance,
                             at: *at,
                         },
                     ));
-                    detail = format!("{name} moved by ({:+.3}, {:+.3}) m", offset[0], offset[1]);
+                    detail = name;
                 }
                 Fault::Push { newtons, at } => {
                     let force = [dx * newtons, dy * newtons];
@@ -238,10 +294,23 @@ impl Faults {
                 Timed::Nudge {
                     qpos,
                     dof,
-                    offset,
+                    metres,
+                    directions,
+                    clearance,
                     at,
                 } if t >= at && report.times.is_empty() => {
                     report.times.push(t);
+                    let offset = nudge_offset(
+                        mj.data.model(),
+                        mj.data.qpos(),
+                        qpos,
+                        metres,
+                        (directions, clearance),
+                    );
+                    report.detail = format!(
+                        "{} moved by ({:+.3}, {:+.3}) m",
+                        report.detail, offset[0], offset[1]
+                    );
                     let q = mj.data.qpos_mut();
                     q[qpos] += offset[0];
                     q[qpos + 1] += offset[1];
