@@ -41,11 +41,15 @@ pub struct SimBench {
     pub bare_real_time_factor: f64,
     /// `stepping_s / bare_s - 1`: what control, observation and recording add to the physics.
     pub overhead: f64,
+    /// MuJoCo's own timers over the bare replay (`mjData.timer`), with its mean contacts and
+    /// solver iterations per step.
+    pub mujoco: sim::timers::Profile,
 }
 
 /// Times the stacking example (seed 0) with rendering off, once per collision geometry (the
 /// meshes only when installed); `root` is the repository.
 pub fn stacking(root: &std::path::Path) -> Result<Vec<SimBench>, String> {
+    sim::timers::install();
     let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
     let mut runs = vec![run(&family, Collision::Primitives)?];
     if sim::mjcf::collision_meshes_installed() {
@@ -79,7 +83,7 @@ fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, 
     }
     let stepping_s = started.elapsed().as_secs_f64();
     let (report, _) = run.finish().map_err(|e| e.to_string())?;
-    let bare_s = bare(session()?, &commands, nu);
+    let (bare_s, mujoco) = bare(session()?, &commands, nu);
     let steps = (commands.len() / nu.max(1)) as u64;
     let t = report.timing;
     Ok(SimBench {
@@ -100,17 +104,33 @@ fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, 
         bare_s,
         bare_real_time_factor: report.duration / bare_s,
         overhead: stepping_s / bare_s - 1.0,
+        mujoco,
     })
 }
 
 /// Wall time of bare `mj_step`s from `session`'s start state, each with the next of the
-/// recorded `commands` (`nu` per step) in `ctrl`; the session itself is not stepped.
-fn bare(mut session: sim::session::Session<'_>, commands: &[f64], nu: usize) -> f64 {
+/// recorded `commands` (`nu` per step) in `ctrl`, and MuJoCo's profile of them; the session
+/// itself is not stepped.
+fn bare(
+    mut session: sim::session::Session<'_>,
+    commands: &[f64],
+    nu: usize,
+) -> (f64, sim::timers::Profile) {
     let data = session.data_mut();
+    let before = sim::timers::Profile::since(data, &Default::default(), (0, 0, 0));
+    let (mut contacts, mut iterations, mut steps) = (0u64, 0u64, 0u64);
     let started = std::time::Instant::now();
     for command in commands.chunks_exact(nu.max(1)) {
         data.ctrl_mut().copy_from_slice(command);
         data.step();
+        let islands = data.ffi().nisland.max(1) as usize;
+        contacts += data.ncon() as u64;
+        iterations += data.solver_niter()[..islands].iter().sum::<i32>() as u64;
+        steps += 1;
     }
-    started.elapsed().as_secs_f64()
+    let wall = started.elapsed().as_secs_f64();
+    (
+        wall,
+        sim::timers::Profile::since(data, &before, (contacts, iterations, steps)),
+    )
 }

@@ -3,7 +3,10 @@
      wide hand, which rolls about the bar as the door turns, stays clear of the panel. The cabinet frame's
      origin is on the hinge axis at handle height. The runner wraps them with the Panda. -->
 <body name="table" pos="0 0 0">
-  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>
+  <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
+       a box in every contact with it (nothing in reach gets past its edge). -->
+  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" contype="0" conaffinity="0"/>
+  <geom type="plane" size="0.8 0.8 0.01" pos="0.4 0 0" friction="1 0.005 0.0001" group="3"/>
 </body>
 <body name="cabinet" pos="0.38 -0.5 0.35">
   <geom type="box" size="0.145 0.12 0.01" pos="0.145 -0.13 -0.34" rgba="0.45 0.35 0.3 1"/>

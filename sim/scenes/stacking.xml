@@ -1,6 +1,9 @@
 <!-- Bodies of the stacking scene; the runner wraps them with the Panda (sim/src/mjcf.rs). -->
 <body name="table" pos="0 0 0">
-  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>
+  <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
+       a box in every contact with it (nothing in reach gets past its edge). -->
+  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" contype="0" conaffinity="0"/>
+  <geom type="plane" size="0.8 0.8 0.01" pos="0.4 0 0" friction="1 0.005 0.0001" group="3"/>
 </body>
 <body name="red_block" pos="0.5 0 0.025">
   <freejoint name="red_block_free"/>

@@ -1,7 +1,10 @@
 <!-- Bodies of the transfer scene: a cup to carry from its start to the mat, past an upright
      pole set a little off the straight path. The runner wraps them with the Panda. -->
 <body name="table" pos="0 0 0">
-  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" friction="1 0.005 0.0001"/>
+  <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
+       a box in every contact with it (nothing in reach gets past its edge). -->
+  <geom type="box" size="0.8 0.8 0.01" pos="0.4 0 -0.01" rgba="0.55 0.4 0.3 1" contype="0" conaffinity="0"/>
+  <geom type="plane" size="0.8 0.8 0.01" pos="0.4 0 0" friction="1 0.005 0.0001" group="3"/>
 </body>
 <body name="cup" pos="0.45 -0.18 0.035">
   <freejoint name="cup_free"/>

@@ -43,6 +43,7 @@ pub mod report;
 pub mod session;
 pub mod settle;
 pub mod stall;
+pub mod timers;
 pub mod verdict;
 pub mod video;
 pub mod viewer;

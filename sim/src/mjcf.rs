@@ -127,7 +127,8 @@ const HAND: Inertial = Inertial {
 pub enum Look {
     /// The collision capsules and boxes only (nothing is rendered, or no meshes are installed).
     Primitives,
-    /// Franka's visual meshes; the capsules stay, hidden (geom group 3), for collisions.
+    /// Franka's visual meshes, and the mocap markers that draw the active relations'
+    /// features; the capsules stay, hidden (geom group 3), for collisions.
     Meshes,
 }
 
@@ -430,7 +431,7 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
   <visual><global offwidth="1920" offheight="1080"/><quality shadowsize="0" offsamples="0"/></visual>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1"/>
+    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1" contype="0" conaffinity="1"/>
     {}
     {extra_bodies}
     {markers}
@@ -443,7 +444,13 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
   </actuator>
 </mujoco>"#,
         panda_bodies(&geoms, &hulls),
-        markers = markers(),
+        // The markers are 52 mocap bodies: they touch nothing and weigh nothing, but every
+        // mj_step would carry them through kinematics, velocities and the broad phase.
+        markers = if look == Look::Meshes {
+            markers()
+        } else {
+            String::new()
+        },
         // A scene may place its own overview camera where its task is best seen.
         camera = if extra_bodies.contains(r#"name="overview""#) {
             ""

@@ -61,6 +61,7 @@ fn sim(format: Format) -> Result<ExitCode, UsageError> {
                     "bare_mj_step_s": b.bare_s,
                     "bare_real_time_factor": b.bare_real_time_factor,
                     "overhead_over_bare": b.overhead,
+                    "mujoco": b.mujoco,
                     "success": b.success,
                 })
             })
@@ -91,6 +92,23 @@ fn sim(format: Format) -> Result<ExitCode, UsageError> {
             b.bare_real_time_factor,
             b.stepping_s,
             100.0 * b.overhead
+        );
+        let m = &b.mujoco;
+        let step = m.seconds("step").max(f64::MIN_POSITIVE);
+        let share = |part: &str| 100.0 * m.seconds(part) / step;
+        out!(
+            "  MuJoCo's timers over the bare replay: {:.2} µs per mj_step; collision {:.0} % (broad {:.0} %, narrow {:.0} %), constraint {:.0} %, kinematics {:.0} %, inertia {:.0} %, velocity {:.0} %, advance {:.0} %; {:.1} contacts, {:.1} solver iterations per step",
+            1e6 * step / b.steps.max(1) as f64,
+            share("pos_collision"),
+            share("col_broad"),
+            share("col_narrow"),
+            share("constraint"),
+            share("pos_kinematics"),
+            share("pos_inertia"),
+            share("velocity"),
+            share("advance"),
+            m.contacts,
+            m.iterations
         );
     }
     Ok(ExitCode::SUCCESS)
