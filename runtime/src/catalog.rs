@@ -333,14 +333,14 @@ impl Catalog {
                 )),
                 None => {}
             }
-            if let Some(c) = &p.clearance {
-                if c.unit.quantity() != "length" || !c.value.is_finite() || c.value < 0.0 {
-                    out.push(Diagnostic::error(
-                        "wrong-unit",
-                        "/placement/clearance",
-                        "`clearance` is a length of at least zero, with its unit",
-                    ));
-                }
+            if let Some(c) = &p.clearance
+                && (c.unit.quantity() != "length" || !c.value.is_finite() || c.value < 0.0)
+            {
+                out.push(Diagnostic::error(
+                    "wrong-unit",
+                    "/placement/clearance",
+                    "`clearance` is a length of at least zero, with its unit",
+                ));
             }
         }
         for (name, e) in &self.entities {

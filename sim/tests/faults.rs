@@ -89,6 +89,51 @@ fn a_nudged_block_is_followed_without_regression() {
 }
 
 #[test]
+fn with_noisy_perception_every_phase_ends_true_in_the_world() {
+    let report = faulted("noise:2,1", 3, None);
+    assert!(report.success, "{:?}", report.verdict.reasons);
+    let failed: Vec<_> = report.verified.iter().filter(|c| !c.holds).collect();
+    assert!(failed.is_empty(), "{failed:?}");
+    // The tracker is surer the longer a block rests, so a phase may wait for it: never by
+    // more than a few seconds over the exact run.
+    let (catalog, xml, typed) = stacking();
+    let options = RunOptions {
+        seed: 3,
+        video: false,
+        ..Default::default()
+    };
+    let exact = run(&typed, &catalog, &xml, &options, None).unwrap();
+    assert!(
+        report.duration >= exact.duration && report.duration < exact.duration + 5.0,
+        "{} s with noise, {} s without",
+        report.duration,
+        exact.duration
+    );
+}
+
+#[test]
+fn seeds_keep_the_blocks_the_catalogs_clearance_apart() {
+    let (catalog, xml, typed) = stacking();
+    for seed in 0..60 {
+        let options = RunOptions {
+            seed,
+            video: false,
+            ..Default::default()
+        };
+        let session = sim::session::Session::new(&typed, &catalog, &xml, &options, None).unwrap();
+        let data = session.data();
+        let id = |name: &str| {
+            data.model()
+                .name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, name)
+                .unwrap()
+        };
+        let (red, yellow) = (data.xpos()[id("red_block")], data.xpos()[id("yellow_block")]);
+        let apart = (red[0] - yellow[0]).hypot(red[1] - yellow[1]);
+        assert!(apart >= 0.10, "seed {seed}: blocks {apart:.3} m apart");
+    }
+}
+
+#[test]
 fn faults_that_name_what_the_scene_lacks_are_refused() {
     let (catalog, _, typed) = stacking();
     let check = |spec: &str| {
