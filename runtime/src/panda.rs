@@ -4,7 +4,7 @@
 //! Bodies: `panda_link0` (base) … `panda_link7`, `panda_hand` (flange turned −45° about z,
 //! as on the real arm), with the tool centre 0.1034 m along the hand's z.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 
 use crate::robot::{BodyId, DOF, JointLimits, Joints, Robot, Spatial, TwistJacobian};
 
@@ -64,7 +64,35 @@ pub struct Panda {
     /// Joint axes z_i (world) and origins o_i of joints 1..7 (index 0..6).
     axes: [Vector3<f64>; DOF],
     origins: [Vector3<f64>; DOF],
-    qd: Joints,
+    /// Per body, at the last update: angular velocity ω, and the velocity-product parts of
+    /// the angular and origin accelerations (α = J̇_ω q̇, a = J̇_v(o) q̇). Every point's Ȧq̇
+    /// follows from them in O(1), so leaves and spheres on a body share one pass.
+    motion: [BodyMotion; 9],
+}
+
+/// A body's rates from one forward pass: ω, J̇_ω q̇ and J̇_v q̇ at its origin.
+#[derive(Clone, Copy, Debug, Default)]
+struct BodyMotion {
+    omega: Vector3<f64>,
+    alpha: Vector3<f64>,
+    accel: Vector3<f64>,
+}
+
+impl BodyMotion {
+    /// The rates of a body rigidly attached to this one whose origin sits `r` from ours; the
+    /// joint between them (axis `z` through the new origin, rate `qd`) adds its own turn.
+    fn child(&self, r: &Vector3<f64>, z: &Vector3<f64>, qd: f64) -> BodyMotion {
+        BodyMotion {
+            omega: self.omega + z * qd,
+            alpha: self.alpha + self.omega.cross(z) * qd,
+            accel: self.point_accel(r),
+        }
+    }
+
+    /// Ȧq̇ (linear part) of the body-fixed point `r` from the origin: a + α×r + ω×(ω×r).
+    fn point_accel(&self, r: &Vector3<f64>) -> Vector3<f64> {
+        self.accel + self.alpha.cross(r) + self.omega.cross(&self.omega.cross(r))
+    }
 }
 
 impl Default for Panda {
@@ -90,7 +118,7 @@ impl Panda {
             poses: [Isometry3::identity(); 9],
             axes: [Vector3::z(); DOF],
             origins: [Vector3::zeros(); DOF],
-            qd: Joints::zeros(),
+            motion: [BodyMotion::default(); 9],
         };
         p.update(&Joints::from(HOME), &Joints::zeros());
         p
@@ -111,10 +139,43 @@ impl Panda {
         self.poses[8] * UnitQuaternion::from_scaled_axis(Vector3::z() * std::f64::consts::FRAC_PI_4)
     }
 
+    /// Body rates outward along the chain: joint i turns body i+1 about the axis through its
+    /// origin, which is fixed in body i.
+    fn update_motion(&mut self, qd: &Joints) {
+        self.motion[0] = BodyMotion::default();
+        for i in 0..DOF {
+            let r = self.origins[i] - self.poses[i].translation.vector;
+            self.motion[i + 1] = self.motion[i].child(&r, &self.axes[i], qd[i]);
+        }
+        let r = self.poses[8].translation.vector - self.poses[7].translation.vector;
+        self.motion[8] = BodyMotion {
+            accel: self.motion[7].point_accel(&r),
+            ..self.motion[7]
+        };
+    }
+
     /// The last joint whose motion moves `body`.
     fn last_joint(body: BodyId) -> usize {
         body.0.min(DOF)
     }
+}
+
+/// r·RotZ(θ) for a rotation r about x (a DH link's RotX(α)), from sin and cos of θ/2: with
+/// r = (w, x, 0, 0) the product has four terms, where a general one has sixteen.
+fn turned(r: &UnitQuaternion<f64>, s: f64, c: f64) -> UnitQuaternion<f64> {
+    debug_assert!(r.j == 0.0 && r.k == 0.0, "a rotation about x");
+    let (w, x) = (r.w, r.i);
+    UnitQuaternion::new_unchecked(Quaternion::new(w * c, x * c, -x * s, w * s))
+}
+
+/// The third column of a unit quaternion's rotation matrix: where it takes z.
+fn z_axis(r: &UnitQuaternion<f64>) -> Vector3<f64> {
+    let (w, x, y, z) = (r.w, r.i, r.j, r.k);
+    Vector3::new(
+        2.0 * (x * z + w * y),
+        2.0 * (y * z - w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
 }
 
 fn dh(a: f64, d: f64, alpha: f64, theta: f64) -> Isometry3<f64> {
@@ -140,14 +201,17 @@ impl Robot for Panda {
         for i in 0..DOF {
             // Only RotZ(θ) changes; the rest of the DH transform is precomputed.
             let (s, c) = (0.5 * q[i]).sin_cos();
-            let turn = UnitQuaternion::new_unchecked(nalgebra::Quaternion::new(c, 0.0, 0.0, s));
-            t = t * self.links[i] * turn;
+            let link = &self.links[i];
+            t = Isometry3::from_parts(
+                (t.translation.vector + t.rotation * link.translation.vector).into(),
+                t.rotation * turned(&link.rotation, s, c),
+            );
             self.poses[i + 1] = t;
-            self.axes[i] = t.rotation * Vector3::z();
+            self.axes[i] = z_axis(&t.rotation);
             self.origins[i] = t.translation.vector;
         }
         self.poses[8] = t * self.hand;
-        self.qd = *qd;
+        self.update_motion(qd);
     }
 
     fn pose(&self, body: BodyId) -> Isometry3<f64> {
@@ -166,27 +230,11 @@ impl Robot for Panda {
     }
 
     fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
-        let n = Self::last_joint(body);
-        // Velocity of the body point.
-        let mut point_velocity = Vector3::zeros();
-        for i in 0..n {
-            point_velocity += self.axes[i].cross(&(point - self.origins[i])) * self.qd[i];
-        }
+        let m = &self.motion[body.0];
+        let r = point - self.poses[body.0].translation.vector;
         let mut out = Spatial::zeros();
-        // Running sums over the joints before i: ω = Σ q̇_k z_k (the angular velocity of the link
-        // carrying joint i's axis) and c = Σ q̇_k z_k × o_k, so that ȯ_i = ω × o_i − c in O(1).
-        let mut omega = Vector3::zeros();
-        let mut moment = Vector3::zeros();
-        for i in 0..n {
-            let (z, o) = (self.axes[i], self.origins[i]);
-            let origin_velocity = omega.cross(&o) - moment;
-            let z_dot = omega.cross(&z);
-            let v_dot = z_dot.cross(&(point - o)) + z.cross(&(point_velocity - origin_velocity));
-            out.fixed_rows_mut::<3>(0).axpy(self.qd[i], &z_dot, 1.0);
-            out.fixed_rows_mut::<3>(3).axpy(self.qd[i], &v_dot, 1.0);
-            omega += z * self.qd[i];
-            moment += z.cross(&o) * self.qd[i];
-        }
+        out.fixed_rows_mut::<3>(0).copy_from(&m.alpha);
+        out.fixed_rows_mut::<3>(3).copy_from(&m.point_accel(&r));
         out
     }
 }
