@@ -128,6 +128,25 @@ pub trait DynForm: Send + Sync {
         vs: &Twist,
         vr: &Twist,
     ) -> Result<DynEvaluation, FormError>;
+    /// [`Self::evaluate`] into a buffer the caller keeps (all of `out` is written): a control
+    /// loop then does not move a padded evaluation through a `Result` per leaf and step.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "evaluate's operands, branch, parameters and twists, plus the buffer"
+    )]
+    fn evaluate_into(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &[f64],
+        vs: &Twist,
+        vr: &Twist,
+        out: &mut DynEvaluation,
+    ) -> Result<(), FormError> {
+        *out = self.evaluate(s, r, z, params, vs, vr)?;
+        Ok(())
+    }
     /// The completion predicate for `sense` (`None`: not a sense of this form).
     fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError>;
 }
@@ -206,23 +225,37 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
         vs: &Twist,
         vr: &Twist,
     ) -> Result<DynEvaluation, FormError> {
+        let mut out = DynEvaluation::default();
+        self.evaluate_into(s, r, z, params, vs, vr, &mut out)?;
+        Ok(out)
+    }
+
+    fn evaluate_into(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &[f64],
+        vs: &Twist,
+        vr: &Twist,
+        out: &mut DynEvaluation,
+    ) -> Result<(), FormError> {
         let s = Self::operand::<F::Subject>(s, "subject")?;
         let r = Self::operand::<F::Reference>(r, "reference")?;
         let p = Self::params(params)?;
         let e = F::evaluate(s, r, z, &p, vs, vr);
-        let mut out = DynEvaluation {
-            dim: M,
-            ..Default::default()
-        };
-        for i in 0..M {
-            out.value[i] = e.value[i];
-            out.curvature[i] = e.curvature[i];
+        out.dim = M;
+        for i in 0..MAX_DIM {
+            let row = i < M;
+            let at = |v: &nalgebra::SVector<f64, M>| if row { v[i] } else { 0.0 };
+            out.value[i] = at(&e.value);
+            out.curvature[i] = at(&e.curvature);
             for k in 0..6 {
-                out.jac_subject[i][k] = e.jac_subject[(i, k)];
-                out.jac_reference[i][k] = e.jac_reference[(i, k)];
+                out.jac_subject[i][k] = if row { e.jac_subject[(i, k)] } else { 0.0 };
+                out.jac_reference[i][k] = if row { e.jac_reference[(i, k)] } else { 0.0 };
             }
         }
-        Ok(out)
+        Ok(())
     }
 
     fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError> {
