@@ -30,6 +30,14 @@ impl Root {
         self.force.fill(0.0);
     }
 
+    /// Pulls one task coordinate with a diagonal metric back: its row of J_q (as a column
+    /// `j`), weight `w` and `g` = f − w·b. Rows of a diagonal metric are independent, so a
+    /// leaf's JᵀMJ is a sum of these rank-one terms and needs no m×m product.
+    pub fn add_row(&mut self, j: &Joints, w: f64, g: f64) {
+        self.metric.ger(w, j, j, 1.0);
+        self.force.axpy(g, j, 1.0);
+    }
+
     /// Pulls a task-space RMP (f, M) with Jacobian `j` (m×7 padded to 6) and bias `b` back.
     pub fn pull(
         &mut self,
@@ -79,6 +87,17 @@ impl Default for Attractor {
 impl Attractor {
     /// (f, M) for the first `dim` coordinates.
     pub fn policy(&self, dim: usize, x: &TaskVector, xd: &TaskVector) -> (TaskVector, TaskMetric) {
+        let (f, w) = self.natural(x, xd);
+        let mut metric = TaskMetric::zeros();
+        for i in 0..dim {
+            metric[(i, i)] = w;
+        }
+        (f, metric)
+    }
+
+    /// (f, w): the metric is w·I on the leaf's coordinates, so its scalar is all a pullback
+    /// needs. Coordinates beyond the leaf's dimension are zero in `x` and `xd`, hence in f.
+    pub fn natural(&self, x: &TaskVector, xd: &TaskVector) -> (TaskVector, f64) {
         let norm = x.norm();
         let scale = if norm > self.saturation {
             self.saturation / norm
@@ -88,11 +107,7 @@ impl Attractor {
         let accel = -x * (self.gain * scale) - xd * self.damping;
         let w = self.w_min
             + (self.w_max - self.w_min) * (-norm * norm / (2.0 * self.sigma * self.sigma)).exp();
-        let mut metric = TaskMetric::zeros();
-        for i in 0..dim {
-            metric[(i, i)] = w;
-        }
-        (metric * accel, metric)
+        (accel * w, w)
     }
 }
 
