@@ -5,14 +5,14 @@
 //! x = d(c) − r, J = nᵀ J_v(c), and b = nᵀ (Ȧq̇)_v + κ(ċ), where κ is the distance's second
 //! derivative along ċ (zero for planes and box faces, |ċ⊥|²/ρ for spheres, capsules and lines).
 
-use nalgebra::{Isometry3, Point3, Vector3};
+use nalgebra::{Isometry3, Point3, SMatrix, Vector3};
 use relations::primitive::AnyPrimitive;
 
 use crate::catalog::{Catalog, EntityKind};
 use crate::ground::{GroundError, Holds, Observation};
 use crate::leaf::Carrier;
 use crate::rmp::{Barrier, Root};
-use crate::robot::{BodyId, Joints, Robot};
+use crate::robot::{BodyId, DOF, Joints, Robot};
 use crate::validate::{TypedAction, TypedRelation};
 
 /// A sphere on a robot body.
@@ -104,11 +104,12 @@ fn closest(o: &Obstacle, c: &Vector3<f64>) -> (f64, Vector3<f64>, f64, Option<Ve
             if outside.norm() > 0.0 {
                 let clamped = local.zip_map(&half, |v, h| v.clamp(-h, h));
                 let d = local - clamped;
-                // Nearest a face: flat; an edge: a cylinder about it; a corner: a ball.
-                let free: Vec<usize> = (0..3).filter(|&i| q[i] <= 0.0).collect();
-                let (rho, axis) = match free.as_slice() {
-                    [_, _] => (f64::INFINITY, None),
-                    [i] => (d.norm(), Some(pose.rotation * Vector3::ith(*i, 1.0))),
+                // Nearest a face: flat; an edge: a cylinder about it; a corner: a ball. Counted
+                // in place: this runs in the control step, which allocates nothing.
+                let free = (0..3).filter(|&i| q[i] <= 0.0);
+                let (rho, axis) = match (free.clone().count(), free.last()) {
+                    (2, _) => (f64::INFINITY, None),
+                    (1, Some(i)) => (d.norm(), Some(pose.rotation * Vector3::ith(i, 1.0))),
                     _ => (d.norm(), None),
                 };
                 (d.norm(), pose.rotation * d.normalize(), rho, axis)
@@ -208,6 +209,24 @@ impl Obstacle {
     }
 }
 
+/// The linear rows of a sphere centre's kinematics: J_v, (Ȧq̇)_v and ċ.
+struct CentreMotion {
+    jv: SMatrix<f64, 3, DOF>,
+    bias: Vector3<f64>,
+    velocity: Vector3<f64>,
+}
+
+impl CentreMotion {
+    fn of(robot: &impl Robot, body: BodyId, c: &Vector3<f64>, qd: &Joints) -> CentreMotion {
+        let jv = robot.jacobian(body, c).fixed_rows::<3>(3).into_owned();
+        CentreMotion {
+            bias: robot.bias(body, c).fixed_rows::<3>(3).into_owned(),
+            velocity: jv * qd,
+            jv,
+        }
+    }
+}
+
 /// Adds barrier leaves for every sphere against every obstacle; returns the smallest margin.
 pub fn pull_collisions(
     spheres: &[CollisionSphere],
@@ -220,22 +239,23 @@ pub fn pull_collisions(
     let mut closest_margin = f64::INFINITY;
     for s in spheres {
         let c = robot.pose(s.body).transform_point(&s.center.into()).coords;
-        let jac = robot.jacobian(s.body, &c);
-        let jv = jac.fixed_rows::<3>(3).into_owned();
-        let bias = robot.bias(s.body, &c).fixed_rows::<3>(3).into_owned();
-        let cd = jv * qd;
+        // Most spheres are far from everything: a barrier beyond its activation margin is
+        // zero whatever the velocity, so the centre's Jacobian is only taken when one is near.
+        let mut motion = None;
         for o in obstacles {
             let (d, n) = o.distance(&c);
             let margin = d - s.radius;
             closest_margin = closest_margin.min(margin);
-            let j = n.transpose() * jv;
-            let (f, w) = barrier.policy(margin, n.dot(&cd));
+            if margin > barrier.activation {
+                continue;
+            }
+            let k = motion.get_or_insert_with(|| CentreMotion::of(robot, s.body, &c, qd));
+            let (f, w) = barrier.policy(margin, n.dot(&k.velocity));
             if w == 0.0 {
                 continue;
             }
-            let b = n.dot(&bias) + o.curvature(&c, &cd);
-            root.metric += j.transpose() * j * w;
-            root.force += j.transpose() * (f - w * b);
+            let b = n.dot(&k.bias) + o.curvature(&c, &k.velocity);
+            root.add_row(&k.jv.tr_mul(&n), w, f - w * b);
         }
     }
     closest_margin

@@ -6,11 +6,11 @@
 
 use nalgebra::{Isometry3, SMatrix};
 use relations::Sense;
-use relations::dynamic::DynEvaluation;
+use relations::dynamic::{DynEvaluation, MAX_DIM};
 use relations::primitive::AnyPrimitive;
 
 use crate::ground::{Carried, GroundedRelation};
-use crate::rmp::{Attractor, Barrier, Root, TaskMetric, TaskVector};
+use crate::rmp::{Attractor, Barrier, Root, TaskVector};
 use crate::robot::{BodyId, DOF, Joints, Robot, Spatial, TwistJacobian};
 
 /// What carries an operand at run time.
@@ -63,15 +63,6 @@ pub enum LeafError {
     Form(String, String),
 }
 
-/// A leaf's evaluation, J_q, b, and its task-space force and metric.
-type PolicyTerms = (
-    DynEvaluation,
-    SMatrix<f64, 6, DOF>,
-    TaskVector,
-    TaskVector,
-    TaskMetric,
-);
-
 /// A relation RMP leaf.
 #[derive(Clone, Debug)]
 pub struct RelationLeaf {
@@ -104,21 +95,29 @@ fn carrier(
 
 struct Operand {
     world: AnyPrimitive,
-    a: TwistJacobian,
+    /// A, for operands the robot moves (`None`: A = 0, and every product with it is skipped).
+    a: Option<TwistJacobian>,
     bias: Spatial,
-    /// Whether the robot moves it (A ≠ 0).
-    moving: bool,
     /// Its own twist at the anchor, for bodies moving on their own.
     drift: Spatial,
+}
+
+impl Operand {
+    /// V = A q̇ + its own twist (one of the two is zero).
+    fn twist(&self, qd: &Joints) -> Spatial {
+        match &self.a {
+            Some(a) => a * qd,
+            None => self.drift,
+        }
+    }
 }
 
 fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
     match carrier {
         Carrier::Static(pose) => Operand {
             world: local.transformed(pose),
-            a: TwistJacobian::zeros(),
+            a: None,
             bias: Spatial::zeros(),
-            moving: false,
             drift: Spatial::zeros(),
         },
         Carrier::Moving(pose, twist) => {
@@ -135,9 +134,8 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
                 .copy_from(&w.cross(&w.cross(&(anchor - pose.translation.vector))));
             Operand {
                 world,
-                a: TwistJacobian::zeros(),
+                a: None,
                 bias,
-                moving: false,
                 drift,
             }
         }
@@ -146,13 +144,45 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
             let world = local.transformed(&pose);
             let anchor = world.anchor().unwrap_or(pose.translation.vector);
             Operand {
-                a: robot.jacobian(*body, &anchor),
+                a: Some(robot.jacobian(*body, &anchor)),
                 bias: robot.bias(*body, &anchor),
                 world,
-                moving: true,
                 drift: Spatial::zeros(),
             }
         }
+    }
+}
+
+/// J_q, b and ∂ₜψ of a leaf, with J_q transposed: column i is row i of J_q, so each task
+/// coordinate's row is contiguous for the pullback. Only the form's m rows are computed. Filled
+/// in place: it is over a kilobyte, and moving it through `Result`s cost more than the form.
+#[derive(Default)]
+struct TaskMap {
+    e: DynEvaluation,
+    jt: SMatrix<f64, DOF, MAX_DIM>,
+    b: TaskVector,
+    drift: TaskVector,
+}
+
+impl TaskMap {
+    /// ẋ = J_q q̇ + ∂ₜψ.
+    fn rate(&self, qd: &Joints) -> TaskVector {
+        self.jt.tr_mul(qd) + self.drift
+    }
+}
+
+/// The policy's (f, w) per task coordinate: both policies give diagonal metrics.
+#[derive(Default)]
+struct Terms {
+    map: TaskMap,
+    f: TaskVector,
+    w: TaskVector,
+}
+
+impl Terms {
+    /// f − M b, the force that J_qᵀ pulls back.
+    fn pulled(&self) -> TaskVector {
+        self.f - self.w.component_mul(&self.map.b)
     }
 }
 
@@ -200,8 +230,9 @@ impl RelationLeaf {
         robot: &impl Robot,
         qd: &Joints,
     ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
-        self.task_map_with_drift(robot, qd)
-            .map(|(e, j, b, _)| (e, j, b))
+        let mut t = TaskMap::default();
+        self.map(robot, qd, &mut t)?;
+        Ok((t.e, t.jt.transpose(), t.b))
     }
 
     /// Like [`Self::task_map`], also returning ∂ₜψ, the rate x has from operands moving on
@@ -211,62 +242,75 @@ impl RelationLeaf {
         robot: &impl Robot,
         qd: &Joints,
     ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector, TaskVector), LeafError> {
+        let mut t = TaskMap::default();
+        self.map(robot, qd, &mut t)?;
+        Ok((t.e, t.jt.transpose(), t.b, t.drift))
+    }
+
+    /// Fills `t` (from its default) for the robot's current state.
+    fn map(&self, robot: &impl Robot, qd: &Joints, t: &mut TaskMap) -> Result<(), LeafError> {
         let g = &self.grounded;
         let s = operand(&g.subject.local, &self.subject, robot);
         let r = operand(&g.reference.local, &self.reference, robot);
-        let (vs, vr) = (s.a * qd + s.drift, r.a * qd + r.drift);
-        let e = g
-            .registration
+        g.registration
             .form
-            .evaluate(&s.world, &r.world, g.branch, &g.params, &vs, &vr)
+            .evaluate_into(
+                &s.world,
+                &r.world,
+                g.branch,
+                &g.params,
+                &s.twist(qd),
+                &r.twist(qd),
+                &mut t.e,
+            )
             .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
-        let mut jq = SMatrix::<f64, 6, DOF>::zeros();
-        let mut b = TaskVector::from_fn(|i, _| e.curvature[i]);
-        let mut drift = TaskVector::zeros();
-        // Operands the robot does not move contribute nothing to J_q; skip their products.
+        let e = &t.e;
+        t.b = TaskVector::from(e.curvature);
         for (op, rows) in [(&s, &e.jac_subject), (&r, &e.jac_reference)] {
-            if op.moving {
-                let j = SMatrix::<f64, 6, 6>::from_fn(|i, k| rows[i][k]);
-                jq += j * op.a;
-                b += j * op.bias;
-            } else if op.drift != Spatial::zeros() {
-                let j = SMatrix::<f64, 6, 6>::from_fn(|i, k| rows[i][k]);
-                drift += j * op.drift;
-                b += j * op.bias;
+            // Operands that do not move contribute nothing; skip their products.
+            if op.a.is_none() && op.drift == Spatial::zeros() {
+                continue;
+            }
+            for (i, row) in rows.iter().enumerate().take(e.dim) {
+                let row = Spatial::from(*row);
+                match &op.a {
+                    Some(a) => t.jt.column_mut(i).axpy(1.0, &a.tr_mul(&row), 1.0),
+                    None => t.drift[i] += row.dot(&op.drift),
+                }
+                t.b[i] += row.dot(&op.bias);
             }
         }
-        Ok((e, jq, b, drift))
+        Ok(())
     }
 
-    /// The leaf's policy at the robot's current state: evaluation, J_q, b, and the task-space
-    /// force and metric (f, M).
-    fn policy_terms(&self, robot: &impl Robot, qd: &Joints) -> Result<PolicyTerms, LeafError> {
-        let (e, jq, b, drift) = self.task_map_with_drift(robot, qd)?;
-        let m = e.dim;
-        let x = TaskVector::from_fn(|i, _| e.value[i]);
-        let xd = jq * qd + drift;
-        let (f, metric) = match self.policy {
-            Policy::Attractor(a) => a.policy(m, &x, &xd),
+    /// Fills `t` (from its default) with the leaf's policy at the robot's current state.
+    fn terms(&self, robot: &impl Robot, qd: &Joints, t: &mut Terms) -> Result<(), LeafError> {
+        self.map(robot, qd, &mut t.map)?;
+        let m = t.map.e.dim;
+        let x = TaskVector::from(t.map.e.value);
+        let xd = t.map.rate(qd);
+        match self.policy {
+            Policy::Attractor(a) => {
+                let (f, w) = a.natural(&x, &xd);
+                t.f = f;
+                t.w.rows_mut(0, m).fill(w);
+            }
             Policy::Barrier(bar) => {
                 // One margin per component (forms used as inequalities have m = 1).
-                let mut f = TaskVector::zeros();
-                let mut metric = TaskMetric::zeros();
                 for i in 0..m {
-                    let (fi, wi) = bar.policy(x[i], xd[i]);
-                    f[i] = fi;
-                    metric[(i, i)] = wi;
+                    (t.f[i], t.w[i]) = bar.policy(x[i], xd[i]);
                 }
-                (f, metric)
             }
-        };
-        Ok((e, jq, b, f, metric))
+        }
+        Ok(())
     }
 
     /// The leaf's natural-form force pulled back to configuration space, J_qᵀ(f − M b), without
     /// recording state: the ablation compares it with a lock's (cosine similarity).
     pub fn natural_force(&self, robot: &impl Robot, qd: &Joints) -> Result<Joints, LeafError> {
-        let (_, jq, b, f, metric) = self.policy_terms(robot, qd)?;
-        Ok(jq.transpose() * (f - metric * b))
+        let mut t = Terms::default();
+        self.terms(robot, qd, &mut t)?;
+        Ok(t.map.jt * t.pulled())
     }
 
     /// Evaluates the leaf and adds its pullback to the root.
@@ -276,23 +320,27 @@ impl RelationLeaf {
         qd: &Joints,
         root: &mut Root,
     ) -> Result<(), LeafError> {
-        let (e, jq, b, f, metric) = self.policy_terms(robot, qd)?;
+        let mut t = Terms::default();
+        self.terms(robot, qd, &mut t)?;
+        let e = &t.map.e;
         let m = e.dim;
-        let x = TaskVector::from_fn(|i, _| e.value[i]);
-        root.pull(&jq, &b, &f, &metric);
-        let g = &self.grounded;
+        let g = t.pulled();
+        for i in 0..m {
+            root.add_row(&t.map.jt.column(i).into_owned(), t.w[i], g[i]);
+        }
+        let grounded = &self.grounded;
         self.state = LeafState {
             x: e.value,
             dim: m,
-            norm: x.norm(),
-            complete: g
+            norm: TaskVector::from(e.value).norm(),
+            complete: grounded
                 .registration
                 .form
-                .complete(e.value(), &g.params, g.registration.sense)
+                .complete(e.value(), &grounded.params, grounded.registration.sense)
                 .ok()
                 .flatten()
                 .unwrap_or(false),
-            weight: metric.trace(),
+            weight: t.w.sum(),
         };
         Ok(())
     }

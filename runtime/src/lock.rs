@@ -2,13 +2,13 @@
 //! one coordinate an active relation leaves free — the translation of a robot-carried point
 //! along a direction (the mating axis, the path tangent, the vertical).
 
-use nalgebra::{SMatrix, Vector3};
+use nalgebra::Vector3;
 
 use relations::primitive::AnyPrimitive;
 
 use crate::leaf::RelationLeaf;
-use crate::rmp::{Attractor, Root, TaskMetric, TaskVector};
-use crate::robot::{BodyId, DOF, Joints, Robot};
+use crate::rmp::{Attractor, Root, TaskVector};
+use crate::robot::{BodyId, Joints, Robot};
 
 /// Metric weight of a lock: ten times an equality relation's peak (the attractor's `w_max`)
 /// and five times a violated barrier's, so the locked coordinate is held fixed, as a full-pose
@@ -130,17 +130,21 @@ impl CoordinateLock {
             .pose(self.body)
             .transform_point(&self.point.into())
             .coords;
-        let jac = robot.jacobian(self.body, &p);
-        let bias = robot.bias(self.body, &p);
-        let mut j = SMatrix::<f64, 6, DOF>::zeros();
-        j.set_row(0, &(self.direction.transpose() * jac.fixed_rows::<3>(3)));
-        let mut b = TaskVector::zeros();
-        b[0] = self.direction.dot(&bias.fixed_rows::<3>(3));
+        // The lock's one row of J_q, as a column: J_vᵀ d.
+        let j = robot
+            .jacobian(self.body, &p)
+            .fixed_rows::<3>(3)
+            .tr_mul(&self.direction);
+        let b = self
+            .direction
+            .dot(&robot.bias(self.body, &p).fixed_rows::<3>(3));
         let mut x = TaskVector::zeros();
         x[0] = self.direction.dot(&p) - self.value;
-        let xd = j * qd;
-        let (f, m): (TaskVector, TaskMetric) = self.policy.policy(1, &x, &xd);
-        root.pull(&j, &b, &f, &m);
-        j.transpose() * (f - m * b)
+        let mut xd = TaskVector::zeros();
+        xd[0] = j.dot(qd);
+        let (f, w) = self.policy.natural(&x, &xd);
+        let g = f[0] - w * b;
+        root.add_row(&j, w, g);
+        j * g
     }
 }
