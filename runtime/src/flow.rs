@@ -4,8 +4,8 @@
 
 use crate::collision::{AvoidLeaf, CollisionSphere, Obstacle, pull_collisions};
 use crate::leaf::{LeafError, RelationLeaf};
-use crate::rmp::{Barrier, RobotLeaves, Root};
-use crate::robot::{Joints, Robot};
+use crate::rmp::{Barrier, JointMetric, RobotLeaves, Root};
+use crate::robot::{DOF, Joints, Robot};
 use crate::safety::{self, Interventions};
 
 /// The composed controller of one phase.
@@ -100,19 +100,14 @@ impl Controller {
             clearance = clearance.min(leaf.margin);
         }
         let mut m = self.root.metric;
-        for i in 0..m.nrows() {
+        for i in 0..DOF {
             m[(i, i)] += self.regularization;
         }
-        let (nominal, ill) = match m.cholesky() {
-            Some(chol) => {
-                let d = chol.l_dirty().diagonal();
-                let (lo, hi) = (d.min(), d.max());
-                let condition = (hi / lo) * (hi / lo);
-                (
-                    chol.solve(&self.root.force),
-                    !(condition.is_finite() && condition < self.condition_limit),
-                )
-            }
+        let (nominal, ill) = match cholesky_solve(&m, &self.root.force) {
+            Some((x, condition)) => (
+                x,
+                !(condition.is_finite() && condition < self.condition_limit),
+            ),
             None => (Joints::from_element(f64::NAN), true),
         };
         let (command, interventions) = safety::limit(robot.limits(), self.dt, q, qd, &nominal, ill);
@@ -123,6 +118,49 @@ impl Controller {
             clearance,
         })
     }
+}
+
+/// Solves M x = f by Cholesky, M = L Lᵀ (only M's lower triangle is read), and estimates M's
+/// condition number as (max L_ii / min L_ii)². `None` when M is not positive definite. The
+/// sizes are fixed, so the loops unroll and nothing is sliced at run time: nalgebra's general
+/// factorisation costs several times as much at 7×7.
+pub fn cholesky_solve(m: &JointMetric, f: &Joints) -> Option<(Joints, f64)> {
+    let mut l = *m;
+    for j in 0..DOF {
+        for k in 0..j {
+            let factor = l[(j, k)];
+            for i in j..DOF {
+                l[(i, j)] -= factor * l[(i, k)];
+            }
+        }
+        let d = l[(j, j)];
+        // Zero, negative or NaN: not positive definite.
+        if !(d > 0.0) {
+            return None;
+        }
+        let root = d.sqrt();
+        l[(j, j)] = root;
+        for i in j + 1..DOF {
+            l[(i, j)] /= root;
+        }
+    }
+    let mut x = *f;
+    for i in 0..DOF {
+        for k in 0..i {
+            x[i] -= l[(i, k)] * x[k];
+        }
+        x[i] /= l[(i, i)];
+    }
+    for i in (0..DOF).rev() {
+        for k in i + 1..DOF {
+            x[i] -= l[(k, i)] * x[k];
+        }
+        x[i] /= l[(i, i)];
+    }
+    let (lo, hi) = (0..DOF).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| {
+        (lo.min(l[(i, i)]), hi.max(l[(i, i)]))
+    });
+    Some((x, (hi / lo) * (hi / lo)))
 }
 
 impl Default for Controller {
