@@ -107,7 +107,7 @@ fn closest(o: &Obstacle, c: &Vector3<f64>) -> (f64, Vector3<f64>, f64, Option<Ve
                 // Nearest a face: flat; an edge: a cylinder about it; a corner: a ball. Counted
                 // in place: this runs in the control step, which allocates nothing.
                 let free = (0..3).filter(|&i| q[i] <= 0.0);
-                let (rho, axis) = match (free.clone().count(), free.last()) {
+                let (rho, axis) = match (free.clone().count(), free.max()) {
                     (2, _) => (f64::INFINITY, None),
                     (1, Some(i)) => (d.norm(), Some(pose.rotation * Vector3::ith(i, 1.0))),
                     _ => (d.norm(), None),

@@ -135,7 +135,7 @@ pub fn cholesky_solve(m: &JointMetric, f: &Joints) -> Option<(Joints, f64)> {
         }
         let d = l[(j, j)];
         // Zero, negative or NaN: not positive definite.
-        if !(d > 0.0) {
+        if d.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
         let root = d.sqrt();
