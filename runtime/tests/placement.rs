@@ -4,7 +4,10 @@
 use runtime::catalog::{Catalog, CatalogError};
 
 fn stacking_with(clearance: &str) -> Result<Catalog, CatalogError> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../sim/scenes/stacking.catalog.json");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sim/scenes/stacking.catalog.json"
+    );
     let text = std::fs::read_to_string(path).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     json["placement"]["clearance"] = serde_json::from_str(clearance).unwrap();

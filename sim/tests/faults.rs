@@ -127,7 +127,10 @@ fn seeds_keep_the_blocks_the_catalogs_clearance_apart() {
                 .name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, name)
                 .unwrap()
         };
-        let (red, yellow) = (data.xpos()[id("red_block")], data.xpos()[id("yellow_block")]);
+        let (red, yellow) = (
+            data.xpos()[id("red_block")],
+            data.xpos()[id("yellow_block")],
+        );
         let apart = (red[0] - yellow[0]).hypot(red[1] - yellow[1]);
         assert!(apart >= 0.10, "seed {seed}: blocks {apart:.3} m apart");
     }
