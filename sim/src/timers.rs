@@ -1,6 +1,6 @@
 //! MuJoCo's own profile of stepping: `mjData.timer`, which MuJoCo fills only while a time
 //! callback is installed. [`install`] installs one for the whole process (a wall clock in
-//! seconds); [`Profile::of`] reads what a `MjData` accumulated, part by part, with the
+//! seconds); [`Profile::since`] reads what a `MjData` accumulated, part by part, with the
 //! contacts and solver iterations the caller counted per step.
 
 use std::sync::OnceLock;
@@ -63,7 +63,7 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// What `data`'s timers accumulated since `before` (a [`Profile::of`] taken earlier, or
+    /// What `data`'s timers accumulated since `before` (a [`Profile::since`] taken earlier, or
     /// the default), with the caller's counts of contacts and solver iterations over `steps`
     /// steps.
     pub fn since(
