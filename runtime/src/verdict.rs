@@ -389,19 +389,27 @@ fn check(
     out
 }
 
-/// The relation's registered predicate for its sense, clause by clause, on the form's output
-/// `x`, in the units a person reads (mm, deg); `play` widens each length or angle tolerance
-/// that bounds from above.
-pub fn clauses(g: &GroundedRelation, x: &[f64], play: Play) -> Result<Vec<ClauseCheck>, String> {
+/// The form's completion predicate for the sense the relation is registered with.
+fn registered_predicate(g: &GroundedRelation) -> Option<&'static relations::PredicateSpec> {
     let sense: Sense = g.registration.sense;
-    let predicate = g
-        .registration
+    g.registration
         .form
         .info()
         .predicates
         .iter()
         .find(|p| p.sense == sense)
-        .ok_or_else(|| format!("the form has no predicate for {}", sense.name()))?;
+}
+
+/// The relation's registered predicate for its sense, clause by clause, on the form's output
+/// `x`, in the units a person reads (mm, deg); `play` widens each length or angle tolerance
+/// that bounds from above.
+pub fn clauses(g: &GroundedRelation, x: &[f64], play: Play) -> Result<Vec<ClauseCheck>, String> {
+    let predicate = registered_predicate(g).ok_or_else(|| {
+        format!(
+            "the form has no predicate for {}",
+            g.registration.sense.name()
+        )
+    })?;
     Ok(predicate
         .clauses
         .iter()
@@ -438,15 +446,7 @@ pub fn clauses(g: &GroundedRelation, x: &[f64], play: Play) -> Result<Vec<Clause
 /// estimate's uncertainty as the margin, before it calls a relation achieved. It allocates
 /// nothing; a form without a predicate for the relation's sense never holds.
 pub fn holds_with_margin(g: &GroundedRelation, x: &[f64], margin: Play) -> bool {
-    let sense: Sense = g.registration.sense;
-    let Some(predicate) = g
-        .registration
-        .form
-        .info()
-        .predicates
-        .iter()
-        .find(|p| p.sense == sense)
-    else {
+    let Some(predicate) = registered_predicate(g) else {
         return false;
     };
     x.iter().all(|v| v.is_finite())
