@@ -165,7 +165,7 @@ fn a_handle_grasp_is_held_as_it_was_made() {
     let cabinet = pose(0.38, -0.5, 0.35, UnitQuaternion::identity());
     let door = cabinet;
     let bar = Isometry3::from_parts(
-        Translation3::new(0.38 + 0.25, -0.5 + 0.09, 0.35),
+        Translation3::new(0.38 + 0.25, -0.5 + 0.12, 0.35),
         UnitQuaternion::identity(),
     );
     // The grip axis runs along the hand's x at 0.0834 along its z; put it on the bar, then

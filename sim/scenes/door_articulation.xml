@@ -1,7 +1,15 @@
 <!-- Bodies of the door scene: a cabinet whose door turns about a vertical hinge and opens
-     toward the robot; a vertical bar handle stands 9 cm off the door's front, so the 20 cm
-     wide hand, which rolls about the bar as the door turns, stays clear of the panel. The cabinet frame's
-     origin is on the hinge axis at handle height. The runner wraps them with the Panda. -->
+     toward the robot. The cabinet frame's origin is on the hinge axis at handle height. The
+     runner wraps them with the Panda.
+     The vertical bar handle stands 12 cm off the door's front. The hand rolls freely about the
+     bar and keeps roughly its own orientation while the door turns 75° under it; its collision
+     box reaches 10 cm to each side of the bar and starts 2.3 cm behind it, so with the earlier
+     9 cm standoff it touched the panel at about 66° of roll (seeds 10 and 15 stalled there, and
+     one in 60 lost its grasp to the push). From 10.2 cm it clears the panel at any roll.
+     The bar's contact uses its own friction (priority over the finger pads): torsional 0.02 m,
+     μ·a/2 for a line contact 2a = 5 cm long (the pads' height) with μ = 1.5. The pads' 0.05
+     suits the flat faces of blocks; on the bar it locked the tilt the pull gives the grip, and
+     the last millimetres of the swing crept while it drained (4 stalls in 200 seeds). -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->
@@ -17,9 +25,9 @@
   <body name="cabinet_door">
     <joint name="door_hinge" type="hinge" axis="0 0 1" range="0 1.8" damping="0.3" armature="0.01"/>
     <geom type="box" size="0.145 0.008 0.225" pos="0.145 0 -0.115" mass="0.8" rgba="0.7 0.6 0.45 1"/>
-    <geom type="box" size="0.006 0.045 0.006" pos="0.25 0.045 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="box" size="0.006 0.045 0.006" pos="0.25 0.045 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
-    <geom type="capsule" fromto="0.25 0.09 -0.066 0.25 0.09 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.05 0.001" condim="4"/>
+    <geom type="box" size="0.006 0.06 0.006" pos="0.25 0.06 0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="box" size="0.006 0.06 0.006" pos="0.25 0.06 -0.06" mass="0.02" rgba="0.3 0.3 0.3 1"/>
+    <geom type="capsule" fromto="0.25 0.12 -0.066 0.25 0.12 0.066" size="0.008" mass="0.03" rgba="0.3 0.3 0.3 1" friction="1.5 0.02 0.001" condim="4" priority="1"/>
   </body>
 </body>
 <body name="camera_target" pos="0.4 -0.3 0.25"/>
