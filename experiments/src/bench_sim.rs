@@ -46,16 +46,34 @@ pub struct SimBench {
     pub mujoco: sim::timers::Profile,
 }
 
-/// Times the stacking example (seed 0) with rendering off, once per collision geometry (the
-/// meshes only when installed); `root` is the repository.
+/// Timed runs per collision geometry; the one with the median wall time is reported.
+const TIMED_RUNS: usize = 3;
+
+/// Times the stacking example (seed 0) with rendering off, per collision geometry (the
+/// meshes only when installed); `root` is the repository. Each geometry runs once untimed
+/// first: the first run in a process pays for first-touched pages and cold caches, which
+/// made its stepping 30–65 % slower than the bare replay that followed it, against 18–20 %
+/// once warm.
 pub fn stacking(root: &std::path::Path) -> Result<Vec<SimBench>, String> {
     sim::timers::install();
     let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
-    let mut runs = vec![run(&family, Collision::Primitives)?];
+    let mut geometries = vec![Collision::Primitives];
     if sim::mjcf::collision_meshes_installed() {
-        runs.push(run(&family, Collision::Meshes)?);
+        geometries.push(Collision::Meshes);
     }
-    Ok(runs)
+    geometries
+        .into_iter()
+        .map(|collision| median_run(&family, collision))
+        .collect()
+}
+
+fn median_run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, String> {
+    run(family, collision)?;
+    let mut runs = (0..TIMED_RUNS)
+        .map(|_| run(family, collision))
+        .collect::<Result<Vec<_>, _>>()?;
+    runs.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
+    Ok(runs.swap_remove(TIMED_RUNS / 2))
 }
 
 fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, String> {
