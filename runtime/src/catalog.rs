@@ -52,6 +52,15 @@ pub struct Placement {
     pub why: String,
 }
 
+impl Placement {
+    /// The clearance in metres (0 when the catalog declares none).
+    pub fn clearance_si(&self) -> f64 {
+        self.clearance
+            .as_ref()
+            .map_or(0.0, |c| c.value * c.unit.to_si())
+    }
+}
+
 /// The play of fits by quantity: what a verification at rest allows on top of a tolerance.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Play {

@@ -17,8 +17,11 @@ fn stacking_with(clearance: &str) -> Result<Catalog, CatalogError> {
 #[test]
 fn the_clearance_is_a_length_with_its_unit() {
     let catalog = stacking_with(r#"{"value": 10, "unit": "cm"}"#).unwrap();
-    let c = catalog.placement.unwrap().clearance.unwrap();
-    assert!((c.value * c.unit.to_si() - 0.10).abs() < 1e-12);
+    let placement = catalog.placement.unwrap();
+    assert!((placement.clearance_si() - 0.10).abs() < 1e-12);
+    let mut undeclared = placement;
+    undeclared.clearance = None;
+    assert_eq!(undeclared.clearance_si(), 0.0);
 }
 
 #[test]

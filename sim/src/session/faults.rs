@@ -203,11 +203,7 @@ impl Faults {
                     let (qpos, dof) = free_joint(model, b).ok_or_else(|| {
                         error(format!("ENTITY `{entity}` has no free joint to move"))
                     })?;
-                    let clearance = catalog
-                        .placement
-                        .as_ref()
-                        .and_then(|p| p.clearance.as_ref())
-                        .map_or(0.0, |c| c.value * c.unit.to_si());
+                    let clearance = catalog.placement.as_ref().map_or(0.0, |p| p.clearance_si());
                     timed.push((
                         index,
                         Timed::Nudge {

@@ -87,10 +87,7 @@ pub(super) fn start(
     mj.set_state(&Joints::from(HOME), &Joints::zeros());
     mj.data.ctrl_mut()[actuators.gripper] = OPEN;
     mj.data.qpos_mut()[actuators.finger_qpos] = OPEN;
-    let clearance = placement
-        .clearance
-        .as_ref()
-        .map_or(0.0, |c| c.value * c.unit.to_si());
+    let clearance = placement.clearance_si();
     perturb(&mut mj, seed, placement.objects.si(), clearance)
         .map_err(|()| SimError::Crowded(catalog.scene.clone(), clearance))?;
     mj.data.forward();
