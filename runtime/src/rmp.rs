@@ -85,16 +85,6 @@ impl Default for Attractor {
 }
 
 impl Attractor {
-    /// (f, M) for the first `dim` coordinates.
-    pub fn policy(&self, dim: usize, x: &TaskVector, xd: &TaskVector) -> (TaskVector, TaskMetric) {
-        let (f, w) = self.natural(x, xd);
-        let mut metric = TaskMetric::zeros();
-        for i in 0..dim {
-            metric[(i, i)] = w;
-        }
-        (f, metric)
-    }
-
     /// (f, w): the metric is w·I on the leaf's coordinates, so its scalar is all a pullback
     /// needs. Coordinates beyond the leaf's dimension are zero in `x` and `xd`, hence in f.
     pub fn natural(&self, x: &TaskVector, xd: &TaskVector) -> (TaskVector, f64) {
