@@ -65,6 +65,14 @@ impl Controller {
         }
     }
 
+    /// A controller like [`Controller::new`] whose period is `dt` (s): a simulator's timestep.
+    pub fn with_period(dt: f64) -> Self {
+        Controller {
+            dt,
+            ..Controller::new()
+        }
+    }
+
     /// The root of the last step.
     pub fn root(&self) -> &Root {
         &self.root

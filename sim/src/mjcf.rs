@@ -393,6 +393,13 @@ fn markers() -> String {
 /// 0.3 m/s) and their contacts stiff: a soft contact hit at the undamped 1.6 m/s let a pad
 /// sink about v·τ ≈ 9 mm into what it grasped before it was pushed back out.
 ///
+/// Objects at rest sleep (MuJoCo's sleeping islands): a tree that stays below 1 mm/s is
+/// treated as static until something awake touches it, so a block waiting on the table costs
+/// no contacts. In the stacking run this took `mj_step` from 192k to 128k instructions a step
+/// (10.0 to 3.8 contacts, 2.5 to 1.0 solver iterations), with Table V at 20 seeds and the
+/// stress sweeps' results unchanged. The arm is actuated, so MuJoCo never lets it sleep. The
+/// floor is drawn only: every scene's table collides as an unbounded plane above it.
+///
 /// `look` chooses what is drawn and `collision` what the robot collides with; either asking
 /// for meshes that are not installed gets the primitives.
 pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
@@ -427,11 +434,11 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
   <compiler angle="radian"/>
   <statistic center="0.35 0 0.35" extent="0.9"/>
   {meshes}
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"><flag sleep="enable"/></option>
   <visual><global offwidth="1920" offheight="1080"/><quality shadowsize="0" offsamples="0"/></visual>
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
-    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1" contype="0" conaffinity="1"/>
+    <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1" contype="0" conaffinity="0"/>
     {}
     {extra_bodies}
     {markers}

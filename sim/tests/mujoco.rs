@@ -114,3 +114,54 @@ fn the_mesh_panda_has_the_same_dynamics_and_franka_s_masses() {
         assert!((link(n) - mass).abs() < 1e-9, "link {n}: {}", link(n));
     }
 }
+
+/// Objects at rest sleep, and wake when something lands on them: the yellow block waiting on
+/// the table is asleep (its contacts with the table skipped), the red block dropped onto it
+/// wakes it, and the pair comes to rest stacked, red one block height above yellow, with no
+/// block sunk into the other or the table. The arm is held by gravity compensation.
+#[test]
+fn resting_objects_sleep_and_wake_when_touched() {
+    let scene = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/stacking.xml"),
+    )
+    .unwrap();
+    let mut mj = MujocoPanda::from_xml(&sim::mjcf::model(
+        &scene,
+        sim::mjcf::Look::Primitives,
+        sim::mjcf::Collision::Primitives,
+    ))
+    .unwrap();
+    let (red, yellow) = (
+        mj.body_id("red_block").unwrap(),
+        mj.body_id("yellow_block").unwrap(),
+    );
+    let (red_qpos, yellow_qpos, yellow_tree) = {
+        let m = mj.data.model();
+        let qpos = |b: usize| m.jnt_qposadr()[m.body_jntadr()[b] as usize] as usize;
+        (qpos(red), qpos(yellow), m.body_treeid()[yellow] as usize)
+    };
+    let q = mj.data.qpos_mut();
+    q[red_qpos] = q[yellow_qpos];
+    q[red_qpos + 1] = q[yellow_qpos + 1];
+    q[red_qpos + 2] = 0.2;
+    mj.data.forward();
+    let arm = 9;
+    let (mut slept, mut woke) = (false, false);
+    for _ in 0..1500 {
+        let bias: Vec<f64> = mj.data.qfrc_bias()[..arm].to_vec();
+        mj.data.qfrc_applied_mut()[..arm].copy_from_slice(&bias);
+        mj.data.step();
+        let asleep = mj.data.tree_asleep()[yellow_tree] >= 0;
+        slept |= asleep;
+        woke |= slept && !asleep;
+    }
+    assert!(slept, "the yellow block never slept while it waited");
+    assert!(woke, "the red block landing did not wake the yellow block");
+    let (r, y) = (mj.data.xpos()[red], mj.data.xpos()[yellow]);
+    assert!(
+        (r[2] - y[2] - 0.05).abs() < 1e-3 && (y[2] - 0.025).abs() < 1e-3,
+        "red at {:.4} m, yellow at {:.4} m",
+        r[2],
+        y[2]
+    );
+}

@@ -120,7 +120,7 @@ impl Grounding<'_> {
         };
         let mut order = spec.relations.clone();
         order.sort_by_key(|&i| !self.typed.relations[i].holds_subject());
-        let mut controller = Controller::new();
+        let mut controller = Controller::with_period(self.mj.data.model().opt().timestep);
         let mut activation = Activation::default();
         for i in order {
             let rel = &self.typed.relations[i];

@@ -192,7 +192,8 @@ impl<'a> Session<'a> {
             (options.seed, mismatch?),
         )?;
         let estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
-        let controller = Controller::new();
+        // One control period per physics step: the period is the model's timestep.
+        let controller = Controller::with_period(mj.data.model().opt().timestep);
         let dt = controller.dt;
         let max_time = options.phase_timeout * typed.phases.len() as f64 + 1.0;
         let max_steps = (max_time / dt).ceil() as u64;
