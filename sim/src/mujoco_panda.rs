@@ -99,21 +99,34 @@ impl MujocoPanda {
     }
 
     /// τ = M(q) q̈ + c(q, q̇) − τ_passive on the arm's joints, from MuJoCo's mass matrix, bias
-    /// and passive (joint damping) forces at the last forward pass; `mass` is the caller's nv × nv buffer, so nothing allocates.
-    pub fn inverse_dynamics(&self, mass: &mut [f64], qdd: &Joints) -> Joints {
-        self.data.full_m(mass).expect("buffer sized nv × nv");
-        let nv = self.data.model().ffi().nv as usize;
+    /// and passive (joint damping) forces at the last forward pass. M is read in place from
+    /// its sparse rows (`mjData.M`, the lower triangle): the arm's 7×7 block is 28 numbers of
+    /// it, where expanding the whole nv × nv matrix cost 4.7k instructions a step.
+    pub fn inverse_dynamics(&self, qdd: &Joints) -> Joints {
+        let model = self.data.model();
+        let (rowadr, rownnz, colind) = (model.m_rowadr(), model.m_rownnz(), model.m_colind());
+        let sparse = self.data.m();
+        let mut m_qdd = Joints::zeros();
+        for (i, &row) in self.qvel.iter().enumerate() {
+            let start = rowadr[row] as usize;
+            for k in start..start + rownnz[row] as usize {
+                // An arm row's columns are its ancestors, arm joints all; a column of any
+                // other dof would multiply a q̈ of zero.
+                let column = colind[k] as usize;
+                let Some(j) = self.qvel.iter().position(|&dof| dof == column) else {
+                    continue;
+                };
+                m_qdd[i] += sparse[k] * qdd[j];
+                if j != i {
+                    m_qdd[j] += sparse[k] * qdd[i];
+                }
+            }
+        }
         let bias = self.data.qfrc_bias();
         // The joints' own damping is a force the motors must also overcome: leaving it out
         // made the hand lag a moving reference by up to 2 mm.
         let passive = self.data.qfrc_passive();
-        Joints::from_fn(|i, _| {
-            let row = self.qvel[i];
-            let m_qdd: f64 = (0..DOF)
-                .map(|j| mass[row * nv + self.qvel[j]] * qdd[j])
-                .sum();
-            m_qdd + bias[row] - passive[row]
-        })
+        Joints::from_fn(|i, _| m_qdd[i] + bias[self.qvel[i]] - passive[self.qvel[i]])
     }
 
     /// Sets the arm's joint positions and velocities and recomputes kinematics.

@@ -75,15 +75,13 @@ fn moving<'d>(dofs: &'d [SceneDof], qvel: &[f64]) -> Option<(&'d str, f64, f64)>
 pub fn settle(mj: &mut MujocoPanda, motor: &[usize], observer: &mut Observer, t: &mut f64) -> Rest {
     let model = mj.data.model();
     let dt = model.opt().timestep;
-    let nv = model.ffi().nv as usize;
     let dofs = scene_dofs(model);
     let hold = mj.q();
-    let mut mass = vec![0.0; nv * nv];
     let (start, mut still_since) = (*t, None::<f64>);
     let mut steps = 0u64;
     while *t - start < MAX_HOLD {
         let qdd = (hold - mj.q()) * KP - mj.qd() * KD;
-        let tau = mj.inverse_dynamics(&mut mass, &qdd);
+        let tau = mj.inverse_dynamics(&qdd);
         for i in 0..DOF {
             mj.data.ctrl_mut()[motor[i]] = tau[i];
         }

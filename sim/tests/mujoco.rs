@@ -88,16 +88,25 @@ fn the_mesh_panda_has_the_same_dynamics_and_franka_s_masses() {
         plain.set_state(&q, &qd);
         let (mut a, mut b) = (vec![0.0; nv * nv], vec![0.0; nv * nv]);
         let qdd = Joints::from_fn(|_, _| rng.uniform(-2.0, 2.0));
-        let (ta, tb) = (
-            seen.inverse_dynamics(&mut a, &qdd),
-            plain.inverse_dynamics(&mut b, &qdd),
-        );
+        let (ta, tb) = (seen.inverse_dynamics(&qdd), plain.inverse_dynamics(&qdd));
         assert!(
             (ta - tb).amax() < 1e-12,
             "τ differs by {:e}",
             (ta - tb).amax()
         );
+        seen.data.full_m(&mut a).unwrap();
+        plain.data.full_m(&mut b).unwrap();
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12));
+        // The sparse product against the dense matrix (the arm's dofs come first).
+        let (bias, passive) = (plain.data.qfrc_bias(), plain.data.qfrc_passive());
+        let dense = Joints::from_fn(|i, _| {
+            (0..7).map(|j| b[i * nv + j] * qdd[j]).sum::<f64>() + bias[i] - passive[i]
+        });
+        assert!(
+            (tb - dense).amax() < 1e-12,
+            "sparse τ differs from dense by {:e}",
+            (tb - dense).amax()
+        );
     }
     let model = plain.data.model();
     let link = |n: usize| {

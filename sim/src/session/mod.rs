@@ -108,8 +108,6 @@ pub struct Session<'a> {
     assumed_mass: Vec<f64>,
     interventions: Interventions,
     timing: Timing,
-    /// The caller's nv × nv buffer for the mass matrix.
-    mass: Vec<f64>,
     time: f64,
     steps: u64,
     max_steps: u64,
@@ -197,7 +195,6 @@ impl<'a> Session<'a> {
         let dt = controller.dt;
         let max_time = options.phase_timeout * typed.phases.len() as f64 + 1.0;
         let max_steps = (max_time / dt).ceil() as u64;
-        let nv = mj.data.model().ffi().nv as usize;
         let video = options.video.then_some(options.video_size);
         let mut recorder = Recorder::new(typed, &mj, (max_steps, dt), video, out)?;
         if options.probe.is_some() {
@@ -234,7 +231,6 @@ impl<'a> Session<'a> {
             assumed_mass,
             interventions: Interventions::default(),
             timing: Timing::default(),
-            mass: vec![0.0; nv * nv],
             mj,
             time: 0.0,
             steps: 0,
@@ -372,8 +368,7 @@ impl<'a> Session<'a> {
             })?;
         self.interventions.add(&step.interventions);
         self.probe(&qd);
-        let mut tau = self.mj.inverse_dynamics(&mut self.mass, &step.command)
-            + self.activation.load(&self.mj);
+        let mut tau = self.mj.inverse_dynamics(&step.command) + self.activation.load(&self.mj);
         self.interventions.torque += clamp_torque(self.mj.limits(), &mut tau);
         self.actuators.drive(&mut self.mj, &tau);
         Ok(Commanded {
