@@ -235,10 +235,12 @@ pub fn run_step(quick: bool) -> Vec<StepRow> {
     }
     let (mut robot, ctl, q, qd) = runtime::fixture::controller(2);
     let leaf = &ctl.relations[1];
+    let mut map = runtime::leaf::TaskMap::default();
     let ns = median_ns(
         || {
             robot.update(black_box(&q), black_box(&qd));
-            black_box(leaf.task_map(&robot, &qd).expect("leaf"));
+            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            black_box(&map);
         },
         batches,
         batch_ns,

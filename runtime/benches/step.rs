@@ -22,10 +22,12 @@ fn steps(c: &mut Criterion) {
     group.finish();
     let (mut robot, ctl, q, qd) = controller(2);
     let leaf = &ctl.relations[1];
+    let mut map = runtime::leaf::TaskMap::default();
     c.bench_function("leaf in q-space (line coincidence)", |b| {
         b.iter(|| {
             robot.update(black_box(&q), black_box(&qd));
-            leaf.task_map(&robot, &qd).expect("leaf")
+            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            black_box(&map);
         })
     });
 }

@@ -15,9 +15,11 @@ fn main() {
     if leaves == 0 {
         let (mut robot, ctl, q, qd) = controller(2);
         let leaf = &ctl.relations[1];
+        let mut map = runtime::leaf::TaskMap::default();
         for _ in 0..steps {
             robot.update(black_box(&q), black_box(&qd));
-            black_box(leaf.task_map(&robot, &qd).expect("leaf"));
+            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            black_box(&map);
         }
     } else {
         let (mut robot, mut ctl, q, qd) = controller(leaves);

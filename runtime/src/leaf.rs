@@ -155,9 +155,10 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
 
 /// J_q, b and ∂ₜψ of a leaf, with J_q transposed: column i is row i of J_q, so each task
 /// coordinate's row is contiguous for the pullback. Only the form's m rows are computed. Filled
-/// in place: it is over a kilobyte, and moving it through `Result`s cost more than the form.
-#[derive(Default)]
-struct TaskMap {
+/// in place ([`RelationLeaf::task_map_into`]): it is over a kilobyte, and moving it through
+/// `Result`s cost more than the form.
+#[derive(Clone, Debug, Default)]
+pub struct TaskMap {
     e: DynEvaluation,
     jt: SMatrix<f64, DOF, MAX_DIM>,
     b: TaskVector,
@@ -165,6 +166,26 @@ struct TaskMap {
 }
 
 impl TaskMap {
+    /// The form's evaluation: x, its operand Jacobians and curvature.
+    pub fn evaluation(&self) -> &DynEvaluation {
+        &self.e
+    }
+
+    /// J_qᵀ: column i is row i of J_q (columns beyond m are zero).
+    pub fn jacobian_transposed(&self) -> &SMatrix<f64, DOF, MAX_DIM> {
+        &self.jt
+    }
+
+    /// b = h + J_s Ȧ_s q̇ + J_r Ȧ_r q̇ (rows beyond m are zero).
+    pub fn bias(&self) -> &TaskVector {
+        &self.b
+    }
+
+    /// ∂ₜψ, the rate x has from operands moving on their own.
+    pub fn drift(&self) -> &TaskVector {
+        &self.drift
+    }
+
     /// ẋ = J_q q̇ + ∂ₜψ.
     fn rate(&self, qd: &Joints) -> TaskVector {
         self.jt.tr_mul(qd) + self.drift
@@ -233,6 +254,20 @@ impl RelationLeaf {
         let mut t = TaskMap::default();
         self.map(robot, qd, &mut t)?;
         Ok((t.e, t.jt.transpose(), t.b))
+    }
+
+    /// [`Self::task_map`] into the caller's `out`, which a loop reuses: nothing is moved or
+    /// allocated.
+    pub fn task_map_into(
+        &self,
+        robot: &impl Robot,
+        qd: &Joints,
+        out: &mut TaskMap,
+    ) -> Result<(), LeafError> {
+        // `map` accumulates J_qᵀ and ∂ₜψ and overwrites the rest.
+        out.jt.fill(0.0);
+        out.drift.fill(0.0);
+        self.map(robot, qd, out)
     }
 
     /// Like [`Self::task_map`], also returning ∂ₜψ, the rate x has from operands moving on

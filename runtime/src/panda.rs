@@ -160,6 +160,43 @@ impl Panda {
     }
 }
 
+/// sin and cos of a half joint angle, by their Taylor series to x²¹ and x²²: within ±2 rad
+/// (Panda's joints span ±2.9 rad, so their half angles ±1.45) the first omitted terms are
+/// below 4e-16. `f64::sin_cos` makes two library calls with a general argument reduction,
+/// about 106 instructions a joint, for an argument that never needs one. Beyond ±2 rad (a
+/// state far outside the limits) it is std's.
+fn half_angle_sin_cos(x: f64) -> (f64, f64) {
+    if x.abs() > 2.0 {
+        return x.sin_cos();
+    }
+    // (-1)^k / (2k+1)! and (-1)^k / (2k)!, highest first for Horner's rule in x².
+    const SIN: [f64; 11] = taylor::<11>(1);
+    const COS: [f64; 12] = taylor::<12>(0);
+    let y = x * x;
+    let horner = |coefficients: &[f64]| coefficients.iter().fold(0.0, |acc, &a| acc * y + a);
+    (x * horner(&SIN), horner(&COS))
+}
+
+/// The Taylor coefficients (-1)^k / (2k + first)! for k = N-1 down to 0.
+const fn taylor<const N: usize>(first: u32) -> [f64; N] {
+    let mut out = [0.0; N];
+    let mut k = 0;
+    let mut factorial = 1.0;
+    let mut n = 1;
+    while n <= first {
+        factorial *= n as f64;
+        n += 1;
+    }
+    while k < N {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        out[N - 1 - k] = sign / factorial;
+        // Advance (2k + first)! to (2k + 2 + first)!.
+        factorial *= ((2 * k as u32 + first + 1) * (2 * k as u32 + first + 2)) as f64;
+        k += 1;
+    }
+    out
+}
+
 /// r·RotZ(θ) for a rotation r about x (a DH link's RotX(α)), from sin and cos of θ/2: with
 /// r = (w, x, 0, 0) the product has four terms, where a general one has sixteen.
 fn turned(r: &UnitQuaternion<f64>, s: f64, c: f64) -> UnitQuaternion<f64> {
@@ -200,7 +237,7 @@ impl Robot for Panda {
         self.poses[0] = t;
         for i in 0..DOF {
             // Only RotZ(θ) changes; the rest of the DH transform is precomputed.
-            let (s, c) = (0.5 * q[i]).sin_cos();
+            let (s, c) = half_angle_sin_cos(0.5 * q[i]);
             let link = &self.links[i];
             t = Isometry3::from_parts(
                 (t.translation.vector + t.rotation * link.translation.vector).into(),
@@ -236,5 +273,22 @@ impl Robot for Panda {
         out.fixed_rows_mut::<3>(0).copy_from(&m.alpha);
         out.fixed_rows_mut::<3>(3).copy_from(&m.point_accel(&r));
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::half_angle_sin_cos;
+
+    #[test]
+    fn half_angle_sin_cos_agrees_with_std_within_and_beyond_the_joint_range() {
+        for i in -40_000..=40_000 {
+            let x = f64::from(i) * 1e-4;
+            let ((s, c), (s_std, c_std)) = (half_angle_sin_cos(x), x.sin_cos());
+            assert!(
+                (s - s_std).abs() < 1e-15 && (c - c_std).abs() < 1e-15,
+                "at {x}: sin {s} vs {s_std}, cos {c} vs {c_std}"
+            );
+        }
     }
 }

@@ -241,3 +241,23 @@ fn a_moving_reference_enters_the_rate_and_the_curvature() {
         );
     }
 }
+
+/// A reused buffer gives what a fresh one does: `task_map_into` leaves nothing of the last
+/// leaf's map behind, whatever its dimension.
+#[test]
+fn task_map_into_a_reused_buffer_matches_a_fresh_task_map() {
+    let mut rng = Sampler::new(21);
+    let mut robot = Panda::new();
+    let mut reused = runtime::leaf::TaskMap::default();
+    for _ in 0..5 {
+        let (q, qd) = random_state(&mut rng, &robot);
+        robot.update(&q, &qd);
+        for l in leaves(&robot) {
+            let (e, jq, b) = l.task_map(&robot, &qd).unwrap();
+            l.task_map_into(&robot, &qd, &mut reused).unwrap();
+            assert_eq!(reused.evaluation(), &e);
+            assert_eq!(reused.jacobian_transposed().transpose(), jq);
+            assert_eq!(reused.bias(), &b);
+        }
+    }
+}
