@@ -395,7 +395,7 @@ fn markers() -> String {
 ///
 /// Objects at rest sleep (MuJoCo's sleeping islands): a tree that stays below 1 mm/s is
 /// treated as static until something awake touches it, so a block waiting on the table costs
-/// no contacts. In the stacking run this took `mj_step` from 192k to 128k instructions a step
+/// no contacts. In the stacking run this took `mj_step` from 182k to 128k instructions a step
 /// (10.0 to 3.8 contacts, 2.5 to 1.0 solver iterations), with Table V at 20 seeds and the
 /// stress sweeps' results unchanged. The arm is actuated, so MuJoCo never lets it sleep. The
 /// floor is drawn only: every scene's table collides as an unbounded plane above it.
