@@ -95,7 +95,7 @@ fn pullback(c: &mut Criterion) {
 fn solve(c: &mut Criterion) {
     let (mut robot, mut ctl, q, qd) = controller(5);
     ctl.step(&mut robot, &q, &qd).expect("step");
-    let m: JointMetric = ctl.root().metric + JointMetric::identity() * ctl.regularization;
+    let m: JointMetric = ctl.root().metric() + JointMetric::identity() * ctl.regularization;
     let f = ctl.root().force;
     c.bench_function("root solve, fixed 7x7 Cholesky", |b| {
         b.iter(|| cholesky_solve(black_box(&m), black_box(&f)))

@@ -107,7 +107,7 @@ impl Controller {
             leaf.pull(&self.collision, robot, qd, &mut self.root);
             clearance = clearance.min(leaf.margin);
         }
-        let mut m = self.root.metric;
+        let mut m = *self.root.metric_lower();
         for i in 0..DOF {
             m[(i, i)] += self.regularization;
         }

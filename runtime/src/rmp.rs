@@ -15,10 +15,13 @@ pub type TaskMetric = SMatrix<f64, 6, 6>;
 pub type JointMetric = SMatrix<f64, DOF, DOF>;
 
 /// The accumulated root: M_q = Σ JᵀMJ and f_q = Σ Jᵀ(f − M b).
+///
+/// M_q is symmetric, so only its lower triangle (diagonal included) is accumulated: every
+/// pulled row costs 28 products instead of 49. [`Root::metric`] mirrors it.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Root {
-    /// M_q.
-    pub metric: JointMetric,
+    /// M_q's lower triangle; the entries above the diagonal are not kept.
+    lower: JointMetric,
     /// f_q.
     pub force: Joints,
 }
@@ -26,15 +29,39 @@ pub struct Root {
 impl Root {
     /// Clears for the next step.
     pub fn clear(&mut self) {
-        self.metric.fill(0.0);
+        self.lower.fill(0.0);
         self.force.fill(0.0);
+    }
+
+    /// M_q, whole.
+    pub fn metric(&self) -> JointMetric {
+        let mut m = self.lower;
+        m.fill_upper_triangle_with_lower_triangle();
+        m
+    }
+
+    /// M_q's lower triangle (diagonal included), which is all a Cholesky factorisation reads;
+    /// above the diagonal it holds zeros.
+    pub fn metric_lower(&self) -> &JointMetric {
+        &self.lower
+    }
+
+    /// Adds `w` to M_q's diagonal entry `i` and `g` to f_q's: a joint-space leaf.
+    pub fn add_joint(&mut self, i: usize, w: f64, g: f64) {
+        self.lower[(i, i)] += w;
+        self.force[i] += g;
     }
 
     /// Pulls one task coordinate with a diagonal metric back: its row of J_q (as a column
     /// `j`), weight `w` and `g` = f − w·b. Rows of a diagonal metric are independent, so a
     /// leaf's JᵀMJ is a sum of these rank-one terms and needs no m×m product.
     pub fn add_row(&mut self, j: &Joints, w: f64, g: f64) {
-        self.metric.ger(w, j, j, 1.0);
+        for c in 0..DOF {
+            let wj = w * j[c];
+            for r in c..DOF {
+                self.lower[(r, c)] += wj * j[r];
+            }
+        }
         self.force.axpy(g, j, 1.0);
     }
 
@@ -47,7 +74,7 @@ impl Root {
         m: &TaskMetric,
     ) {
         let mj = m * j;
-        self.metric += j.transpose() * mj;
+        self.lower += (j.transpose() * mj).lower_triangle();
         self.force += j.transpose() * (f - m * b);
     }
 }
@@ -218,16 +245,60 @@ impl RobotLeaves {
             } else {
                 (0.0, 0.0)
             };
-            root.metric[(i, i)] += w_lo + w_hi + w_damp + w_cap;
-            root.force[i] += f_lo - f_hi + f_damp + f_cap;
+            root.add_joint(
+                i,
+                w_lo + w_hi + w_damp + w_cap,
+                f_lo - f_hi + f_damp + f_cap,
+            );
         }
         if let Some(target) = &self.posture {
             let d = 2.0 * self.posture_gain.sqrt();
             for i in 0..DOF {
-                root.metric[(i, i)] += self.posture_weight;
-                root.force[i] +=
-                    self.posture_weight * (-self.posture_gain * (q[i] - target[i]) - d * qd[i]);
+                let w = self.posture_weight;
+                root.add_joint(
+                    i,
+                    w,
+                    w * (-self.posture_gain * (q[i] - target[i]) - d * qd[i]),
+                );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{JointMetric, Root, TaskMetric, TaskVector};
+    use crate::robot::{DOF, Joints};
+    use nalgebra::SMatrix;
+
+    /// Rows accumulated in the lower triangle, a diagonal added and a full task-space pullback
+    /// give the M_q and f_q of the dense sums.
+    #[test]
+    fn the_lower_triangle_root_equals_the_dense_sums() {
+        let row = |k: usize| Joints::from_fn(|i, _| ((i * 7 + k * 3) % 11) as f64 * 0.1 - 0.4);
+        let (mut root, mut dense, mut force) =
+            (Root::default(), JointMetric::zeros(), Joints::zeros());
+        for k in 0..4 {
+            let (j, w, g) = (row(k), 0.5 + k as f64, 0.3 - k as f64);
+            root.add_row(&j, w, g);
+            dense += j * j.transpose() * w;
+            force += j * g;
+        }
+        root.add_joint(2, 1.5, -0.25);
+        dense[(2, 2)] += 1.5;
+        force[2] -= 0.25;
+        let j = SMatrix::<f64, 6, DOF>::from_fn(|r, c| ((r * 5 + c * 2) % 7) as f64 * 0.2 - 0.5);
+        let m = TaskMetric::from_diagonal(&TaskVector::from_fn(|i, _| 1.0 + i as f64));
+        let (b, f) = (TaskVector::repeat(0.1), TaskVector::repeat(-0.2));
+        root.pull(&j, &b, &f, &m);
+        dense += j.transpose() * m * j;
+        force += j.transpose() * (f - m * b);
+        assert!((root.metric() - dense).amax() < 1e-12);
+        assert!((root.force - force).amax() < 1e-12);
+        assert_eq!(
+            root.metric_lower().upper_triangle()
+                - JointMetric::from_diagonal(&root.metric().diagonal()),
+            JointMetric::zeros()
+        );
     }
 }

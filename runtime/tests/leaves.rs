@@ -110,9 +110,9 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
                 for t in twists {
                     let u = &pinv * DMatrix::from_column_slice(6, 1, &t);
                     let u = Joints::from_column_slice(u.as_slice());
-                    let weight = (u.transpose() * root.metric * u)[0];
+                    let weight = (u.transpose() * root.metric() * u)[0];
                     assert!(
-                        weight.abs() < 1e-9 * (1.0 + root.metric.norm()),
+                        weight.abs() < 1e-9 * (1.0 + root.metric().norm()),
                         "{}: {} carries weight {weight:e}",
                         info.name,
                         g.text

@@ -87,7 +87,7 @@ fn run(lock: bool, trace: Option<&mut Trace>) -> (f64, f64) {
             if a.norm() > 1e-6 && b.norm() > 1e-6 {
                 worst_cos = worst_cos.min(a.dot(&b) / (a.norm() * b.norm()));
             }
-            let mut m = root.metric;
+            let mut m = root.metric();
             for i in 0..7 {
                 m[(i, i)] += c.regularization;
             }
