@@ -87,9 +87,10 @@ fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, 
             .map_err(|e| e.to_string())
     };
     let mut run = session()?;
-    let nu = run.data().model().ffi().nu as usize;
+    let model = run.data().model();
+    let (nu, dt) = (model.ffi().nu as usize, model.opt().timestep);
     // Reserved for the longest run the options allow, so recording costs no allocation.
-    let most = ((options.phase_timeout * run.phase_count() as f64 + 1.0) * 1e3) as usize;
+    let most = ((options.phase_timeout * run.phase_count() as f64 + 1.0) / dt).ceil() as usize;
     let mut commands: Vec<f64> = Vec::with_capacity(most * nu);
     let started = std::time::Instant::now();
     loop {

@@ -161,8 +161,8 @@ impl Panda {
 }
 
 /// sin and cos of a half joint angle, by their Taylor series to x²¹ and x²²: within ±2 rad
-/// (Panda's joints span ±2.9 rad, so their half angles ±1.45) the first omitted terms are
-/// below 4e-16. `f64::sin_cos` makes two library calls with a general argument reduction,
+/// (Panda's joints span −3.07 to 3.75 rad, so their half angles lie within ±1.88) the first
+/// omitted terms are below 4e-16. `f64::sin_cos` makes two library calls with a general argument reduction,
 /// about 106 instructions a joint, for an argument that never needs one. Beyond ±2 rad (a
 /// state far outside the limits) it is std's.
 fn half_angle_sin_cos(x: f64) -> (f64, f64) {
