@@ -239,7 +239,7 @@ pub fn run_step(quick: bool) -> Vec<StepRow> {
     let ns = median_ns(
         || {
             robot.update(black_box(&q), black_box(&qd));
-            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            leaf.task_map_into(&robot, &mut map).expect("leaf");
             black_box(&map);
         },
         batches,

@@ -37,7 +37,7 @@ fn forms(c: &mut Criterion) {
     let pose = robot.pose(Panda::HAND);
     let (vs, vr) = (Twist::from_element(0.1), Twist::zeros());
     for leaf in &ctl.relations {
-        let g = &leaf.grounded;
+        let g = leaf.grounded();
         let s = g.subject.local.transformed(&pose);
         let r = g.reference.local.clone();
         let form = g.registration.form;

@@ -26,7 +26,7 @@ fn steps(c: &mut Criterion) {
     c.bench_function("leaf in q-space (line coincidence)", |b| {
         b.iter(|| {
             robot.update(black_box(&q), black_box(&qd));
-            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            leaf.task_map_into(&robot, &mut map).expect("leaf");
             black_box(&map);
         })
     });

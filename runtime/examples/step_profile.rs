@@ -18,7 +18,7 @@ fn main() {
         let mut map = runtime::leaf::TaskMap::default();
         for _ in 0..steps {
             robot.update(black_box(&q), black_box(&qd));
-            leaf.task_map_into(&robot, &qd, &mut map).expect("leaf");
+            leaf.task_map_into(&robot, &mut map).expect("leaf");
             black_box(&map);
         }
     } else {

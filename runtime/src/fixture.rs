@@ -97,7 +97,7 @@ pub fn hand_leaf(i: usize, robot: &Panda) -> RelationLeaf {
             AnyPrimitive::Plane(Plane::new(Vector3::new(0.4, 0.1, o), Vector3::z()).expect("unit")),
         ),
     };
-    let mut leaf = leaf_on_hand(
+    leaf_on_hand(
         t,
         mode,
         subject,
@@ -105,9 +105,8 @@ pub fn hand_leaf(i: usize, robot: &Panda) -> RelationLeaf {
         Some("table"),
         Sign::Plus,
         robot,
-    );
-    leaf.grounded.id = format!("leaf{i}");
-    leaf
+    )
+    .renamed(format!("leaf{i}"))
 }
 
 /// A controller with `leaves` relation leaves, joint limits, damping, posture and 20 collision

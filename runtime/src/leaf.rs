@@ -4,14 +4,16 @@
 //! Jacobian of the body carrying each primitive at that primitive's anchor and V = A q̇.
 //! Primitives not carried by the robot have A = 0.
 
-use nalgebra::{Isometry3, SMatrix};
+use std::borrow::Cow;
+
+use nalgebra::{Isometry3, SMatrix, Vector3};
 use relations::Sense;
 use relations::dynamic::{DynEvaluation, MAX_DIM};
 use relations::primitive::AnyPrimitive;
 
 use crate::ground::{Carried, GroundedRelation};
 use crate::rmp::{Attractor, Barrier, Root, TaskVector};
-use crate::robot::{BodyId, DOF, Joints, Robot, Spatial, TwistJacobian};
+use crate::robot::{BodyId, DOF, Joints, Robot, Spatial};
 
 /// What carries an operand at run time.
 #[derive(Clone, Debug, PartialEq)]
@@ -66,10 +68,14 @@ pub enum LeafError {
 /// A relation RMP leaf.
 #[derive(Clone, Debug)]
 pub struct RelationLeaf {
-    /// The grounded relation.
-    pub grounded: GroundedRelation,
+    /// Read through [`Self::grounded`]: the operands' world primitives below are derived from
+    /// it once, so it does not change after construction.
+    grounded: GroundedRelation,
     subject: Carrier,
     reference: Carrier,
+    /// The subject's and the reference's world primitive while carried by a static body:
+    /// transformed once here, not every step.
+    fixed: [Option<AnyPrimitive>; 2],
     /// Its policy.
     pub policy: Policy,
     /// What it did at the last step.
@@ -93,32 +99,47 @@ fn carrier(
     }
 }
 
-struct Operand {
-    world: AnyPrimitive,
-    /// A, for operands the robot moves (`None`: A = 0, and every product with it is skipped).
-    a: Option<TwistJacobian>,
+struct Operand<'a> {
+    /// Borrowed where a static body carries it: copying a primitive cost as much as
+    /// transforming it.
+    world: Cow<'a, AnyPrimitive>,
+    /// The robot body carrying it and its anchor, for operands the robot moves (`None`: A = 0,
+    /// and every product with it is skipped).
+    carried: Option<(BodyId, Vector3<f64>)>,
+    /// V: A q̇ for operands the robot moves, else their own twist.
+    twist: Spatial,
     bias: Spatial,
-    /// Its own twist at the anchor, for bodies moving on their own.
-    drift: Spatial,
 }
 
-impl Operand {
-    /// V = A q̇ + its own twist (one of the two is zero).
-    fn twist(&self, qd: &Joints) -> Spatial {
-        match &self.a {
-            Some(a) => a * qd,
-            None => self.drift,
-        }
+impl Operand<'_> {
+    /// Whether x depends on this operand's motion at all.
+    fn moves(&self) -> bool {
+        self.carried.is_some() || self.twist != Spatial::zeros()
     }
 }
 
-fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Operand {
+/// The world primitive of an operand a static body carries (`None` for any other carrier).
+fn fixed_world(local: &AnyPrimitive, carrier: &Carrier) -> Option<AnyPrimitive> {
+    match carrier {
+        Carrier::Static(pose) => Some(local.transformed(pose)),
+        Carrier::Robot(_) | Carrier::Moving(..) => None,
+    }
+}
+
+/// An operand at the robot's current state; `fixed` is its world primitive if a static body
+/// carries it.
+fn operand<'a>(
+    local: &AnyPrimitive,
+    carrier: &Carrier,
+    fixed: Option<&'a AnyPrimitive>,
+    robot: &impl Robot,
+) -> Operand<'a> {
     match carrier {
         Carrier::Static(pose) => Operand {
-            world: local.transformed(pose),
-            a: None,
+            world: fixed.map_or_else(|| Cow::Owned(local.transformed(pose)), Cow::Borrowed),
+            carried: None,
+            twist: Spatial::zeros(),
             bias: Spatial::zeros(),
-            drift: Spatial::zeros(),
         },
         Carrier::Moving(pose, twist) => {
             let world = local.transformed(pose);
@@ -133,10 +154,10 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
             bias.fixed_rows_mut::<3>(3)
                 .copy_from(&w.cross(&w.cross(&(anchor - pose.translation.vector))));
             Operand {
-                world,
-                a: None,
+                world: Cow::Owned(world),
+                carried: None,
+                twist: drift,
                 bias,
-                drift,
             }
         }
         Carrier::Robot(body) => {
@@ -144,10 +165,10 @@ fn operand(local: &AnyPrimitive, carrier: &Carrier, robot: &impl Robot) -> Opera
             let world = local.transformed(&pose);
             let anchor = world.anchor().unwrap_or(pose.translation.vector);
             Operand {
-                a: Some(robot.jacobian(*body, &anchor)),
+                carried: Some((*body, anchor)),
+                twist: robot.twist(*body, &anchor),
                 bias: robot.bias(*body, &anchor),
-                world,
-                drift: Spatial::zeros(),
+                world: Cow::Owned(world),
             }
         }
     }
@@ -221,23 +242,72 @@ impl RelationLeaf {
             Sense::Equality => Policy::Attractor(Attractor::default()),
             Sense::Inequality => Policy::Barrier(Barrier::default()),
         };
+        let fixed = [
+            fixed_world(&grounded.subject.local, &subject),
+            fixed_world(&grounded.reference.local, &reference),
+        ];
         Ok(RelationLeaf {
             grounded,
             subject,
             reference,
+            fixed,
             policy,
             state: LeafState::default(),
         })
     }
 
+    /// The grounded relation it pulls back.
+    pub fn grounded(&self) -> &GroundedRelation {
+        &self.grounded
+    }
+
+    /// The same leaf under another relation id (in diagnostics and traces).
+    pub fn renamed(mut self, id: impl Into<String>) -> Self {
+        self.grounded.id = id.into();
+        self
+    }
+
+    /// The subject and reference operands at the robot's current state.
+    fn operands(&self, robot: &impl Robot) -> (Operand<'_>, Operand<'_>) {
+        let g = &self.grounded;
+        (
+            operand(
+                &g.subject.local,
+                &self.subject,
+                self.fixed[0].as_ref(),
+                robot,
+            ),
+            operand(
+                &g.reference.local,
+                &self.reference,
+                self.fixed[1].as_ref(),
+                robot,
+            ),
+        )
+    }
+
     /// The reference primitive in the world at the robot's current state.
     pub fn reference_world(&self, robot: &impl Robot) -> AnyPrimitive {
-        operand(&self.grounded.reference.local, &self.reference, robot).world
+        self.operands(robot).1.world.into_owned()
+    }
+
+    /// Replaces an operand's primitive in its carrier's frame (`subject` or not): a held
+    /// object's feature, re-expressed in the hand each step.
+    pub fn set_local(&mut self, subject: bool, local: AnyPrimitive) {
+        let (carried, carrier) = if subject {
+            (&mut self.grounded.subject, &self.subject)
+        } else {
+            (&mut self.grounded.reference, &self.reference)
+        };
+        self.fixed[usize::from(!subject)] = fixed_world(&local, carrier);
+        carried.local = local;
     }
 
     /// Updates the pose and twist of an operand that moves on its own (`subject` or not).
     pub fn set_moving(&mut self, subject: bool, pose: Isometry3<f64>, twist: Spatial) {
         let c = Carrier::Moving(pose, twist);
+        let k = usize::from(!subject);
+        self.fixed[k] = None;
         if subject {
             self.subject = c;
         } else {
@@ -245,29 +315,24 @@ impl RelationLeaf {
         }
     }
 
-    /// x, J_q (rows beyond m zero), b and the form's evaluation for the robot's current state.
+    /// x, J_q (rows beyond m zero), b and the form's evaluation for the robot's current state
+    /// (its pose and the joint rates of its last `update`).
     pub fn task_map(
         &self,
         robot: &impl Robot,
-        qd: &Joints,
     ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector), LeafError> {
         let mut t = TaskMap::default();
-        self.map(robot, qd, &mut t)?;
+        self.map(robot, &mut t)?;
         Ok((t.e, t.jt.transpose(), t.b))
     }
 
     /// [`Self::task_map`] into the caller's `out`, which a loop reuses: nothing is moved or
     /// allocated.
-    pub fn task_map_into(
-        &self,
-        robot: &impl Robot,
-        qd: &Joints,
-        out: &mut TaskMap,
-    ) -> Result<(), LeafError> {
+    pub fn task_map_into(&self, robot: &impl Robot, out: &mut TaskMap) -> Result<(), LeafError> {
         // `map` accumulates J_qᵀ and ∂ₜψ and overwrites the rest.
         out.jt.fill(0.0);
         out.drift.fill(0.0);
-        self.map(robot, qd, out)
+        self.map(robot, out)
     }
 
     /// Like [`Self::task_map`], also returning ∂ₜψ, the rate x has from operands moving on
@@ -275,42 +340,38 @@ impl RelationLeaf {
     pub fn task_map_with_drift(
         &self,
         robot: &impl Robot,
-        qd: &Joints,
     ) -> Result<(DynEvaluation, SMatrix<f64, 6, DOF>, TaskVector, TaskVector), LeafError> {
         let mut t = TaskMap::default();
-        self.map(robot, qd, &mut t)?;
+        self.map(robot, &mut t)?;
         Ok((t.e, t.jt.transpose(), t.b, t.drift))
     }
 
     /// Fills `t` (from its default) for the robot's current state.
-    fn map(&self, robot: &impl Robot, qd: &Joints, t: &mut TaskMap) -> Result<(), LeafError> {
+    fn map(&self, robot: &impl Robot, t: &mut TaskMap) -> Result<(), LeafError> {
         let g = &self.grounded;
-        let s = operand(&g.subject.local, &self.subject, robot);
-        let r = operand(&g.reference.local, &self.reference, robot);
+        let (s, r) = self.operands(robot);
         g.registration
             .form
             .evaluate_into(
-                &s.world,
-                &r.world,
-                g.branch,
-                &g.params,
-                &s.twist(qd),
-                &r.twist(qd),
-                &mut t.e,
+                &s.world, &r.world, g.branch, &g.params, &s.twist, &r.twist, &mut t.e,
             )
             .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
         let e = &t.e;
         t.b = TaskVector::from(e.curvature);
         for (op, rows) in [(&s, &e.jac_subject), (&r, &e.jac_reference)] {
             // Operands that do not move contribute nothing; skip their products.
-            if op.a.is_none() && op.drift == Spatial::zeros() {
+            if !op.moves() {
                 continue;
             }
             for (i, row) in rows.iter().enumerate().take(e.dim) {
                 let row = Spatial::from(*row);
-                match &op.a {
-                    Some(a) => t.jt.column_mut(i).axpy(1.0, &a.tr_mul(&row), 1.0),
-                    None => t.drift[i] += row.dot(&op.drift),
+                match &op.carried {
+                    Some((body, anchor)) => {
+                        let pulled = robot.jacobian_transpose_mul(*body, anchor, &row);
+                        let mut column = t.jt.column_mut(i);
+                        column += pulled;
+                    }
+                    None => t.drift[i] += row.dot(&op.twist),
                 }
                 t.b[i] += row.dot(&op.bias);
             }
@@ -320,7 +381,7 @@ impl RelationLeaf {
 
     /// Fills `t` (from its default) with the leaf's policy at the robot's current state.
     fn terms(&self, robot: &impl Robot, qd: &Joints, t: &mut Terms) -> Result<(), LeafError> {
-        self.map(robot, qd, &mut t.map)?;
+        self.map(robot, &mut t.map)?;
         let m = t.map.e.dim;
         let x = TaskVector::from(t.map.e.value);
         let xd = t.map.rate(qd);

@@ -55,7 +55,7 @@ impl CoordinateLock {
         which: LockCoordinate,
         phase: &[RelationLeaf],
     ) -> Option<CoordinateLock> {
-        let g = &leaf.grounded;
+        let g = leaf.grounded();
         let body = robot.body(g.subject.body.as_deref()?)?;
         let pose = robot.pose(body);
         let world = g.subject.local.transformed(&pose);
@@ -64,7 +64,7 @@ impl CoordinateLock {
             LockCoordinate::Vertical => Vector3::z(),
             LockCoordinate::PathTangent => phase.iter().find_map(|l| {
                 let progresses = l
-                    .grounded
+                    .grounded()
                     .registration
                     .form
                     .info()

@@ -64,16 +64,23 @@ pub struct Panda {
     /// Joint axes z_i (world) and origins o_i of joints 1..7 (index 0..6).
     axes: [Vector3<f64>; DOF],
     origins: [Vector3<f64>; DOF],
+    /// The joint axes' Plücker coordinates, by component: z_x, z_y, z_z and the moment
+    /// m = o × z, each over the seven joints. A task row (w_ω, w_v) on a point p's twist pulls
+    /// back to joint i as z_i·(w_ω + p × w_v) + m_i·w_v, so a leaf's J_q rows need no 6×7
+    /// Jacobian, and stored this way the seven joints are one vectorised sum of six terms.
+    plucker: [[f64; DOF]; 6],
     /// Per body, at the last update: angular velocity ω, and the velocity-product parts of
     /// the angular and origin accelerations (α = J̇_ω q̇, a = J̇_v(o) q̇). Every point's Ȧq̇
     /// follows from them in O(1), so leaves and spheres on a body share one pass.
     motion: [BodyMotion; 9],
 }
 
-/// A body's rates from one forward pass: ω, J̇_ω q̇ and J̇_v q̇ at its origin.
+/// A body's rates from one forward pass: ω, the velocity of its origin, J̇_ω q̇ and J̇_v q̇
+/// at its origin.
 #[derive(Clone, Copy, Debug, Default)]
 struct BodyMotion {
     omega: Vector3<f64>,
+    velocity: Vector3<f64>,
     alpha: Vector3<f64>,
     accel: Vector3<f64>,
 }
@@ -82,11 +89,19 @@ impl BodyMotion {
     /// The rates of a body rigidly attached to this one whose origin sits `r` from ours; the
     /// joint between them (axis `z` through the new origin, rate `qd`) adds its own turn.
     fn child(&self, r: &Vector3<f64>, z: &Vector3<f64>, qd: f64) -> BodyMotion {
+        // ω×r serves both the new origin's velocity and its centripetal term ω×(ω×r).
+        let swept = self.omega.cross(r);
         BodyMotion {
             omega: self.omega + z * qd,
+            velocity: self.velocity + swept,
             alpha: self.alpha + self.omega.cross(z) * qd,
-            accel: self.point_accel(r),
+            accel: self.accel + self.alpha.cross(r) + self.omega.cross(&swept),
         }
+    }
+
+    /// The velocity of the body-fixed point `r` from the origin: v + ω×r.
+    fn point_velocity(&self, r: &Vector3<f64>) -> Vector3<f64> {
+        self.velocity + self.omega.cross(r)
     }
 
     /// Ȧq̇ (linear part) of the body-fixed point `r` from the origin: a + α×r + ω×(ω×r).
@@ -118,6 +133,7 @@ impl Panda {
             poses: [Isometry3::identity(); 9],
             axes: [Vector3::z(); DOF],
             origins: [Vector3::zeros(); DOF],
+            plucker: [[0.0; DOF]; 6],
             motion: [BodyMotion::default(); 9],
         };
         p.update(&Joints::from(HOME), &Joints::zeros());
@@ -149,6 +165,7 @@ impl Panda {
         }
         let r = self.poses[8].translation.vector - self.poses[7].translation.vector;
         self.motion[8] = BodyMotion {
+            velocity: self.motion[7].point_velocity(&r),
             accel: self.motion[7].point_accel(&r),
             ..self.motion[7]
         };
@@ -160,21 +177,34 @@ impl Panda {
     }
 }
 
-/// sin and cos of a half joint angle, by their Taylor series to x²¹ and x²²: within ±2 rad
-/// (Panda's joints span −3.07 to 3.75 rad, so their half angles lie within ±1.88) the first
-/// omitted terms are below 4e-16. `f64::sin_cos` makes two library calls with a general argument reduction,
-/// about 106 instructions a joint, for an argument that never needs one. Beyond ±2 rad (a
-/// state far outside the limits) it is std's.
-fn half_angle_sin_cos(x: f64) -> (f64, f64) {
-    if x.abs() > 2.0 {
-        return x.sin_cos();
+/// sin and cos of the seven half joint angles, by their Taylor series to x²¹ and x²²: within
+/// ±2 rad (Panda's joints span −3.07 to 3.75 rad, so their half angles lie within ±1.88) the
+/// first omitted terms are below 4e-16. `f64::sin_cos` makes two library calls with a general
+/// argument reduction, about 106 instructions a joint, for an argument that never needs one;
+/// and the seven polynomials are independent lanes, so they evaluate as packed vectors. A
+/// state with any half angle beyond ±2 rad (far outside the limits) takes std's for all.
+fn half_angle_sin_cos(x: &[f64; DOF]) -> ([f64; DOF], [f64; DOF]) {
+    if x.iter().any(|v| v.abs() > 2.0) {
+        return (x.map(f64::sin), x.map(f64::cos));
     }
     // (-1)^k / (2k+1)! and (-1)^k / (2k)!, highest first for Horner's rule in x².
     const SIN: [f64; 11] = taylor::<11>(1);
     const COS: [f64; 12] = taylor::<12>(0);
-    let y = x * x;
-    let horner = |coefficients: &[f64]| coefficients.iter().fold(0.0, |acc, &a| acc * y + a);
-    (x * horner(&SIN), horner(&COS))
+    let y = x.map(|v| v * v);
+    let horner = |coefficients: &[f64]| {
+        let mut acc = [0.0; DOF];
+        for a in coefficients {
+            for (acc, y) in acc.iter_mut().zip(&y) {
+                *acc = *acc * y + a;
+            }
+        }
+        acc
+    };
+    let (mut sin, cos) = (horner(&SIN), horner(&COS));
+    for (s, x) in sin.iter_mut().zip(x) {
+        *s *= x;
+    }
+    (sin, cos)
 }
 
 /// The Taylor coefficients (-1)^k / (2k + first)! for k = N-1 down to 0.
@@ -235,17 +265,21 @@ impl Robot for Panda {
     fn update(&mut self, q: &Joints, qd: &Joints) {
         let mut t = Isometry3::identity();
         self.poses[0] = t;
+        let (sin, cos) = half_angle_sin_cos(&std::array::from_fn(|i| 0.5 * q[i]));
         for i in 0..DOF {
             // Only RotZ(θ) changes; the rest of the DH transform is precomputed.
-            let (s, c) = half_angle_sin_cos(0.5 * q[i]);
             let link = &self.links[i];
             t = Isometry3::from_parts(
                 (t.translation.vector + t.rotation * link.translation.vector).into(),
-                t.rotation * turned(&link.rotation, s, c),
+                t.rotation * turned(&link.rotation, sin[i], cos[i]),
             );
             self.poses[i + 1] = t;
             self.axes[i] = z_axis(&t.rotation);
             self.origins[i] = t.translation.vector;
+            let moment = self.origins[i].cross(&self.axes[i]);
+            for (k, c) in self.axes[i].iter().chain(moment.iter()).enumerate() {
+                self.plucker[k][i] = *c;
+            }
         }
         self.poses[8] = t * self.hand;
         self.update_motion(qd);
@@ -266,6 +300,27 @@ impl Robot for Panda {
         j
     }
 
+    fn jacobian_transpose_mul(&self, body: BodyId, point: &Vector3<f64>, row: &Spatial) -> Joints {
+        let (w_omega, w_v) = (row.fixed_rows::<3>(0), row.fixed_rows::<3>(3));
+        let u = w_omega + point.cross(&w_v);
+        let weights = [u.x, u.y, u.z, w_v.x, w_v.y, w_v.z];
+        let mut out = [0.0; DOF];
+        for (component, w) in self.plucker.iter().zip(weights) {
+            for (o, c) in out.iter_mut().zip(component) {
+                *o += c * w;
+            }
+        }
+        // Joints beyond the body's do not move it.
+        out[Self::last_joint(body)..].fill(0.0);
+        Joints::from(out)
+    }
+
+    fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
+        let m = &self.motion[body.0];
+        let v = m.point_velocity(&(point - self.poses[body.0].translation.vector));
+        Spatial::new(m.omega.x, m.omega.y, m.omega.z, v.x, v.y, v.z)
+    }
+
     fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
         let m = &self.motion[body.0];
         let r = point - self.poses[body.0].translation.vector;
@@ -284,7 +339,9 @@ mod tests {
     fn half_angle_sin_cos_agrees_with_std_within_and_beyond_the_joint_range() {
         for i in -40_000..=40_000 {
             let x = f64::from(i) * 1e-4;
-            let ((s, c), (s_std, c_std)) = (half_angle_sin_cos(x), x.sin_cos());
+            // Each lane on its own: the third lane pushes the set beyond ±2 rad at |x| > 2.
+            let (sin, cos) = half_angle_sin_cos(&[0.1, -1.5, x, 1.8, 0.0, -0.3, 1.0]);
+            let ((s, c), (s_std, c_std)) = ((sin[2], cos[2]), x.sin_cos());
             assert!(
                 (s - s_std).abs() < 1e-15 && (c - c_std).abs() < 1e-15,
                 "at {x}: sin {s} vs {s_std}, cos {c} vs {c_std}"

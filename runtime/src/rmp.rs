@@ -29,8 +29,9 @@ pub struct Root {
 impl Root {
     /// Clears for the next step.
     pub fn clear(&mut self) {
-        self.lower.fill(0.0);
-        self.force.fill(0.0);
+        // Whole-value stores: `fill` went through nalgebra's element iterators, ~1.2k
+        // instructions for 56 zeros.
+        *self = Root::default();
     }
 
     /// M_q, whole.

@@ -44,6 +44,15 @@ pub trait Robot {
     fn pose(&self, body: BodyId) -> Isometry3<f64>;
     /// Twist Jacobian of `body` at the world point `point` (rows ω, then v of the body point).
     fn jacobian(&self, body: BodyId, point: &Vector3<f64>) -> TwistJacobian;
-    /// Ȧq̇ for `body` at the body-fixed point currently at `point`.
+    /// Aᵀ·`row` for the twist Jacobian A of `body` at `point`: the joint-space row that a task
+    /// row on that point's twist pulls back to. A robot that knows its joint axes can do this
+    /// without forming A.
+    fn jacobian_transpose_mul(&self, body: BodyId, point: &Vector3<f64>, row: &Spatial) -> Joints {
+        self.jacobian(body, point).tr_mul(row)
+    }
+    /// The twist A q̇ of `body` at `point`, at the joint rates of the last `update`.
+    fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial;
+    /// Ȧq̇ for `body` at the body-fixed point currently at `point`, at the joint rates of
+    /// the last `update`.
     fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial;
 }

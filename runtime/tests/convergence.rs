@@ -128,7 +128,7 @@ fn reach_then_align_while_keeping_the_point() {
         let step = controller.step(&mut robot, &q, &qd).unwrap();
         let mut status = [RelationStatus::default(); 2];
         for leaf in &controller.relations {
-            let which = if leaf.grounded.id == "reach" { 0 } else { 1 };
+            let which = if leaf.grounded().id == "reach" { 0 } else { 1 };
             status[which] = RelationStatus {
                 complete: leaf.state.complete,
                 uncertain: false,

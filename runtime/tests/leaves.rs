@@ -91,10 +91,10 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
         for mut l in leaves(&robot) {
             let mut root = Root::default();
             l.pull(&robot, &qd, &mut root).unwrap();
-            let info = l.grounded.registration.form.info();
+            let info = l.grounded().registration.form.info();
             let pose = robot.pose(Panda::HAND);
-            let s = l.grounded.subject.local.transformed(&pose);
-            let r = l.grounded.reference.local.clone();
+            let s = l.grounded().subject.local.transformed(&pose);
+            let r = l.grounded().reference.local.clone();
             let anchor = s.anchor().unwrap();
             // Joint motions that move the subject along a preserved freedom: A_s u = v.
             let a = DMatrix::from_fn(6, DOF, |i, k| robot.jacobian(Panda::HAND, &anchor)[(i, k)]);
@@ -131,13 +131,13 @@ fn joint_space_jacobian_and_bias_match_finite_differences() {
     for _ in 0..10 {
         let (q, qd) = random_state(&mut rng, &robot);
         for l in leaves(&robot) {
-            let name = l.grounded.registration.form.info().name;
+            let name = l.grounded().registration.form.info().name;
             robot.update(&q, &qd);
-            let (e, jq, b) = l.task_map(&robot, &qd).unwrap();
+            let (e, jq, b) = l.task_map(&robot).unwrap();
             let m = e.dim;
             let x_at = |robot: &mut Panda, q: &Joints| {
                 robot.update(q, &qd);
-                l.task_map(robot, &qd).unwrap().0.value
+                l.task_map(robot).unwrap().0.value
             };
             for k in 0..DOF {
                 let mut dq = Joints::zeros();
@@ -154,7 +154,7 @@ fn joint_space_jacobian_and_bias_match_finite_differences() {
             }
             let rate = |robot: &mut Panda, t: f64| {
                 robot.update(&(q + qd * t), &qd);
-                let (_, j, _) = l.task_map(robot, &qd).unwrap();
+                let (_, j, _) = l.task_map(robot).unwrap();
                 j * qd
             };
             let fd = (rate(&mut robot, h) - rate(&mut robot, -h)) / (2.0 * h);
@@ -179,7 +179,7 @@ fn stacked_leaves_keep_their_rank_in_joint_space() {
     let rank = |rows: &[usize]| {
         let mut stacked = Vec::new();
         for &i in rows {
-            let (e, jq, _) = all[i].task_map(&robot, &qd).unwrap();
+            let (e, jq, _) = all[i].task_map(&robot).unwrap();
             for r in 0..e.dim {
                 stacked.push(jq.row(r).clone_owned());
             }
@@ -220,7 +220,7 @@ fn a_moving_reference_enters_the_rate_and_the_curvature() {
     let state = |l: &mut RelationLeaf, robot: &mut Panda, t: f64| {
         robot.update(&(q + qd * t), &qd);
         l.set_moving(false, pose_at(t), twist);
-        l.task_map_with_drift(robot, &qd).unwrap()
+        l.task_map_with_drift(robot).unwrap()
     };
     let h = 1e-6;
     let (e, jq, b, drift) = state(&mut l, &mut robot, 0.0);
@@ -253,8 +253,8 @@ fn task_map_into_a_reused_buffer_matches_a_fresh_task_map() {
         let (q, qd) = random_state(&mut rng, &robot);
         robot.update(&q, &qd);
         for l in leaves(&robot) {
-            let (e, jq, b) = l.task_map(&robot, &qd).unwrap();
-            l.task_map_into(&robot, &qd, &mut reused).unwrap();
+            let (e, jq, b) = l.task_map(&robot).unwrap();
+            l.task_map_into(&robot, &mut reused).unwrap();
             assert_eq!(reused.evaluation(), &e);
             assert_eq!(reused.jacobian_transposed().transpose(), jq);
             assert_eq!(reused.bias(), &b);

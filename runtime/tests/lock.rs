@@ -110,7 +110,7 @@ fn run(lock: bool, trace: Option<&mut Trace>) -> (f64, f64) {
         }
     }
     robot.update(&q, &qd);
-    let (e, _, _) = c.relations[1].task_map(&robot, &qd).unwrap();
+    let (e, _, _) = c.relations[1].task_map(&robot).unwrap();
     (e.value[0].abs(), worst_cos)
 }
 

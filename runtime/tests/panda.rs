@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector3};
 use relations_dsl::sample::Sampler;
 use runtime::panda::{BODIES, Panda};
-use runtime::robot::{BodyId, Joints, Robot};
+use runtime::robot::{BodyId, Joints, Robot, Spatial};
 
 #[test]
 fn home_flange_matches_the_published_pose() {
@@ -73,6 +73,40 @@ fn jacobian_and_bias_match_finite_differences() {
                 (fd - bias).norm() < 1e-6,
                 "{} bias: fd {fd} vs {bias}",
                 name
+            );
+        }
+    }
+}
+
+/// The Plücker pullback Aᵀw and the twist from the forward pass's rates agree with the
+/// explicit twist Jacobian A, for every body (joints beyond a body's must come out zero).
+#[test]
+fn pullback_rows_and_twists_match_the_twist_jacobian() {
+    let mut rng = Sampler::new(11);
+    let mut panda = Panda::new();
+    for _ in 0..20 {
+        let q = random_q(&mut rng, &panda);
+        let qd = Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+        panda.update(&q, &qd);
+        for (b, name) in BODIES.iter().enumerate() {
+            let body = BodyId(b);
+            let p = panda
+                .pose(body)
+                .transform_point(&Point3::new(rng.uniform(-0.1, 0.1), 0.05, -0.02))
+                .coords;
+            let row = Spatial::from_fn(|_, _| rng.uniform(-1.0, 1.0));
+            let a = panda.jacobian(body, &p);
+            let pulled = panda.jacobian_transpose_mul(body, &p, &row);
+            assert!(
+                (pulled - a.tr_mul(&row)).amax() < 1e-12,
+                "{name}: Aᵀw {pulled} vs {}",
+                a.tr_mul(&row)
+            );
+            let twist = panda.twist(body, &p);
+            assert!(
+                (twist - a * qd).amax() < 1e-12,
+                "{name}: twist {twist} vs {}",
+                a * qd
             );
         }
     }

@@ -210,6 +210,14 @@ impl Robot for MujocoPanda {
         self.kinematics.jacobian(body, point)
     }
 
+    fn jacobian_transpose_mul(&self, body: BodyId, point: &Vector3<f64>, row: &Spatial) -> Joints {
+        self.kinematics.jacobian_transpose_mul(body, point, row)
+    }
+
+    fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
+        self.kinematics.twist(body, point)
+    }
+
     fn bias(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
         self.kinematics.bias(body, point)
     }

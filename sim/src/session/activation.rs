@@ -135,7 +135,7 @@ impl Grounding<'_> {
             let poses = |b: &str| obs.pose(b);
             let mut leaf =
                 RelationLeaf::new(g, self.mj, &poses).map_err(|e| self.error(spec, e))?;
-            if !leaf.grounded.registration.form.info().behaviour.drives {
+            if !leaf.grounded().registration.form.info().behaviour.drives {
                 // A monitor's residual gates the phases, but it pulls with no weight.
                 leaf.policy = Policy::Attractor(Attractor {
                     w_max: 0.0,
@@ -159,7 +159,7 @@ impl Grounding<'_> {
                 controller
                     .relations
                     .iter()
-                    .position(|l| &l.grounded.id == id)
+                    .position(|l| &l.grounded().id == id)
             })
             .filter(|_| !controller.locks.is_empty());
         activation.loads = self.loads(holds);
@@ -189,7 +189,7 @@ impl Grounding<'_> {
         {
             return Ok(None);
         }
-        let Some(leaf) = leaves.iter().find(|l| &l.grounded.id == id) else {
+        let Some(leaf) = leaves.iter().find(|l| &l.grounded().id == id) else {
             return Ok(None);
         };
         CoordinateLock::capture(leaf, self.mj, *which, leaves)
@@ -207,8 +207,8 @@ impl Grounding<'_> {
         let mut moving = Vec::new();
         for (leaf, l) in leaves.iter().enumerate() {
             for (side, carried) in [
-                (Side::Subject, &l.grounded.subject),
-                (Side::Reference, &l.grounded.reference),
+                (Side::Subject, &l.grounded().subject),
+                (Side::Reference, &l.grounded().reference),
             ] {
                 let Some(name) = carried.body.as_deref() else {
                     continue;
@@ -325,11 +325,7 @@ impl Activation {
             let in_hand = h
                 .feature
                 .transformed(&(link.inverse() * estimate.body(mj, h.object)));
-            let leaf = &mut controller.relations[h.leaf].grounded;
-            match h.side {
-                Side::Subject => leaf.subject.local = in_hand,
-                Side::Reference => leaf.reference.local = in_hand,
-            }
+            controller.relations[h.leaf].set_local(h.side == Side::Subject, in_hand);
         }
     }
 

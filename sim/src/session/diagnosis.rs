@@ -35,9 +35,9 @@ pub(super) fn diagnose(
         .iter()
         .filter_map(|&(i, _)| leaf_of(i))
         .map(|leaf| Unmet {
-            relation: leaf.grounded.id.clone(),
+            relation: leaf.grounded().id.clone(),
             clauses: runtime::verdict::clauses(
-                &leaf.grounded,
+                leaf.grounded(),
                 &leaf.state.x[..leaf.state.dim],
                 runtime::catalog::Play::default(),
             )
@@ -63,8 +63,8 @@ fn opposed(controller: &Controller, mj: &MujocoPanda, qd: &Joints) -> Vec<Opposi
     let forces: Vec<(&str, Joints)> = controller
         .relations
         .iter()
-        .filter(|l| l.grounded.registration.form.info().behaviour.drives)
-        .filter_map(|l| Some((l.grounded.id.as_str(), l.natural_force(mj, qd).ok()?)))
+        .filter(|l| l.grounded().registration.form.info().behaviour.drives)
+        .filter_map(|l| Some((l.grounded().id.as_str(), l.natural_force(mj, qd).ok()?)))
         .filter(|(_, f)| f.norm() > 1e-9)
         .collect();
     let mut opposed = Vec::new();

@@ -35,7 +35,7 @@ impl Session<'_> {
                 .relations
                 .iter()
                 .zip(&self.activation.relation_of_leaf)
-                .map(|(l, &i)| (i, &l.grounded));
+                .map(|(l, &i)| (i, l.grounded()));
             self.verifier
                 .phase_end(k, stopped, self.time, grounded, &SimObservation(&self.mj));
         }
@@ -134,7 +134,7 @@ impl Session<'_> {
         r.completed = completed;
         for leaf in &self.controller.relations {
             r.residuals.insert(
-                leaf.grounded.id.clone(),
+                leaf.grounded().id.clone(),
                 leaf.state.x[..leaf.state.dim].to_vec(),
             );
         }

@@ -459,7 +459,7 @@ impl<'a> Session<'a> {
             length: CONFIDENCE * spread.length,
             angle: CONFIDENCE * spread.angle,
         };
-        holds_with_margin(&l.grounded, &l.state.x[..l.state.dim], margin)
+        holds_with_margin(l.grounded(), &l.state.x[..l.state.dim], margin)
     }
 
     /// Simulated time (s).
@@ -493,7 +493,7 @@ impl<'a> Session<'a> {
         self.controller
             .relations
             .iter()
-            .map(|l| (l.grounded.id.as_str(), &l.state.x[..l.state.dim]))
+            .map(|l| (l.grounded().id.as_str(), &l.state.x[..l.state.dim]))
     }
 
     /// How the run ended, once it has.

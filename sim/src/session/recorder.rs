@@ -148,7 +148,7 @@ impl Recorder {
                 .iter()
                 .zip(&activation.relation_of_leaf)
             {
-                let g = &leaf.grounded;
+                let g = leaf.grounded();
                 if let (Ok(s), Ok(r)) = (g.subject.world(&obs), g.reference.world(&obs)) {
                     self.configurations.record(
                         relation,
@@ -219,8 +219,8 @@ impl Recorder {
                     .iter()
                     .flat_map(|l| {
                         [
-                            l.grounded.subject.world(&obs).ok(),
-                            l.grounded.reference.world(&obs).ok(),
+                            l.grounded().subject.world(&obs).ok(),
+                            l.grounded().reference.world(&obs).ok(),
                         ]
                     })
                     .flatten(),
