@@ -71,36 +71,49 @@ pub struct RelationLeaf {
     /// Read through [`Self::grounded`]: the operands' world primitives below are derived from
     /// it once, so it does not change after construction.
     grounded: GroundedRelation,
-    subject: Carrier,
-    reference: Carrier,
-    /// The subject's and the reference's world primitive while carried by a static body:
-    /// transformed once here, not every step.
-    fixed: [Option<AnyPrimitive>; 2],
+    subject: Mount,
+    reference: Mount,
     /// Its policy.
     pub policy: Policy,
     /// What it did at the last step.
     pub state: LeafState,
 }
 
-fn carrier(
+/// A [`Carrier`] as a leaf keeps it: an operand on a static body is held already transformed
+/// into the world, not transformed every step.
+#[derive(Clone, Debug)]
+enum Mount {
+    Robot(BodyId),
+    Static {
+        pose: Isometry3<f64>,
+        world: AnyPrimitive,
+    },
+    Moving(Isometry3<f64>, Spatial),
+}
+
+fn mount(
     c: &Carried,
     robot: &impl Robot,
     poses: &dyn Fn(&str) -> Option<Isometry3<f64>>,
     id: &str,
-) -> Result<Carrier, LeafError> {
+) -> Result<Mount, LeafError> {
+    let fixed = |pose: Isometry3<f64>| Mount::Static {
+        world: c.local.transformed(&pose),
+        pose,
+    };
     match &c.body {
-        None => Ok(Carrier::Static(Isometry3::identity())),
+        None => Ok(fixed(Isometry3::identity())),
         Some(b) => match robot.body(b) {
-            Some(id) => Ok(Carrier::Robot(id)),
+            Some(id) => Ok(Mount::Robot(id)),
             None => poses(b)
-                .map(Carrier::Static)
+                .map(fixed)
                 .ok_or_else(|| LeafError::Carrier(id.into(), b.clone())),
         },
     }
 }
 
 struct Operand<'a> {
-    /// Borrowed where a static body carries it: copying a primitive cost as much as
+    /// Borrowed where a static body carries it: copying a primitive costs as much as
     /// transforming it.
     world: Cow<'a, AnyPrimitive>,
     /// The robot body carrying it and its anchor, for operands the robot moves (`None`: A = 0,
@@ -118,30 +131,16 @@ impl Operand<'_> {
     }
 }
 
-/// The world primitive of an operand a static body carries (`None` for any other carrier).
-fn fixed_world(local: &AnyPrimitive, carrier: &Carrier) -> Option<AnyPrimitive> {
-    match carrier {
-        Carrier::Static(pose) => Some(local.transformed(pose)),
-        Carrier::Robot(_) | Carrier::Moving(..) => None,
-    }
-}
-
-/// An operand at the robot's current state; `fixed` is its world primitive if a static body
-/// carries it.
-fn operand<'a>(
-    local: &AnyPrimitive,
-    carrier: &Carrier,
-    fixed: Option<&'a AnyPrimitive>,
-    robot: &impl Robot,
-) -> Operand<'a> {
-    match carrier {
-        Carrier::Static(pose) => Operand {
-            world: fixed.map_or_else(|| Cow::Owned(local.transformed(pose)), Cow::Borrowed),
+/// An operand at the robot's current state.
+fn operand<'a>(local: &AnyPrimitive, mount: &'a Mount, robot: &impl Robot) -> Operand<'a> {
+    match mount {
+        Mount::Static { world, .. } => Operand {
+            world: Cow::Borrowed(world),
             carried: None,
             twist: Spatial::zeros(),
             bias: Spatial::zeros(),
         },
-        Carrier::Moving(pose, twist) => {
+        Mount::Moving(pose, twist) => {
             let world = local.transformed(pose);
             let anchor = world.anchor().unwrap_or(pose.translation.vector);
             let w = twist.fixed_rows::<3>(0).into_owned();
@@ -160,7 +159,7 @@ fn operand<'a>(
                 bias,
             }
         }
-        Carrier::Robot(body) => {
+        Mount::Robot(body) => {
             let pose = robot.pose(*body);
             let world = local.transformed(&pose);
             let anchor = world.anchor().unwrap_or(pose.translation.vector);
@@ -236,21 +235,16 @@ impl RelationLeaf {
         robot: &impl Robot,
         poses: &dyn Fn(&str) -> Option<Isometry3<f64>>,
     ) -> Result<Self, LeafError> {
-        let subject = carrier(&grounded.subject, robot, poses, &grounded.id)?;
-        let reference = carrier(&grounded.reference, robot, poses, &grounded.id)?;
+        let subject = mount(&grounded.subject, robot, poses, &grounded.id)?;
+        let reference = mount(&grounded.reference, robot, poses, &grounded.id)?;
         let policy = match grounded.registration.sense {
             Sense::Equality => Policy::Attractor(Attractor::default()),
             Sense::Inequality => Policy::Barrier(Barrier::default()),
         };
-        let fixed = [
-            fixed_world(&grounded.subject.local, &subject),
-            fixed_world(&grounded.reference.local, &reference),
-        ];
         Ok(RelationLeaf {
             grounded,
             subject,
             reference,
-            fixed,
             policy,
             state: LeafState::default(),
         })
@@ -271,18 +265,8 @@ impl RelationLeaf {
     fn operands(&self, robot: &impl Robot) -> (Operand<'_>, Operand<'_>) {
         let g = &self.grounded;
         (
-            operand(
-                &g.subject.local,
-                &self.subject,
-                self.fixed[0].as_ref(),
-                robot,
-            ),
-            operand(
-                &g.reference.local,
-                &self.reference,
-                self.fixed[1].as_ref(),
-                robot,
-            ),
+            operand(&g.subject.local, &self.subject, robot),
+            operand(&g.reference.local, &self.reference, robot),
         )
     }
 
@@ -294,24 +278,24 @@ impl RelationLeaf {
     /// Replaces an operand's primitive in its carrier's frame (`subject` or not): a held
     /// object's feature, re-expressed in the hand each step.
     pub fn set_local(&mut self, subject: bool, local: AnyPrimitive) {
-        let (carried, carrier) = if subject {
-            (&mut self.grounded.subject, &self.subject)
-        } else {
-            (&mut self.grounded.reference, &self.reference)
-        };
-        self.fixed[usize::from(!subject)] = fixed_world(&local, carrier);
+        let (carried, mount) = self.side(subject);
+        if let Mount::Static { pose, world } = mount {
+            *world = local.transformed(pose);
+        }
         carried.local = local;
     }
 
     /// Updates the pose and twist of an operand that moves on its own (`subject` or not).
     pub fn set_moving(&mut self, subject: bool, pose: Isometry3<f64>, twist: Spatial) {
-        let c = Carrier::Moving(pose, twist);
-        let k = usize::from(!subject);
-        self.fixed[k] = None;
+        *self.side(subject).1 = Mount::Moving(pose, twist);
+    }
+
+    /// The subject's (or the reference's) grounded operand and how it is carried.
+    fn side(&mut self, subject: bool) -> (&mut Carried, &mut Mount) {
         if subject {
-            self.subject = c;
+            (&mut self.grounded.subject, &mut self.subject)
         } else {
-            self.reference = c;
+            (&mut self.grounded.reference, &mut self.reference)
         }
     }
 

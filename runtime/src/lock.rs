@@ -8,7 +8,7 @@ use relations::primitive::AnyPrimitive;
 
 use crate::leaf::RelationLeaf;
 use crate::rmp::{Attractor, Root, TaskVector};
-use crate::robot::{BodyId, Joints, Robot};
+use crate::robot::{BodyId, Joints, Robot, linear_row};
 
 /// Metric weight of a lock: ten times an equality relation's peak (the attractor's `w_max`)
 /// and five times a violated barrier's, so the locked coordinate is held fixed, as a full-pose
@@ -131,10 +131,7 @@ impl CoordinateLock {
             .transform_point(&self.point.into())
             .coords;
         // The lock's one row of J_q, as a column: J_vᵀ d.
-        let j = robot
-            .jacobian(self.body, &p)
-            .fixed_rows::<3>(3)
-            .tr_mul(&self.direction);
+        let j = robot.jacobian_transpose_mul(self.body, &p, &linear_row(&self.direction));
         let b = self
             .direction
             .dot(&robot.bias(self.body, &p).fixed_rows::<3>(3));

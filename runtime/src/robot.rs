@@ -32,6 +32,12 @@ pub struct JointLimits {
     pub torque: Joints,
 }
 
+/// A task row on a twist's linear part only (zero on ω): `d` for the velocity component
+/// dᵀv, the row [`Robot::jacobian_transpose_mul`] pulls back.
+pub fn linear_row(d: &Vector3<f64>) -> Spatial {
+    Spatial::new(0.0, 0.0, 0.0, d.x, d.y, d.z)
+}
+
 /// A robot the runtime can control.
 pub trait Robot {
     /// Joint limits.

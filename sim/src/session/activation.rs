@@ -15,7 +15,7 @@ use runtime::leaf::{Policy, RelationLeaf};
 use runtime::lock::CoordinateLock;
 use runtime::panda::{HOME, Panda};
 use runtime::rmp::Attractor;
-use runtime::robot::{DOF, Joints, Robot, Spatial};
+use runtime::robot::{Joints, Robot, Spatial, linear_row};
 use runtime::validate::{TypedAction, TypedTopology};
 
 use super::RunError;
@@ -333,13 +333,13 @@ impl Activation {
     /// forward so equality residuals do not sag. It is the model's weight, not a measured
     /// load, so pressing a held object onto a support is not amplified into a push.
     pub fn load(&self, mj: &MujocoPanda) -> Joints {
+        // The weight acts along z at the centre of mass: Aᵀ (0, 0, 0, 0, 0, w).
+        let up = linear_row(&Vector3::z());
         let mut load = Joints::zeros();
         for l in &self.loads {
             let c = mj.data.xipos()[l.body];
-            let j = mj.jacobian(Panda::HAND, &Vector3::new(c[0], c[1], c[2]));
-            for i in 0..DOF {
-                load[i] += j[(5, i)] * l.weight;
-            }
+            load += mj.jacobian_transpose_mul(Panda::HAND, &Vector3::new(c[0], c[1], c[2]), &up)
+                * l.weight;
         }
         load
     }
