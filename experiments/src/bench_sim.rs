@@ -54,7 +54,10 @@ const TIMED_RUNS: usize = 3;
 /// first: the first run in a process pays for first-touched pages and cold caches, which
 /// made its stepping 30–65 % slower than the bare replay that followed it, against 18–20 %
 /// once warm.
-pub fn stacking(root: &std::path::Path) -> Result<Vec<SimBench>, String> {
+pub fn stacking(
+    root: &std::path::Path,
+    timestep: sim::session::Timestep,
+) -> Result<Vec<SimBench>, String> {
     sim::timers::install();
     let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
     let mut geometries = vec![Collision::Primitives];
@@ -63,23 +66,32 @@ pub fn stacking(root: &std::path::Path) -> Result<Vec<SimBench>, String> {
     }
     geometries
         .into_iter()
-        .map(|collision| median_run(&family, collision))
+        .map(|collision| median_run(&family, collision, timestep))
         .collect()
 }
 
-fn median_run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, String> {
-    run(family, collision)?;
+fn median_run(
+    family: &crate::reuse::Family,
+    collision: Collision,
+    timestep: sim::session::Timestep,
+) -> Result<SimBench, String> {
+    run(family, collision, timestep)?;
     let mut runs = (0..TIMED_RUNS)
-        .map(|_| run(family, collision))
+        .map(|_| run(family, collision, timestep))
         .collect::<Result<Vec<_>, _>>()?;
     runs.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
     Ok(runs.swap_remove(TIMED_RUNS / 2))
 }
 
-fn run(family: &crate::reuse::Family, collision: Collision) -> Result<SimBench, String> {
+fn run(
+    family: &crate::reuse::Family,
+    collision: Collision,
+    timestep: sim::session::Timestep,
+) -> Result<SimBench, String> {
     let options = sim::session::RunOptions {
         video: false,
         collision,
+        timestep,
         ..Default::default()
     };
     let session = || {

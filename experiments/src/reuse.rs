@@ -40,6 +40,9 @@ pub struct Params {
     /// What the robot collides with.
     #[serde(with = "CollisionName")]
     pub collision: Collision,
+    /// The physics step; shards written before it existed ran at the default.
+    #[serde(default)]
+    pub timestep: sim::session::Timestep,
 }
 
 /// [`Collision`] in a line, by name.
@@ -227,6 +230,7 @@ pub fn run_item(
         seed,
         video,
         collision: params.collision,
+        timestep: params.timestep,
         ..Default::default()
     };
     let outcome = match run(&f.typed, &f.catalog, &f.xml, &options, dir.as_deref()) {

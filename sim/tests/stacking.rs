@@ -76,3 +76,33 @@ fn locking_the_vertical_obstructs_seating() {
         failure.residuals
     );
 }
+
+/// At a 2 ms step the run still stacks, and records as often per simulated second as at
+/// 1 ms: what the recorder samples is set in simulated time, not in steps.
+#[test]
+fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
+    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
+    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    let out = std::env::temp_dir().join(format!("taskmap-stacking-2ms-{}", std::process::id()));
+    let options = RunOptions {
+        timestep: "0.002".parse().unwrap(),
+        video: false,
+        ..Default::default()
+    };
+    let report = run(&typed, &catalog, &xml, &options, Some(&out)).unwrap();
+    assert!(report.success, "{:?}", report.failure);
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    // A sample has a row per active leaf, all at its time.
+    let mut times: Vec<f64> = trace
+        .lines()
+        .skip(1)
+        .filter_map(|line| line.split(',').next()?.parse().ok())
+        .collect();
+    times.dedup();
+    let rate = (times.len() - 1) as f64 / (times[times.len() - 1] - times[0]);
+    assert!((rate - 100.0).abs() < 2.0, "{rate:.1} trace rows a second");
+    std::fs::remove_dir_all(&out).ok();
+}

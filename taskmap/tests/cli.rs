@@ -489,3 +489,30 @@ fn e2_invariance_takes_its_configurations_from_executions() {
     assert_eq!(none.status.code(), Some(2));
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn a_timestep_outside_its_bounds_is_refused_with_the_value_given() {
+    let stacking = repo("examples/stacking.topology.json");
+    let cases: [&[&str]; 3] = [
+        &[
+            "run",
+            &stacking,
+            "--scene",
+            "stacking",
+            "--timestep",
+            "0.003",
+        ],
+        &["table", "reuse", "--timestep", "0"],
+        &["bench", "sim", "--timestep", "1ms"],
+    ];
+    for args in cases {
+        let o = taskmap(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        let given = args[args.len() - 1];
+        assert!(
+            err.contains(&format!("timestep `{given}`")) && err.contains("0.0001 to 0.002"),
+            "{args:?}: {err}"
+        );
+    }
+}

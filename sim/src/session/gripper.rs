@@ -9,6 +9,8 @@ use crate::report::EventReport;
 
 /// Fingers within this of the target width have reached it (m).
 const REACHED: f64 = 2e-3;
+/// Fingers opening or closing slower than this are still (m/s).
+const STILL_SPEED: f64 = 0.01;
 /// Fingers that have not moved for this long, this long after the command, are blocked (s).
 const BLOCKED_AFTER: f64 = 0.3;
 const STILL_FOR: f64 = 0.2;
@@ -29,6 +31,8 @@ struct Pending {
 pub(super) struct Gripper {
     pending: Option<Pending>,
     last_width: f64,
+    /// The width change in one control period below which the fingers are still (m).
+    still_step: f64,
     /// The per-finger opening last commanded (m).
     pub commanded: f64,
     /// Every event issued, in order.
@@ -36,10 +40,12 @@ pub(super) struct Gripper {
 }
 
 impl Gripper {
-    pub fn new() -> Gripper {
+    /// A gripper stepped every `dt` seconds.
+    pub fn new(dt: f64) -> Gripper {
         Gripper {
             pending: None,
             last_width: 2.0 * OPEN,
+            still_step: STILL_SPEED * dt,
             commanded: OPEN,
             events: Vec::new(),
         }
@@ -78,7 +84,7 @@ impl Gripper {
 
     /// After a physics step at time `t`: the relation whose event is acknowledged now.
     pub fn update(&mut self, width: f64, t: f64) -> Option<usize> {
-        let moved = (width - self.last_width).abs() > 1e-5;
+        let moved = (width - self.last_width).abs() > self.still_step;
         self.last_width = width;
         let p = self.pending.as_mut()?;
         if moved {

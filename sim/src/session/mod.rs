@@ -1,9 +1,10 @@
 //! A run as a value you step. [`Session::new`] compiles what does not change — the scene
 //! placed by the seed, the phase plan, the recorders — and each [`Session::step`] advances one
-//! 1 kHz control period: C_ground when a phase begins, the moving operands observed, RMPflow
-//! composition, the safety layer, computed torque τ = M(q) q̈ + c(q, q̇) through MuJoCo's mass
-//! matrix and bias forces, one physics step, gripper acknowledgment, recording, and the phase
-//! executor's guard. What happened is returned as a [`Stepped`]; the phase, the residuals and
+//! control period, which is the physics step ([`Timestep`], 1 ms unless asked otherwise):
+//! C_ground when a phase begins, the moving operands observed, RMPflow composition, the
+//! safety layer, computed torque τ = M(q) q̈ + c(q, q̇) through MuJoCo's mass matrix and bias
+//! forces, one physics step, gripper acknowledgment, recording, and the phase executor's
+//! guard. What happened is returned as a [`Stepped`]; the phase, the residuals and
 //! the report so far can be read between steps; [`Session::finish`] lets the scene come to
 //! rest, verifies, and gives the [`Report`].
 //!
@@ -38,8 +39,8 @@ use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
 use self::faults::Faults;
 use self::gripper::Gripper;
-pub use self::options::RunOptions;
-use self::recorder::{Moment, Recorder, TRACE_EVERY};
+pub use self::options::{RunOptions, Timestep, TimestepError};
+use self::recorder::{Moment, Recorder};
 use self::scene::Actuators;
 use crate::fault::FaultError;
 use crate::mujoco_panda::{MujocoPanda, SimError};
@@ -179,6 +180,7 @@ impl<'a> Session<'a> {
             options.seed,
             (look, options.collision),
             |model| {
+                model.opt_mut().timestep = options.timestep.seconds();
                 assumed_mass = model.body_subtreemass().to_vec();
                 mismatch = faults::mismatch(&options.faults, (typed, catalog), model);
             },
@@ -222,7 +224,7 @@ impl<'a> Session<'a> {
             controller,
             activation: Activation::default(),
             holds: Holds::default(),
-            gripper: Gripper::new(),
+            gripper: Gripper::new(dt),
             recorder,
             phases: Vec::with_capacity(typed.phases.len()),
             regressions: Vec::new(),
@@ -385,7 +387,7 @@ impl<'a> Session<'a> {
         else {
             return;
         };
-        if !Recorder::probe_due(self.steps) {
+        if !self.recorder.probe_due(self.steps) {
             return;
         }
         let Ok(progress) = self.controller.relations[leaf].natural_force(&self.mj, qd) else {
@@ -439,7 +441,7 @@ impl<'a> Session<'a> {
         if let Some(e) = acknowledged {
             self.status[e].acknowledged = true;
         }
-        if self.steps.is_multiple_of(TRACE_EVERY) {
+        if self.steps.is_multiple_of(self.recorder.cadence.trace) {
             self.observer.sample(&self.mj.data, self.time);
         }
         self.observer.contacts(&self.mj.data, self.controller.dt);

@@ -20,12 +20,12 @@ use crate::mujoco_panda::MujocoPanda;
 use crate::report::{Report, VideoReport};
 use crate::video::{FPS, Markers, Video};
 
-/// Control steps between trace rows (100 Hz at 1 kHz).
-pub(super) const TRACE_EVERY: u64 = 10;
-/// Control steps between recorded configurations (10 Hz).
-const CONFIGURATIONS_EVERY: u64 = 100;
-/// Control steps between lock probes (100 Hz).
-const PROBE_EVERY: u64 = 10;
+/// Trace rows, and the observer's samples, a simulated second.
+const TRACE_HZ: f64 = 100.0;
+/// Recorded configurations a simulated second.
+const CONFIGURATIONS_HZ: f64 = 10.0;
+/// Lock probes a simulated second.
+const PROBE_HZ: f64 = 100.0;
 /// Relation leaves a phase has at most, for reserving (more only costs a reallocation).
 const LEAVES_RESERVED: usize = 16;
 
@@ -37,6 +37,28 @@ pub(super) struct Moment {
     pub phase: usize,
 }
 
+/// Control steps between records of each kind, from the rates in simulated time and the
+/// control period, so that a longer timestep records as often per second.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cadence {
+    pub trace: u64,
+    configurations: u64,
+    probe: u64,
+    frame: u64,
+}
+
+impl Cadence {
+    fn of(dt: f64) -> Cadence {
+        let every = |hz: f64| ((1.0 / (hz * dt)).round() as u64).max(1);
+        Cadence {
+            trace: every(TRACE_HZ),
+            configurations: every(CONFIGURATIONS_HZ),
+            probe: every(PROBE_HZ),
+            frame: every(f64::from(FPS)),
+        }
+    }
+}
+
 /// Recordings of one session.
 pub(super) struct Recorder {
     trace: Trace,
@@ -46,7 +68,7 @@ pub(super) struct Recorder {
     video: Option<Video>,
     markers: Option<Markers>,
     video_report: VideoReport,
-    frame_every: u64,
+    pub cadence: Cadence,
     primitives: Vec<AnyPrimitive>,
     /// The phases' names, for the caption.
     phase_names: Vec<String>,
@@ -68,17 +90,18 @@ impl Recorder {
         out: Option<&Path>,
     ) -> Result<Recorder, RunError> {
         let ids = typed.relations.iter().map(|r| r.id.clone()).collect();
-        let rows = (steps / TRACE_EVERY) as usize + 1;
+        let cadence = Cadence::of(dt);
+        let rows = (steps / cadence.trace) as usize + 1;
         let mut recorder = Recorder {
             trace: Trace::with_capacity(ids, rows, LEAVES_RESERVED),
             configurations: ConfigurationLog::with_capacity(
-                (steps / CONFIGURATIONS_EVERY) as usize * LEAVES_RESERVED,
+                (steps / cadence.configurations) as usize * LEAVES_RESERVED,
             ),
             probe: Vec::new(),
             video: None,
             markers: Markers::new(mj.data.model()),
             video_report: VideoReport::default(),
-            frame_every: (1.0 / (FPS as f64 * dt)).round() as u64,
+            cadence,
             primitives: Vec::with_capacity(2 * LEAVES_RESERVED),
             phase_names: typed.phases.iter().map(|(n, _)| n.clone()).collect(),
             phase_relations: typed
@@ -125,7 +148,8 @@ impl Recorder {
 
     /// Reserves the probe's samples once it is known that a probe runs.
     pub fn expect_probe(&mut self, steps: u64) {
-        self.probe.reserve((steps / PROBE_EVERY) as usize + 1);
+        self.probe
+            .reserve((steps / self.cadence.probe) as usize + 1);
     }
 
     /// After a physics step.
@@ -137,10 +161,10 @@ impl Recorder {
         at: Moment,
         (state, interventions): ((&Joints, &Joints), Interventions),
     ) {
-        if at.steps.is_multiple_of(self.frame_every) {
+        if at.steps.is_multiple_of(self.cadence.frame) {
             self.frame(mj, controller, at);
         }
-        if at.steps.is_multiple_of(CONFIGURATIONS_EVERY) {
+        if at.steps.is_multiple_of(self.cadence.configurations) {
             // Configurations met in execution, ten times a second, for E2 from executions.
             let obs = SimObservation(mj);
             for (leaf, &relation) in controller
@@ -160,7 +184,7 @@ impl Recorder {
                 }
             }
         }
-        if at.steps.is_multiple_of(TRACE_EVERY) {
+        if at.steps.is_multiple_of(self.cadence.trace) {
             self.trace.record(
                 at.time,
                 at.phase,
@@ -178,8 +202,8 @@ impl Recorder {
     }
 
     /// Whether a probe sample is due at this step.
-    pub fn probe_due(steps: u64) -> bool {
-        steps.is_multiple_of(PROBE_EVERY)
+    pub fn probe_due(&self, steps: u64) -> bool {
+        steps.is_multiple_of(self.cadence.probe)
     }
 
     /// The caption: the phase and the time, then the phase's relations by id.

@@ -14,6 +14,10 @@ use crate::table::render;
 pub enum BenchCommand {
     /// Simulated seconds per wall second of the stacking run (rendering off), by part.
     Sim {
+        /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
+        /// and less faithful; see `sim::session::Timestep`).
+        #[arg(long, default_value = "0.001", value_name = "SECONDS")]
+        timestep: sim::session::Timestep,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -38,14 +42,14 @@ pub enum BenchCommand {
 /// `taskmap bench …`.
 pub(super) fn command(command: BenchCommand) -> Result<ExitCode, UsageError> {
     match command {
-        BenchCommand::Sim { format } => sim(format),
+        BenchCommand::Sim { timestep, format } => sim(timestep, format),
         BenchCommand::Step { quick, format } => step(quick, format),
         BenchCommand::Forms { quick, format } => forms(quick, format),
     }
 }
 
-fn sim(format: Format) -> Result<ExitCode, UsageError> {
-    let runs = experiments::bench_sim::stacking(&super::repository()).or_else(usage)?;
+fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, UsageError> {
+    let runs = experiments::bench_sim::stacking(&super::repository(), timestep).or_else(usage)?;
     if format == Format::Json {
         let rows: Vec<_> = runs
             .iter()

@@ -30,7 +30,7 @@ enum Command {
         #[command(subcommand)]
         command: bench::BenchCommand,
     },
-    /// Executes a topology in MuJoCo: validate, ground, control at 1 kHz, write a report.
+    /// Executes a topology in MuJoCo: validate, ground, control every physics step (1 ms unless --timestep), write a report.
     Run(run::RunArgs),
     /// The paper's tables from executions.
     Table {

@@ -52,6 +52,10 @@ pub struct RunArgs {
     /// lost (0: phases strictly in order).
     #[arg(long, default_value_t = 3)]
     regressions: u32,
+    /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
+    /// and less faithful; see `sim::session::Timestep`).
+    #[arg(long, default_value = "0.001", value_name = "SECONDS")]
+    timestep: sim::session::Timestep,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -216,6 +220,7 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
         seed: a.seed,
         faults,
         regressions: a.regressions,
+        timestep: a.timestep,
         lock,
         lock_phase: a.lock_phase,
         video_size: a.video_size,
