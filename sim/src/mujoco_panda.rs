@@ -36,9 +36,31 @@ pub struct MujocoPanda {
     qpos: [usize; DOF],
     qvel: [usize; DOF],
     kinematics: Panda,
+    /// The arm's 7×7 block of the mass matrix in MuJoCo's sparse lower triangle
+    /// (`mjData.M`): (index into M, row joint, column joint) for each of its 28 entries. The
+    /// sparsity is the compiled model's, so it is found once instead of every step.
+    arm_mass: Vec<(usize, usize, usize)>,
     /// Every body's id by name: mujoco-rs's `name_to_id` makes a C string per call, and
     /// observation looks bodies up from the control loop.
     body_ids: std::collections::BTreeMap<String, usize>,
+}
+
+/// Where the arm's block sits in the sparse mass matrix: for each arm row, the entries whose
+/// column is an arm joint. An arm row's columns are its ancestors, arm joints all; a column of
+/// any other dof would multiply a q̈ of zero.
+fn arm_mass_entries(model: &MjModel, qvel: &[usize; DOF]) -> Vec<(usize, usize, usize)> {
+    let (rowadr, rownnz, colind) = (model.m_rowadr(), model.m_rownnz(), model.m_colind());
+    let mut entries = Vec::with_capacity(DOF * (DOF + 1) / 2);
+    for (i, &row) in qvel.iter().enumerate() {
+        let start = rowadr[row] as usize;
+        let columns = &colind[start..start + rownnz[row] as usize];
+        for (k, &column) in (start..).zip(columns) {
+            if let Some(j) = qvel.iter().position(|&dof| dof == column as usize) {
+                entries.push((k, i, j));
+            }
+        }
+    }
+    entries
 }
 
 impl MujocoPanda {
@@ -75,6 +97,7 @@ impl MujocoPanda {
         let body_ids = (0..model.ffi().nbody as usize)
             .filter_map(|b| Some((model.id_to_name(MjtObjBase::mjOBJ_BODY, b)?.to_string(), b)))
             .collect();
+        let arm_mass = arm_mass_entries(&model, &qvel);
         let data = MjData::new(Box::new(model));
         Ok(MujocoPanda {
             data,
@@ -82,6 +105,7 @@ impl MujocoPanda {
             qpos,
             qvel,
             kinematics: Panda::new(),
+            arm_mass,
             body_ids,
         })
     }
@@ -103,23 +127,12 @@ impl MujocoPanda {
     /// its sparse rows (`mjData.M`, the lower triangle): the arm's 7×7 block is 28 numbers of
     /// it, where expanding the whole nv × nv matrix cost 4.7k instructions a step.
     pub fn inverse_dynamics(&self, qdd: &Joints) -> Joints {
-        let model = self.data.model();
-        let (rowadr, rownnz, colind) = (model.m_rowadr(), model.m_rownnz(), model.m_colind());
         let sparse = self.data.m();
         let mut m_qdd = Joints::zeros();
-        for (i, &row) in self.qvel.iter().enumerate() {
-            let start = rowadr[row] as usize;
-            for k in start..start + rownnz[row] as usize {
-                // An arm row's columns are its ancestors, arm joints all; a column of any
-                // other dof would multiply a q̈ of zero.
-                let column = colind[k] as usize;
-                let Some(j) = self.qvel.iter().position(|&dof| dof == column) else {
-                    continue;
-                };
-                m_qdd[i] += sparse[k] * qdd[j];
-                if j != i {
-                    m_qdd[j] += sparse[k] * qdd[i];
-                }
+        for &(k, i, j) in &self.arm_mass {
+            m_qdd[i] += sparse[k] * qdd[j];
+            if j != i {
+                m_qdd[j] += sparse[k] * qdd[i];
             }
         }
         let bias = self.data.qfrc_bias();

@@ -74,8 +74,11 @@ pub struct Observer {
     geom_slot: Vec<Option<usize>>,
     /// (joint name, qpos address) of the catalog's articulations.
     joints: Vec<(String, usize)>,
+    /// Seconds in contact, by pair `a * n + b` of body slots (a < b).
     touching: Vec<f64>,
-    touched_now: Vec<bool>,
+    /// The pairs touching in this step, each once: a few, where a flag per pair would be
+    /// cleared and scanned over all n² of them every step.
+    touched_now: Vec<usize>,
     track: Track,
 }
 
@@ -146,7 +149,8 @@ impl Observer {
             geom_slot,
             joints,
             touching: vec![0.0; n * n],
-            touched_now: vec![false; n * n],
+            // No step can touch more distinct pairs than there are.
+            touched_now: Vec::with_capacity(n * n),
             track,
         })
     }
@@ -170,7 +174,7 @@ impl Observer {
     /// Adds `dt` to every pair of bodies in contact (penetrating or touching) now.
     pub fn contacts(&mut self, data: &Data, dt: f64) {
         let n = self.bodies.len();
-        self.touched_now.iter_mut().for_each(|c| *c = false);
+        self.touched_now.clear();
         for c in data.contact() {
             if c.dist > 0.0 {
                 continue;
@@ -179,13 +183,14 @@ impl Observer {
             if let (Some(a), Some(b)) = (slot(c.geom[0]), slot(c.geom[1]))
                 && a != b
             {
-                self.touched_now[a.min(b) * n + a.max(b)] = true;
+                let pair = a.min(b) * n + a.max(b);
+                if !self.touched_now.contains(&pair) {
+                    self.touched_now.push(pair);
+                }
             }
         }
-        for (total, now) in self.touching.iter_mut().zip(&self.touched_now) {
-            if *now {
-                *total += dt;
-            }
+        for &pair in &self.touched_now {
+            self.touching[pair] += dt;
         }
     }
 

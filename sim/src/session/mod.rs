@@ -274,13 +274,14 @@ impl<'a> Session<'a> {
             let text = format!("fault {}", self.faults.reports[i].fault);
             self.recorder.mark(self.time, self.executor.current(), text);
         }
+        // Each stage's end is the next one's start: four clock reads a step, not six.
         let control_started = Instant::now();
         let commanded = self.control()?;
-        self.timing.control += control_started.elapsed().as_secs_f64();
         let physics_started = Instant::now();
+        self.timing.control += (physics_started - control_started).as_secs_f64();
         self.mj.data.step();
-        self.timing.physics += physics_started.elapsed().as_secs_f64();
         let logging_started = Instant::now();
+        self.timing.physics += (logging_started - physics_started).as_secs_f64();
         self.time += self.controller.dt;
         self.steps += 1;
         stepped.acknowledged = self.observe_and_record(commanded);
