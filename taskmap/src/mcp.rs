@@ -100,6 +100,10 @@ pub struct ExecuteArg {
     /// Seed of the objects' initial poses.
     #[serde(default)]
     pub seed: u64,
+    /// Physics step and control period in seconds, from 0.0001 to 0.002 (default 0.001); a
+    /// longer step simulates faster and less faithfully.
+    #[serde(default)]
+    pub timestep: Option<f64>,
 }
 
 /// Which schema.
@@ -258,6 +262,11 @@ impl Server {
         Parameters(arg): Parameters<ExecuteArg>,
         context: RequestContext<RoleServer>,
     ) -> Result<CallToolResult, ErrorData> {
+        let timestep = match arg.timestep.map(sim::session::Timestep::new) {
+            None => sim::session::Timestep::default(),
+            Some(Ok(t)) => t,
+            Some(Err(e)) => return refused(e.to_string()),
+        };
         let (c, v) = match self.validated(&arg.scene, &arg.topology) {
             Ok(checked) => checked,
             Err(refusal) => return refusal,
@@ -283,6 +292,7 @@ impl Server {
             seed: arg.seed,
             video: !self.args.no_video,
             wall_limit: Some(limit),
+            timestep,
             ..Default::default()
         };
         let simulator = self.simulator.clone();

@@ -134,6 +134,11 @@ fn an_mcp_client_lists_validates_and_executes() {
         let refused = call(&client, "execute_topology", json!({"scene": "stacking", "topology": typo})).await;
         assert_eq!(refused.is_error, Some(true));
         assert!(!out.exists(), "nothing may be written for an invalid topology");
+        // Nor at a step beyond the grasp contacts' bound.
+        let coarse = call(&client, "execute_topology", json!({"scene": "stacking", "topology": stacking, "timestep": 0.01})).await;
+        assert_eq!(coarse.is_error, Some(true));
+        assert!(structured(&coarse)["error"].as_str().unwrap().contains("timestep `0.01`"), "{coarse:?}");
+        assert!(!out.exists(), "nothing may be written for a refused step");
         // Oversized requests are refused before validation.
         let huge = json!({"entities": [{"id": "x".repeat(30000), "ref": "table"}], "relations": [], "phases": []});
         let big = call(&client, "validate_topology", json!({"scene": "stacking", "topology": huge})).await;
