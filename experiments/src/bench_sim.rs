@@ -15,6 +15,8 @@ use crate::reuse::load_topology;
 pub struct SimBench {
     /// What the robot collided with: `primitives` or `meshes`.
     pub collision: &'static str,
+    /// The physics step and control period (s).
+    pub timestep_s: f64,
     /// Simulated time (s).
     pub simulated_s: f64,
     /// Wall time (s).
@@ -122,6 +124,7 @@ fn run(
             Collision::Primitives => "primitives",
             Collision::Meshes => "meshes",
         },
+        timestep_s: dt,
         simulated_s: report.duration,
         wall_s: t.total,
         real_time_factor: report.duration / t.total,

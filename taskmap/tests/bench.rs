@@ -40,18 +40,32 @@ fn bench_step_reports_the_cost_per_added_leaf() {
 
 #[test]
 fn bench_sim_times_bare_stepping_beside_the_run() {
-    let v = json(&taskmap(&["bench", "sim", "--format", "json"]));
-    for run in v.as_array().unwrap() {
-        assert_eq!(run["success"], true, "{run}");
-        let steps = run["steps"].as_u64().unwrap();
-        let simulated = run["simulated_s"].as_f64().unwrap();
-        assert!((steps as f64 * 1e-3 - simulated).abs() < 2e-3, "{run}");
-        let (bare, stepping) = (
-            run["bare_mj_step_s"].as_f64().unwrap(),
-            run["stepping_s"].as_f64().unwrap(),
-        );
-        assert!(bare > 0.0 && stepping > 0.0, "{run}");
-        let overhead = run["overhead_over_bare"].as_f64().unwrap();
-        assert!((overhead - (stepping / bare - 1.0)).abs() < 1e-9, "{run}");
+    for (arg, dt) in [("0.001", 1e-3), ("0.002", 2e-3)] {
+        let v = json(&taskmap(&[
+            "bench",
+            "sim",
+            "--timestep",
+            arg,
+            "--format",
+            "json",
+        ]));
+        for run in v.as_array().unwrap() {
+            check_sim_run(run, dt);
+        }
     }
+}
+
+fn check_sim_run(run: &serde_json::Value, dt: f64) {
+    assert_eq!(run["success"], true, "{run}");
+    assert_eq!(run["timestep_s"].as_f64(), Some(dt), "{run}");
+    let steps = run["steps"].as_u64().unwrap();
+    let simulated = run["simulated_s"].as_f64().unwrap();
+    assert!((steps as f64 * dt - simulated).abs() < 2.0 * dt, "{run}");
+    let (bare, stepping) = (
+        run["bare_mj_step_s"].as_f64().unwrap(),
+        run["stepping_s"].as_f64().unwrap(),
+    );
+    assert!(bare > 0.0 && stepping > 0.0, "{run}");
+    let overhead = run["overhead_over_bare"].as_f64().unwrap();
+    assert!((overhead - (stepping / bare - 1.0)).abs() < 1e-9, "{run}");
 }

@@ -56,6 +56,7 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
             .map(|b| {
                 json!({
                     "collision": b.collision,
+                    "timestep_s": b.timestep_s,
                     "simulated_s": b.simulated_s,
                     "wall_s": b.wall_s,
                     "real_time_factor": b.real_time_factor,
@@ -75,8 +76,9 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
     }
     for b in &runs {
         out!(
-            "stacking, rendering off, {} collision: {:.2} s simulated in {:.3} s wall = {:.0}x real time (target ≥ 100x); {}",
+            "stacking, rendering off, {} collision, {} ms step: {:.2} s simulated in {:.3} s wall = {:.0}x real time (target ≥ 100x); {}",
             b.collision,
+            b.timestep_s * 1e3,
             b.simulated_s,
             b.wall_s,
             b.real_time_factor,
