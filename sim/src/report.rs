@@ -112,6 +112,8 @@ pub struct Report {
     pub scene: String,
     /// Seed.
     pub seed: u64,
+    /// The physics step and control period it ran at (s).
+    pub timestep: f64,
     /// The verdict: every phase completed, every relation verified in the world held, the
     /// scene came to rest and every scene measure holds.
     pub success: bool,

@@ -94,6 +94,7 @@ fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
     };
     let report = run(&typed, &catalog, &xml, &options, Some(&out)).unwrap();
     assert!(report.success, "{:?}", report.failure);
+    assert_eq!(report.timestep, 0.002);
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     // A sample has a row per active leaf, all at its time.
     let mut times: Vec<f64> = trace

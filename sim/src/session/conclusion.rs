@@ -60,6 +60,7 @@ impl Session<'_> {
         let mut report = Report {
             scene: self.catalog.scene.clone(),
             seed: self.options.seed,
+            timestep: self.controller.dt,
             success: verdict.success,
             verdict,
             completed,
