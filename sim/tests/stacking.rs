@@ -78,7 +78,8 @@ fn locking_the_vertical_obstructs_seating() {
 }
 
 /// At a 2 ms step the run still stacks, and records as often per simulated second as at
-/// 1 ms: what the recorder samples is set in simulated time, not in steps.
+/// 1 ms: what the recorder samples, and the video's frames, are set in simulated time, not in
+/// steps (17 steps a frame would play the video 2 % fast).
 #[test]
 fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -89,7 +90,7 @@ fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
     let out = std::env::temp_dir().join(format!("taskmap-stacking-2ms-{}", std::process::id()));
     let options = RunOptions {
         timestep: "0.002".parse().unwrap(),
-        video: false,
+        video_size: (320, 180),
         ..Default::default()
     };
     let report = run(&typed, &catalog, &xml, &options, Some(&out)).unwrap();
@@ -105,5 +106,16 @@ fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
     times.dedup();
     let rate = (times.len() - 1) as f64 / (times[times.len() - 1] - times[0]);
     assert!((rate - 100.0).abs() < 2.0, "{rate:.1} trace rows a second");
+    match (&report.video.path, &report.video.off) {
+        (Some(_), _) => {
+            let frames = f64::from(report.video.frames);
+            let expected = report.duration * f64::from(sim::video::FPS);
+            assert!(
+                (frames - expected).abs() <= 1.0,
+                "{frames} frames for {expected:.1}"
+            );
+        }
+        (None, off) => eprintln!("no video to check: {off:?}"),
+    }
     std::fs::remove_dir_all(&out).ok();
 }

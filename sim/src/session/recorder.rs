@@ -44,7 +44,6 @@ pub(super) struct Cadence {
     pub trace: u64,
     configurations: u64,
     probe: u64,
-    frame: u64,
 }
 
 impl Cadence {
@@ -54,7 +53,6 @@ impl Cadence {
             trace: every(TRACE_HZ),
             configurations: every(CONFIGURATIONS_HZ),
             probe: every(PROBE_HZ),
-            frame: every(f64::from(FPS)),
         }
     }
 }
@@ -69,6 +67,8 @@ pub(super) struct Recorder {
     markers: Option<Markers>,
     video_report: VideoReport,
     pub cadence: Cadence,
+    /// Video frames drawn so far, one per 1/FPS of simulated time.
+    frames_drawn: u64,
     primitives: Vec<AnyPrimitive>,
     /// The phases' names, for the caption.
     phase_names: Vec<String>,
@@ -102,6 +102,7 @@ impl Recorder {
             markers: Markers::new(mj.data.model()),
             video_report: VideoReport::default(),
             cadence,
+            frames_drawn: 0,
             primitives: Vec::with_capacity(2 * LEAVES_RESERVED),
             phase_names: typed.phases.iter().map(|(n, _)| n.clone()).collect(),
             phase_relations: typed
@@ -161,7 +162,12 @@ impl Recorder {
         at: Moment,
         (state, interventions): ((&Joints, &Joints), Interventions),
     ) {
-        if at.steps.is_multiple_of(self.cadence.frame) {
+        // A frame for every 1/FPS of simulated time, at the first step at or after it: a whole
+        // number of steps per frame would make the video run fast or slow by the rounding
+        // (33 steps for 33.3 ms, 17 two-millisecond steps for it).
+        let frames_due = (at.time * f64::from(FPS) + 1e-6).floor() as u64;
+        if frames_due > self.frames_drawn {
+            self.frames_drawn = frames_due;
             self.frame(mj, controller, at);
         }
         if at.steps.is_multiple_of(self.cadence.configurations) {
