@@ -7,16 +7,23 @@
 use std::path::Path;
 
 use runtime::catalog::Catalog;
+use runtime::validate::TypedTopology;
 use runtime::validate::validate_str;
 use sim::session::{RunOptions, run};
 
-#[test]
-fn the_red_block_ends_on_the_yellow_block() {
+/// The stacking scene's catalog and bodies, and its example topology validated against them.
+fn stacking() -> (Catalog, String, TypedTopology) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
     let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    (catalog, xml, typed)
+}
+
+#[test]
+fn the_red_block_ends_on_the_yellow_block() {
+    let (catalog, xml, typed) = stacking();
     for seed in 0..5 {
         let out =
             std::env::temp_dir().join(format!("taskmap-stacking-{}-{seed}", std::process::id()));
@@ -55,11 +62,7 @@ fn the_red_block_ends_on_the_yellow_block() {
 
 #[test]
 fn locking_the_vertical_obstructs_seating() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
-    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
-    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
-    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    let (catalog, xml, typed) = stacking();
     let options = RunOptions {
         lock: Some(("seat".into(), runtime::lock::LockCoordinate::Vertical)),
         stall_time: 2.0,
@@ -82,11 +85,7 @@ fn locking_the_vertical_obstructs_seating() {
 /// steps (17 steps a frame would play the video 2 % fast).
 #[test]
 fn a_two_millisecond_step_stacks_and_traces_at_100_hz() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
-    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
-    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
-    let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
+    let (catalog, xml, typed) = stacking();
     let out = std::env::temp_dir().join(format!("taskmap-stacking-2ms-{}", std::process::id()));
     let options = RunOptions {
         timestep: "0.002".parse().unwrap(),

@@ -442,7 +442,7 @@ impl<'a> Session<'a> {
         if let Some(e) = acknowledged {
             self.status[e].acknowledged = true;
         }
-        if self.steps.is_multiple_of(self.recorder.cadence.trace) {
+        if self.recorder.trace_due(self.steps) {
             self.observer.sample(&self.mj.data, self.time);
         }
         self.observer.contacts(&self.mj.data, self.controller.dt);

@@ -106,6 +106,13 @@ impl Default for Timestep {
     }
 }
 
+/// In seconds, as it is given on the command line.
+impl std::fmt::Display for Timestep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
 impl std::str::FromStr for Timestep {
     type Err = TimestepError;
 

@@ -40,8 +40,8 @@ pub(super) struct Moment {
 /// Control steps between records of each kind, from the rates in simulated time and the
 /// control period, so that a longer timestep records as often per second.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Cadence {
-    pub trace: u64,
+struct Cadence {
+    trace: u64,
     configurations: u64,
     probe: u64,
 }
@@ -66,7 +66,7 @@ pub(super) struct Recorder {
     video: Option<Video>,
     markers: Option<Markers>,
     video_report: VideoReport,
-    pub cadence: Cadence,
+    cadence: Cadence,
     /// Video frames drawn so far, one per 1/FPS of simulated time.
     frames_drawn: u64,
     primitives: Vec<AnyPrimitive>,
@@ -190,7 +190,7 @@ impl Recorder {
                 }
             }
         }
-        if at.steps.is_multiple_of(self.cadence.trace) {
+        if self.trace_due(at.steps) {
             self.trace.record(
                 at.time,
                 at.phase,
@@ -205,6 +205,11 @@ impl Recorder {
     /// Marks an event (a fault acting, a regression) in the trace and on the plot.
     pub fn mark(&mut self, time: f64, phase: usize, text: String) {
         self.trace.mark(time, phase, text);
+    }
+
+    /// Whether a trace row, and the observer's sample, are due at this step.
+    pub fn trace_due(&self, steps: u64) -> bool {
+        steps.is_multiple_of(self.cadence.trace)
     }
 
     /// Whether a probe sample is due at this step.

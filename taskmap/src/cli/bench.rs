@@ -14,10 +14,8 @@ use crate::table::render;
 pub enum BenchCommand {
     /// Simulated seconds per wall second of the stacking run (rendering off), by part.
     Sim {
-        /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
-        /// and less faithful; see `sim::session::Timestep`).
-        #[arg(long, default_value = "0.001", value_name = "SECONDS")]
-        timestep: sim::session::Timestep,
+        #[command(flatten)]
+        timestep: super::TimestepArg,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -42,7 +40,7 @@ pub enum BenchCommand {
 /// `taskmap bench …`.
 pub(super) fn command(command: BenchCommand) -> Result<ExitCode, UsageError> {
     match command {
-        BenchCommand::Sim { timestep, format } => sim(timestep, format),
+        BenchCommand::Sim { timestep, format } => sim(timestep.step, format),
         BenchCommand::Step { quick, format } => step(quick, format),
         BenchCommand::Forms { quick, format } => forms(quick, format),
     }

@@ -86,6 +86,15 @@ enum Command {
     Merge(merge::MergeArgs),
 }
 
+/// `--timestep`, for every command that runs the simulation.
+#[derive(clap::Args, Debug)]
+pub(crate) struct TimestepArg {
+    /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
+    /// and less faithful; see `sim::session::Timestep`).
+    #[arg(long = "timestep", default_value_t, value_name = "SECONDS")]
+    pub step: sim::session::Timestep,
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
 pub(crate) enum Format {
     Table,

@@ -44,10 +44,8 @@ pub struct ReuseArgs {
     /// What the robot collides with: the fitted primitives, or Franka's collision meshes.
     #[arg(long, value_enum, default_value = "primitives")]
     collision: CollisionArg,
-    /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
-    /// and less faithful; see `sim::session::Timestep`).
-    #[arg(long, default_value = "0.001", value_name = "SECONDS")]
-    timestep: sim::session::Timestep,
+    #[command(flatten)]
+    timestep: super::TimestepArg,
     #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
@@ -106,7 +104,7 @@ fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
         families: families(&a.families)?,
         seeds: a.seeds,
         collision: collision(a.collision)?,
-        timestep: a.timestep,
+        timestep: a.timestep.step,
     };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();

@@ -52,10 +52,8 @@ pub struct RunArgs {
     /// lost (0: phases strictly in order).
     #[arg(long, default_value_t = 3)]
     regressions: u32,
-    /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
-    /// and less faithful; see `sim::session::Timestep`).
-    #[arg(long, default_value = "0.001", value_name = "SECONDS")]
-    timestep: sim::session::Timestep,
+    #[command(flatten)]
+    timestep: super::TimestepArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -220,7 +218,7 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
         seed: a.seed,
         faults,
         regressions: a.regressions,
-        timestep: a.timestep,
+        timestep: a.timestep.step,
         lock,
         lock_phase: a.lock_phase,
         video_size: a.video_size,
