@@ -347,17 +347,19 @@ impl RelationLeaf {
             if !op.moves() {
                 continue;
             }
-            for (i, row) in rows.iter().enumerate().take(e.dim) {
-                let row = Spatial::from(*row);
-                match &op.carried {
-                    Some((body, anchor)) => {
-                        let pulled = robot.jacobian_transpose_mul(*body, anchor, &row);
-                        let mut column = t.jt.column_mut(i);
-                        column += pulled;
-                    }
-                    None => t.drift[i] += row.dot(&op.twist),
+            let rows = &rows[..e.dim];
+            match &op.carried {
+                Some((body, anchor)) => {
+                    robot.add_jacobian_transpose_mul(*body, anchor, rows, &mut t.jt.data.0)
                 }
-                t.b[i] += row.dot(&op.bias);
+                None => {
+                    for (drift, row) in t.drift.iter_mut().zip(rows) {
+                        *drift += Spatial::from(*row).dot(&op.twist);
+                    }
+                }
+            }
+            for (b, row) in t.b.iter_mut().zip(rows) {
+                *b += Spatial::from(*row).dot(&op.bias);
             }
         }
         Ok(())

@@ -175,6 +175,29 @@ impl Panda {
     fn last_joint(body: BodyId) -> usize {
         body.0.min(DOF)
     }
+
+    /// Aᵀ·`row` over all seven joints, for a task row (w_ω, w_v) on the twist of `point`.
+    #[inline]
+    fn pulled_back(&self, point: &Vector3<f64>, row: &[f64; 6]) -> [f64; DOF] {
+        let [wx, wy, wz, vx, vy, vz] = *row;
+        let (px, py, pz) = (point.x, point.y, point.z);
+        // z_i·(w_ω + p × w_v) + m_i·w_v, by Plücker component.
+        let weights = [
+            wx + py * vz - pz * vy,
+            wy + pz * vx - px * vz,
+            wz + px * vy - py * vx,
+            vx,
+            vy,
+            vz,
+        ];
+        let mut out = [0.0; DOF];
+        for (component, w) in self.plucker.iter().zip(weights) {
+            for (o, c) in out.iter_mut().zip(component) {
+                *o += c * w;
+            }
+        }
+        out
+    }
 }
 
 /// sin and cos of the seven half joint angles, by their Taylor series to x²¹ and x²²: within
@@ -301,18 +324,27 @@ impl Robot for Panda {
     }
 
     fn jacobian_transpose_mul(&self, body: BodyId, point: &Vector3<f64>, row: &Spatial) -> Joints {
-        let (w_omega, w_v) = (row.fixed_rows::<3>(0), row.fixed_rows::<3>(3));
-        let u = w_omega + point.cross(&w_v);
-        let weights = [u.x, u.y, u.z, w_v.x, w_v.y, w_v.z];
-        let mut out = [0.0; DOF];
-        for (component, w) in self.plucker.iter().zip(weights) {
-            for (o, c) in out.iter_mut().zip(component) {
-                *o += c * w;
-            }
-        }
+        let mut out = self.pulled_back(point, &row.data.0[0]);
         // Joints beyond the body's do not move it.
         out[Self::last_joint(body)..].fill(0.0);
         Joints::from(out)
+    }
+
+    #[inline]
+    fn add_jacobian_transpose_mul(
+        &self,
+        body: BodyId,
+        point: &Vector3<f64>,
+        rows: &[[f64; 6]],
+        out: &mut [[f64; DOF]],
+    ) {
+        let moved = Self::last_joint(body);
+        for (row, out) in rows.iter().zip(out) {
+            let pulled = self.pulled_back(point, row);
+            for (o, p) in out[..moved].iter_mut().zip(&pulled) {
+                *o += p;
+            }
+        }
     }
 
     fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {

@@ -56,6 +56,23 @@ pub trait Robot {
     fn jacobian_transpose_mul(&self, body: BodyId, point: &Vector3<f64>, row: &Spatial) -> Joints {
         self.jacobian(body, point).tr_mul(row)
     }
+    /// Adds Aᵀ·`rows[i]` to `out[i]` for several task rows on the twist of one point: what a
+    /// leaf's m rows pull back to. A robot that knows its joint axes does them in one pass, with
+    /// the rows read where they lie rather than copied into [`Spatial`]s per call.
+    fn add_jacobian_transpose_mul(
+        &self,
+        body: BodyId,
+        point: &Vector3<f64>,
+        rows: &[[f64; 6]],
+        out: &mut [[f64; DOF]],
+    ) {
+        for (row, out) in rows.iter().zip(out) {
+            let pulled = self.jacobian_transpose_mul(body, point, &Spatial::from(*row));
+            for (o, p) in out.iter_mut().zip(pulled.iter()) {
+                *o += p;
+            }
+        }
+    }
     /// The twist A q̇ of `body` at `point`, at the joint rates of the last `update`.
     fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial;
     /// Ȧq̇ for `body` at the body-fixed point currently at `point`, at the joint rates of

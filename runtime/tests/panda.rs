@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector3};
 use relations_dsl::sample::Sampler;
 use runtime::panda::{BODIES, Panda};
-use runtime::robot::{BodyId, Joints, Robot, Spatial};
+use runtime::robot::{BodyId, DOF, Joints, Robot, Spatial};
 
 #[test]
 fn home_flange_matches_the_published_pose() {
@@ -102,6 +102,17 @@ fn pullback_rows_and_twists_match_the_twist_jacobian() {
                 "{name}: Aᵀw {pulled} vs {}",
                 a.tr_mul(&row)
             );
+            // Several rows at once add onto what the columns held.
+            let rows = [row.data.0[0], [0.3, -0.2, 0.1, 0.7, -0.5, 0.4]];
+            let mut columns = [[1.0; DOF]; 2];
+            panda.add_jacobian_transpose_mul(body, &p, &rows, &mut columns);
+            for (row, column) in rows.iter().zip(columns) {
+                let expected = a.tr_mul(&Spatial::from(*row)).add_scalar(1.0);
+                assert!(
+                    (Joints::from(column) - expected).amax() < 1e-12,
+                    "{name}: Aᵀw added {column:?} vs {expected}"
+                );
+            }
             let twist = panda.twist(body, &p);
             assert!(
                 (twist - a * qd).amax() < 1e-12,

@@ -227,6 +227,17 @@ impl Robot for MujocoPanda {
         self.kinematics.jacobian_transpose_mul(body, point, row)
     }
 
+    fn add_jacobian_transpose_mul(
+        &self,
+        body: BodyId,
+        point: &Vector3<f64>,
+        rows: &[[f64; 6]],
+        out: &mut [[f64; DOF]],
+    ) {
+        self.kinematics
+            .add_jacobian_transpose_mul(body, point, rows, out)
+    }
+
     fn twist(&self, body: BodyId, point: &Vector3<f64>) -> Spatial {
         self.kinematics.twist(body, point)
     }
