@@ -181,11 +181,12 @@ impl Panda {
     fn pulled_back(&self, point: &Vector3<f64>, row: &[f64; 6]) -> [f64; DOF] {
         let [wx, wy, wz, vx, vy, vz] = *row;
         let (px, py, pz) = (point.x, point.y, point.z);
-        // z_i·(w_ω + p × w_v) + m_i·w_v, by Plücker component.
+        // z_i·(w_ω + p × w_v) + m_i·w_v, by Plücker component; p × w_v is summed before it is
+        // added, as nalgebra's cross product was, so the pullback rounds as it did.
         let weights = [
-            wx + py * vz - pz * vy,
-            wy + pz * vx - px * vz,
-            wz + px * vy - py * vx,
+            wx + (py * vz - pz * vy),
+            wy + (pz * vx - px * vz),
+            wz + (px * vy - py * vx),
             vx,
             vy,
             vz,
