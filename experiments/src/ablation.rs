@@ -376,6 +376,9 @@ pub const SWEEP: &str = "ablate lock";
 pub struct Params {
     /// Seeds per composition and condition: 0 to `seeds - 1`.
     pub seeds: u64,
+    /// The physics step; shards written before it existed ran at the default.
+    #[serde(default)]
+    pub timestep: sim::session::Timestep,
 }
 
 const CONDITIONS: [Condition; 2] = [Condition::Relation, Condition::Lock];
@@ -467,6 +470,7 @@ pub fn run_item(
         lock: locked.then(|| (c.locked.to_string(), c.coordinate)),
         lock_phase: locked.then(|| c.phase.to_string()),
         probe: locked.then(|| c.progress.to_string()),
+        timestep: params.timestep,
         ..Default::default()
     };
     let dir = out.map(|o| {

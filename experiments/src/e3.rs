@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::reuse::load_topology;
 use sim::measure::seating;
 use sim::observer::Track;
-use sim::session::{RunOptions, run_tracked};
+use sim::session::{RunOptions, Timestep, run_tracked};
 
 /// One prompt and the topology written for it.
 #[derive(Clone, Copy, Debug)]
@@ -111,11 +111,17 @@ fn height(catalog: &runtime::catalog::Catalog, track: &Track, i: usize) -> (f64,
     .map_or((f64::NAN, f64::NAN), |s| (s.height, s.tilt))
 }
 
-fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Execution, String> {
+fn execute(
+    root: &Path,
+    v: &Variant,
+    (seed, timestep): (u64, Timestep),
+    out: Option<&Path>,
+) -> Result<Execution, String> {
     let family = load_topology(root, SCENE, v.topology)?;
     let options = RunOptions {
         seed,
         video: out.is_some(),
+        timestep,
         ..Default::default()
     };
     let dir = out.map(|o| o.join(v.name));
@@ -199,14 +205,14 @@ fn execute(root: &Path, v: &Variant, seed: u64, out: Option<&Path>) -> Result<Ex
     })
 }
 
-/// Runs N0 and N1 for one seed (in parallel on the rayon pool); `out` gets each run's report
-/// and video under `out/N0`, `out/N1`.
-pub fn compare(root: &Path, seed: u64, out: Option<&Path>) -> Comparison {
+/// Runs N0 and N1 for one seed at one physics step (in parallel on the rayon pool); `out` gets
+/// each run's report and video under `out/N0`, `out/N1`.
+pub fn compare(root: &Path, seed: u64, timestep: Timestep, out: Option<&Path>) -> Comparison {
     use rayon::prelude::*;
     let executions: Vec<Execution> = VARIANTS
         .par_iter()
         .map(|v| {
-            execute(root, v, seed, out).unwrap_or_else(|error| Execution {
+            execute(root, v, (seed, timestep), out).unwrap_or_else(|error| Execution {
                 name: v.name.into(),
                 prompt: v.prompt.into(),
                 topology: v.topology.into(),

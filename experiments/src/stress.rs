@@ -42,6 +42,9 @@ pub struct Params {
     pub magnitudes: Option<Vec<f64>>,
     /// Seeds per condition: 0 to `seeds - 1`.
     pub seeds: u64,
+    /// The physics step; shards written before it existed ran at the default.
+    #[serde(default)]
+    pub timestep: sim::session::Timestep,
 }
 
 impl Params {
@@ -61,6 +64,7 @@ impl Params {
             faults: faults.iter().map(Fault::to_string).collect(),
             magnitudes: magnitudes.map(<[f64]>::to_vec),
             seeds,
+            timestep: Default::default(),
         };
         params.conditions()?;
         Ok(params)
@@ -166,6 +170,7 @@ pub struct Stress {
     /// Per condition: its family's index and its fault.
     faults: Vec<(usize, Fault)>,
     seeds: u64,
+    timestep: sim::session::Timestep,
 }
 
 /// z for a two-sided 95 % interval.
@@ -249,6 +254,7 @@ impl Stress {
             families,
             faults,
             seeds: params.seeds,
+            timestep: params.timestep,
         })
     }
 
@@ -262,6 +268,7 @@ impl Stress {
             seed,
             faults: vec![fault.clone()],
             video: false,
+            timestep: self.timestep,
             ..Default::default()
         };
         match run(&f.typed, &f.catalog, &f.xml, &options, None) {

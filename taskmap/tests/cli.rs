@@ -493,7 +493,7 @@ fn e2_invariance_takes_its_configurations_from_executions() {
 #[test]
 fn a_timestep_outside_its_bounds_is_refused_with_the_value_given() {
     let stacking = repo("examples/stacking.topology.json");
-    let cases: [&[&str]; 3] = [
+    let cases: [&[&str]; 6] = [
         &[
             "run",
             &stacking,
@@ -504,6 +504,16 @@ fn a_timestep_outside_its_bounds_is_refused_with_the_value_given() {
         ],
         &["table", "reuse", "--timestep", "0"],
         &["bench", "sim", "--timestep", "1ms"],
+        &[
+            "stress",
+            "stacking",
+            "--fault",
+            "push:5@3",
+            "--timestep",
+            "-0.001",
+        ],
+        &["ablate", "lock", "--timestep", "NaN"],
+        &["e3", "--timestep", "0.01"],
     ];
     for args in cases {
         let o = taskmap(args);

@@ -289,6 +289,21 @@ fn stress_in_three_shards_merges_into_exactly_the_unsharded_table() {
         ),
         without(json(&whole_json), ["wall_seconds", "workers"])
     );
+    // The physics step is part of what the sweep is: a shard's file at 1 ms does not resume
+    // at 2 ms.
+    let at_2ms = taskmap(
+        &stress(&["--shard", "0/3", "--lines", files[0], "--timestep", "0.002"])
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+        &[],
+    );
+    let err = stderr(&at_2ms);
+    assert_eq!(at_2ms.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("is a line of another sweep") && err.contains("\"timestep\":0.001"),
+        "{err}"
+    );
     std::fs::remove_dir_all(dir).ok();
 }
 

@@ -40,6 +40,8 @@ pub struct LockArgs {
     #[arg(long)]
     plot: Option<std::path::PathBuf>,
     #[command(flatten)]
+    timestep: super::TimestepArg,
+    #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -60,7 +62,10 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     if a.seeds == 0 {
         return usage("--seeds must be at least 1");
     }
-    let params = Params { seeds: a.seeds };
+    let params = Params {
+        seeds: a.seeds,
+        timestep: a.timestep.step,
+    };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
     let run = a.shard.open(SWEEP, &params, keys.clone())?;
@@ -204,6 +209,8 @@ pub struct E3Args {
     /// Write both runs' reports and videos under DIR/N0 and DIR/N1.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    timestep: super::TimestepArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -218,7 +225,8 @@ fn mm(v: f64) -> String {
 
 pub(crate) fn e3_command(args: E3Args) -> Result<ExitCode, UsageError> {
     let root = super::repository();
-    let comparison = experiments::e3::compare(&root, args.seed, args.out.as_deref());
+    let comparison =
+        experiments::e3::compare(&root, args.seed, args.timestep.step, args.out.as_deref());
     let failed: Vec<&experiments::e3::Execution> = comparison
         .executions
         .iter()

@@ -91,7 +91,13 @@ enum Command {
 pub(crate) struct TimestepArg {
     /// Physics step and control period in seconds, from 0.0001 to 0.002 (longer is faster
     /// and less faithful; see `sim::session::Timestep`).
-    #[arg(long = "timestep", default_value_t, value_name = "SECONDS")]
+    // A negative step is a mistake to explain, not an unknown flag `-0`.
+    #[arg(
+        long = "timestep",
+        default_value_t,
+        value_name = "SECONDS",
+        allow_negative_numbers = true
+    )]
     pub step: sim::session::Timestep,
 }
 

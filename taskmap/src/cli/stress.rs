@@ -37,6 +37,8 @@ pub struct StressArgs {
     #[arg(long)]
     plot: Option<PathBuf>,
     #[command(flatten)]
+    timestep: super::TimestepArg,
+    #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -70,8 +72,11 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
         })
         .collect::<Result<Vec<_>, _>>()?;
     let magnitudes = magnitudes(a.magnitudes.as_deref())?;
-    let params = Params::new(&a.family, (&faults, magnitudes.as_deref()), a.seeds)
-        .or_else(|e| usage(e.to_string()))?;
+    let params = Params {
+        timestep: a.timestep.step,
+        ..Params::new(&a.family, (&faults, magnitudes.as_deref()), a.seeds)
+            .or_else(|e| usage(e.to_string()))?
+    };
     let stress = Stress::new(&super::repository(), &params).or_else(|e| usage(e.to_string()))?;
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
