@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the pieces of a control step, to see where a leaf's time goes:
-//! the kinematics update, an operand's twist Jacobian A and bias Ȧq̇, the form evaluation
-//! behind its vtable, the pullback JᵀMJ and Jᵀ(f − M b) (rows of a diagonal metric against
-//! the dense 6×6 product), and the root solve (fixed 7×7 Cholesky against nalgebra's).
+//! the kinematics update, an operand's twist Jacobian A, bias Ȧq̇ and row pullback Aᵀw (in
+//! one pass against a call per row), the form evaluation behind its vtable, the pullback
+//! JᵀMJ and Jᵀ(f − M b) (rows of a diagonal metric against the dense 6×6 product), and the
+//! root solve (fixed 7×7 Cholesky against nalgebra's).
 
 use std::hint::black_box;
 
@@ -29,6 +30,37 @@ fn kinematics(c: &mut Criterion) {
     });
     c.bench_function("operand bias at the anchor", |b| {
         b.iter(|| robot.bias(black_box(Panda::HAND), black_box(&tcp)))
+    });
+    // A leaf's six task rows on one operand, pulled back to joint space: in one pass through
+    // the joint axes (what a leaf does), and a call per row.
+    let rows: [[f64; 6]; 6] =
+        std::array::from_fn(|i| std::array::from_fn(|k| 0.1 * (i + k) as f64));
+    let mut columns = [[0.0; DOF]; 6];
+    c.bench_function("operand pullback A_sᵀ, 6 rows in one pass", |b| {
+        b.iter(|| {
+            robot.add_jacobian_transpose_mul(
+                black_box(Panda::HAND),
+                black_box(&tcp),
+                black_box(&rows),
+                &mut columns,
+            );
+            black_box(&columns);
+        })
+    });
+    c.bench_function("operand pullback A_sᵀ, 6 rows a call each", |b| {
+        b.iter(|| {
+            for (row, column) in black_box(&rows).iter().zip(&mut columns) {
+                let pulled = robot.jacobian_transpose_mul(
+                    black_box(Panda::HAND),
+                    black_box(&tcp),
+                    &(*row).into(),
+                );
+                for (c, p) in column.iter_mut().zip(pulled.iter()) {
+                    *c += p;
+                }
+            }
+            black_box(&columns);
+        })
     });
 }
 
