@@ -43,8 +43,9 @@ pub struct SimBench {
     pub bare_real_time_factor: f64,
     /// `stepping_s / bare_s - 1`: what control, observation and recording add to the physics.
     pub overhead: f64,
-    /// MuJoCo's own timers over the bare replay (`mjData.timer`), with its mean contacts and
-    /// solver iterations per step.
+    /// MuJoCo's own timers (`mjData.timer`) over a third, profiled replay of the same steps,
+    /// with its mean contacts and solver iterations per step; the two timed passes run
+    /// unprofiled.
     pub mujoco: sim::timers::Profile,
 }
 
@@ -60,7 +61,6 @@ pub fn stacking(
     root: &std::path::Path,
     timestep: sim::session::Timestep,
 ) -> Result<Vec<SimBench>, String> {
-    sim::timers::install();
     let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
     let mut geometries = vec![Collision::Primitives];
     if sim::mjcf::collision_meshes_installed() {
@@ -116,7 +116,13 @@ fn run(
     }
     let stepping_s = started.elapsed().as_secs_f64();
     let (report, _) = run.finish().map_err(|e| e.to_string())?;
-    let (bare_s, mujoco) = bare(session()?, &commands, nu);
+    let (bare_s, _) = bare(session()?, &commands, nu);
+    // MuJoCo's timers come from a third pass: timing its stages costs it about thirty clock
+    // reads a step, which would slow both timed passes.
+    let mujoco = {
+        let _profiling = sim::timers::Profiling::start();
+        bare(session()?, &commands, nu).1
+    };
     let steps = (commands.len() / nu.max(1)) as u64;
     let t = report.timing;
     Ok(SimBench {

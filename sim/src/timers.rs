@@ -1,12 +1,12 @@
 //! MuJoCo's own profile of stepping: `mjData.timer`, which MuJoCo fills only while a time
-//! callback is installed. [`install`] installs one for the whole process (a wall clock in
-//! seconds); [`Profile::since`] reads what a `MjData` accumulated, part by part, with the
-//! contacts and solver iterations the caller counted per step.
+//! callback is installed. [`Profiling`] installs one for the whole process while it lives (a
+//! wall clock in seconds); [`Profile::since`] reads what a `MjData` accumulated, part by part,
+//! with the contacts and solver iterations the caller counted per step.
 
 use std::sync::OnceLock;
 use std::time::Instant;
 
-use mujoco_rs::mujoco_c::{mjcb_time, mjtNum};
+use mujoco_rs::mujoco_c::{mjcb_time, mjfTime, mjtNum};
 use mujoco_rs::prelude::*;
 use serde::Serialize;
 
@@ -35,19 +35,40 @@ extern "C" fn seconds() -> mjtNum {
     EPOCH.get_or_init(Instant::now).elapsed().as_secs_f64()
 }
 
-/// Makes MuJoCo time its stages from now on, in every `MjData` of the process.
-pub fn install() {
-    EPOCH.get_or_init(Instant::now);
+/// MuJoCo timing its stages, in every `MjData` of the process, for as long as this lives.
+///
+/// Timing is not free: MuJoCo reads the clock at the start and end of each of its stages,
+/// about thirty reads a step, which took 6–8 % of a stacking run's samples under `perf`. So
+/// a benchmark profiles a separate pass, and times its runs with it dropped.
+#[must_use = "MuJoCo stops timing when this is dropped"]
+pub struct Profiling(());
+
+impl Profiling {
+    /// Installs MuJoCo's time callback (a wall clock in seconds).
+    pub fn start() -> Profiling {
+        EPOCH.get_or_init(Instant::now);
+        set_callback(Some(seconds));
+        Profiling(())
+    }
+}
+
+impl Drop for Profiling {
+    fn drop(&mut self) {
+        set_callback(None);
+    }
+}
+
+fn set_callback(callback: mjfTime) {
     // SAFETY: `mjcb_time` is a process-wide function pointer MuJoCo reads at each timed
-    // stage. It is written once here, before the caller steps, to a function that only reads
-    // a clock; writing it while another thread steps could tear the read, so callers install
-    // before any simulation starts (the benchmarks do, on one thread).
+    // stage. Writing it while another thread steps could tear that read, so [`Profiling`] is
+    // used on the thread that steps, with no other simulation running (the benchmarks run one
+    // at a time); the function it points to only reads a clock.
     #[allow(
         unsafe_code,
         reason = "mujoco-rs exposes MuJoCo's time callback only as the raw global"
     )]
     unsafe {
-        mjcb_time = Some(seconds);
+        mjcb_time = callback;
     }
 }
 

@@ -68,4 +68,13 @@ fn check_sim_run(run: &serde_json::Value, dt: f64) {
     assert!(bare > 0.0 && stepping > 0.0, "{run}");
     let overhead = run["overhead_over_bare"].as_f64().unwrap();
     assert!((overhead - (stepping / bare - 1.0)).abs() < 1e-9, "{run}");
+    // MuJoCo timed every step of its own, profiled replay: parts are [name, seconds, calls].
+    let step = run["mujoco"]["parts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p[0] == "step")
+        .unwrap();
+    assert_eq!(step[2].as_u64(), Some(steps), "{run}");
+    assert!(step[1].as_f64().unwrap() > 0.0, "{run}");
 }

@@ -101,7 +101,7 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
         let step = m.seconds("step").max(f64::MIN_POSITIVE);
         let share = |part: &str| 100.0 * m.seconds(part) / step;
         out!(
-            "  MuJoCo's timers over the bare replay: {:.2} µs per mj_step; collision {:.0} % (broad {:.0} %, narrow {:.0} %), constraint {:.0} %, kinematics {:.0} %, inertia {:.0} %, velocity {:.0} %, advance {:.0} %; {:.1} contacts, {:.1} solver iterations per step",
+            "  MuJoCo's timers over a profiled replay: {:.2} µs per mj_step; collision {:.0} % (broad {:.0} %, narrow {:.0} %), constraint {:.0} %, kinematics {:.0} %, inertia {:.0} %, velocity {:.0} %, advance {:.0} %; {:.1} contacts, {:.1} solver iterations per step",
             1e6 * step / b.steps.max(1) as f64,
             share("pos_collision"),
             share("col_broad"),
