@@ -90,10 +90,11 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
             100.0 * b.other
         );
         out!(
-            "  the same {} steps as bare mj_step (the run's commands replayed, same model and start): {:.3} s = {:.0}x real time; the run's stepping took {:.3} s, {:+.0} % over bare (target ≤ 15 %)",
+            "  the same {} steps as bare mj_step (the run's commands replayed, same model and start): {:.3} s = {:.0}x real time, {:.2} µs a step; the run's stepping took {:.3} s, {:+.0} % over bare (target ≤ 15 %)",
             b.steps,
             b.bare_s,
             b.bare_real_time_factor,
+            1e6 * b.bare_s / b.steps.max(1) as f64,
             b.stepping_s,
             100.0 * b.overhead
         );
@@ -101,7 +102,7 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
         let step = m.seconds("step").max(f64::MIN_POSITIVE);
         let share = |part: &str| 100.0 * m.seconds(part) / step;
         out!(
-            "  MuJoCo's timers over a profiled replay: {:.2} µs per mj_step; collision {:.0} % (broad {:.0} %, narrow {:.0} %), constraint {:.0} %, kinematics {:.0} %, inertia {:.0} %, velocity {:.0} %, advance {:.0} %; {:.1} contacts, {:.1} solver iterations per step",
+            "  MuJoCo's timers over a profiled replay (timing adds its own cost): {:.2} µs per mj_step; collision {:.0} % (broad {:.0} %, narrow {:.0} %), constraint {:.0} %, kinematics {:.0} %, inertia {:.0} %, velocity {:.0} %, advance {:.0} %; {:.1} contacts, {:.1} solver iterations per step",
             1e6 * step / b.steps.max(1) as f64,
             share("pos_collision"),
             share("col_broad"),
