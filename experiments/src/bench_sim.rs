@@ -116,13 +116,10 @@ fn run(
     }
     let stepping_s = started.elapsed().as_secs_f64();
     let (report, _) = run.finish().map_err(|e| e.to_string())?;
-    let (bare_s, _) = bare(session()?, &commands, nu);
+    let bare_s = bare(&mut session()?, &commands, nu);
     // MuJoCo's timers come from a third pass: timing its stages costs it about thirty clock
     // reads a step, which would slow both timed passes.
-    let mujoco = {
-        let _profiling = sim::timers::Profiling::start();
-        bare(session()?, &commands, nu).1
-    };
+    let mujoco = profiled(&mut session()?, &commands, nu);
     let steps = (commands.len() / nu.max(1)) as u64;
     let t = report.timing;
     Ok(SimBench {
@@ -148,29 +145,46 @@ fn run(
     })
 }
 
-/// Wall time of bare `mj_step`s from `session`'s start state, each with the next of the
-/// recorded `commands` (`nu` per step) in `ctrl`, and MuJoCo's profile of them; the session
-/// itself is not stepped.
-fn bare(
-    mut session: sim::session::Session<'_>,
+/// Steps `session`'s physics alone from its start state, each step with the next of the
+/// recorded `commands` (`nu` per step) in `ctrl`, calling `after` once a step is taken; the
+/// session itself is not stepped.
+fn replay(
+    session: &mut sim::session::Session<'_>,
     commands: &[f64],
     nu: usize,
-) -> (f64, sim::timers::Profile) {
-    let data = session.data_mut();
-    let before = sim::timers::Profile::since(data, &Default::default(), (0, 0, 0));
-    let (mut contacts, mut iterations, mut steps) = (0u64, 0u64, 0u64);
-    let started = std::time::Instant::now();
+    mut after: impl FnMut(&sim::session::Session<'_>),
+) {
     for command in commands.chunks_exact(nu.max(1)) {
+        let data = session.data_mut();
         data.ctrl_mut().copy_from_slice(command);
         data.step();
+        after(session);
+    }
+}
+
+/// Wall time of the bare replay: `mj_step`s and the commands, nothing else in the loop.
+fn bare(session: &mut sim::session::Session<'_>, commands: &[f64], nu: usize) -> f64 {
+    let started = std::time::Instant::now();
+    replay(session, commands, nu, |_| {});
+    started.elapsed().as_secs_f64()
+}
+
+/// MuJoCo's profile of the same replay under its time callback, with the contacts and
+/// solver iterations of each step.
+fn profiled(
+    session: &mut sim::session::Session<'_>,
+    commands: &[f64],
+    nu: usize,
+) -> sim::timers::Profile {
+    let _profiling = sim::timers::Profiling::start();
+    let before = sim::timers::Profile::since(session.data(), &Default::default(), (0, 0, 0));
+    let (mut contacts, mut iterations, mut steps) = (0u64, 0u64, 0u64);
+    replay(session, commands, nu, |s| {
+        let data = s.data();
         let islands = data.ffi().nisland.max(1) as usize;
         contacts += data.ncon() as u64;
         iterations += data.solver_niter()[..islands].iter().sum::<i32>() as u64;
         steps += 1;
-    }
-    let wall = started.elapsed().as_secs_f64();
-    (
-        wall,
-        sim::timers::Profile::since(data, &before, (contacts, iterations, steps)),
-    )
+    });
+    sim::timers::Profile::since(session.data(), &before, (contacts, iterations, steps))
 }

@@ -114,7 +114,8 @@ fn height(catalog: &runtime::catalog::Catalog, track: &Track, i: usize) -> (f64,
 fn execute(
     root: &Path,
     v: &Variant,
-    (seed, timestep): (u64, Timestep),
+    seed: u64,
+    timestep: Timestep,
     out: Option<&Path>,
 ) -> Result<Execution, String> {
     let family = load_topology(root, SCENE, v.topology)?;
@@ -212,7 +213,7 @@ pub fn compare(root: &Path, seed: u64, timestep: Timestep, out: Option<&Path>) -
     let executions: Vec<Execution> = VARIANTS
         .par_iter()
         .map(|v| {
-            execute(root, v, (seed, timestep), out).unwrap_or_else(|error| Execution {
+            execute(root, v, seed, timestep, out).unwrap_or_else(|error| Execution {
                 name: v.name.into(),
                 prompt: v.prompt.into(),
                 topology: v.topology.into(),
