@@ -378,11 +378,16 @@ impl Lines {
             match index.get(line.key.as_str()) {
                 None => unknown.push(format!("{} ({at})", line.key)),
                 Some(&i) => match found[i] {
-                    Some((before, _)) => twice.push(format!("{} ({before} and {at})", line.key)),
+                    Some((before, _)) => {
+                        twice.push((i, format!("{} ({before} and {at})", line.key)))
+                    }
                     None => found[i] = Some(entry),
                 },
             }
         }
+        // In the sweep's order, not the order parallel workers happened to write them.
+        twice.sort_by_key(|(i, _)| *i);
+        let twice: Vec<String> = twice.into_iter().map(|(_, text)| text).collect();
         if !unknown.is_empty() {
             return Err(format!(
                 "{} line(s) name items {} does not have: {}",
