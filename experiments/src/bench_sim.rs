@@ -43,14 +43,23 @@ pub struct SimBench {
     pub bare_real_time_factor: f64,
     /// `stepping_s / bare_s - 1`: what control, observation and recording add to the physics.
     pub overhead: f64,
+    /// The run's own `mj_step` time over the bare replay's, less one: how much slower the
+    /// physics itself ran between control steps than alone (the caches it shares with the
+    /// controller), a part of `overhead` that no control code shows in a profile.
+    pub physics_over_bare: f64,
+    /// `overhead` of every timed run of this geometry, each against its own bare replay,
+    /// in ascending order: on a shared machine one pair can be off by several points, and
+    /// the median of the pairs is the figure to quote.
+    pub overheads: Vec<f64>,
     /// MuJoCo's own timers (`mjData.timer`) over a third, profiled replay of the same steps,
     /// with its mean contacts and solver iterations per step; the two timed passes run
     /// unprofiled.
     pub mujoco: sim::timers::Profile,
 }
 
-/// Timed runs per collision geometry; the one with the median wall time is reported.
-const TIMED_RUNS: usize = 3;
+/// Timed runs per collision geometry; the one with the median wall time is reported, with
+/// every run's overhead over its own bare replay.
+const TIMED_RUNS: usize = 5;
 
 /// Times the stacking example (seed 0) with rendering off, per collision geometry (the
 /// meshes only when installed); `root` is the repository. Each geometry runs once untimed
@@ -81,8 +90,24 @@ fn median_run(
     let mut runs = (0..TIMED_RUNS)
         .map(|_| run(family, collision, timestep))
         .collect::<Result<Vec<_>, _>>()?;
+    let mut overheads: Vec<f64> = runs.iter().map(|r| r.overhead).collect();
+    overheads.sort_by(f64::total_cmp);
     runs.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
-    Ok(runs.swap_remove(TIMED_RUNS / 2))
+    let mut median = runs.swap_remove(TIMED_RUNS / 2);
+    median.overheads = overheads;
+    Ok(median)
+}
+
+impl SimBench {
+    /// The median of the timed runs' overheads, each over its own bare replay.
+    pub fn median_overhead(&self) -> f64 {
+        let o = &self.overheads;
+        match o.len() {
+            0 => self.overhead,
+            n if n % 2 == 1 => o[n / 2],
+            n => 0.5 * (o[n / 2 - 1] + o[n / 2]),
+        }
+    }
 }
 
 fn run(
@@ -141,6 +166,8 @@ fn run(
         bare_s,
         bare_real_time_factor: report.duration / bare_s,
         overhead: stepping_s / bare_s - 1.0,
+        physics_over_bare: t.physics / bare_s - 1.0,
+        overheads: Vec::new(),
         mujoco,
     })
 }

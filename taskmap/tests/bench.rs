@@ -68,6 +68,23 @@ fn check_sim_run(run: &serde_json::Value, dt: f64) {
     assert!(bare > 0.0 && stepping > 0.0, "{run}");
     let overhead = run["overhead_over_bare"].as_f64().unwrap();
     assert!((overhead - (stepping / bare - 1.0)).abs() < 1e-9, "{run}");
+    // Every timed run's overhead, in order; the reported run is one of them and the median
+    // lies within their range.
+    let overheads: Vec<f64> = run["overheads_over_bare"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o.as_f64().unwrap())
+        .collect();
+    assert_eq!(overheads.len(), 5, "{run}");
+    assert!(overheads.is_sorted(), "{run}");
+    assert!(overheads.contains(&overhead), "{run}");
+    let median = run["median_overhead_over_bare"].as_f64().unwrap();
+    assert_eq!(median, overheads[2], "{run}");
+    // mj_step inside the run took what the report says it took, against the same bare pass.
+    let physics = run["physics_over_bare"].as_f64().unwrap();
+    let share = run["share"]["physics"].as_f64().unwrap() * run["wall_s"].as_f64().unwrap();
+    assert!((physics - (share / bare - 1.0)).abs() < 1e-9, "{run}");
     // MuJoCo timed every step of its own, profiled replay: parts are [name, seconds, calls].
     let step = run["mujoco"]["parts"]
         .as_array()

@@ -64,6 +64,9 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
                     "bare_mj_step_s": b.bare_s,
                     "bare_real_time_factor": b.bare_real_time_factor,
                     "overhead_over_bare": b.overhead,
+                    "physics_over_bare": b.physics_over_bare,
+                    "overheads_over_bare": b.overheads,
+                    "median_overhead_over_bare": b.median_overhead(),
                     "mujoco": b.mujoco,
                     "success": b.success,
                 })
@@ -90,13 +93,25 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
             100.0 * b.other
         );
         out!(
-            "  the same {} steps as bare mj_step (the run's commands replayed, same model and start): {:.3} s = {:.0}x real time, {:.2} µs a step; the run's stepping took {:.3} s, {:+.0} % over bare (target ≤ 15 %)",
+            "  the same {} steps as bare mj_step (the run's commands replayed, same model and start): {:.3} s = {:.0}x real time, {:.2} µs a step; the run's stepping took {:.3} s, {:+.0} % over bare, of which {:+.0} % is mj_step itself running slower between control steps than alone",
             b.steps,
             b.bare_s,
             b.bare_real_time_factor,
             1e6 * b.bare_s / b.steps.max(1) as f64,
             b.stepping_s,
-            100.0 * b.overhead
+            100.0 * b.overhead,
+            100.0 * b.physics_over_bare
+        );
+        let (lo, hi) = (
+            b.overheads.first().copied().unwrap_or(b.overhead),
+            b.overheads.last().copied().unwrap_or(b.overhead),
+        );
+        out!(
+            "  overhead over bare, each of the {} timed runs against its own replay: median {:+.1} % (from {:+.1} to {:+.1} %; target ≤ 15 %)",
+            b.overheads.len(),
+            100.0 * b.median_overhead(),
+            100.0 * lo,
+            100.0 * hi
         );
         let m = &b.mujoco;
         let step = m.seconds("step").max(f64::MIN_POSITIVE);
