@@ -13,16 +13,10 @@ fn main() -> Result<(), String> {
         video: false,
         ..Default::default()
     };
-    let mut session =
-        sim::session::Session::new(&family.typed, &family.catalog, &family.xml, &options, None)
-            .map_err(|e| e.to_string())?;
-    let mut steps = 0u64;
-    while session.step().map_err(|e| e.to_string())?.ended.is_none() {
-        steps += 1;
-    }
-    let (report, _) = session.finish().map_err(|e| e.to_string())?;
+    let report = sim::session::run(&family.typed, &family.catalog, &family.xml, &options, None)
+        .map_err(|e| e.to_string())?;
     println!(
-        "{name}: {steps} steps, {:.2} s simulated, {}",
+        "{name}: {:.2} s simulated, {}",
         report.duration,
         if report.success { "success" } else { "FAILED" }
     );

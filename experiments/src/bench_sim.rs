@@ -51,6 +51,8 @@ pub struct SimBench {
     /// in ascending order: on a shared machine one pair can be off by several points, and
     /// the median of the pairs is the figure to quote.
     pub overheads: Vec<f64>,
+    /// The middle one of `overheads`.
+    pub median_overhead: f64,
     /// MuJoCo's own timers (`mjData.timer`) over a third, profiled replay of the same steps,
     /// with its mean contacts and solver iterations per step; the two timed passes run
     /// unprofiled.
@@ -94,20 +96,9 @@ fn median_run(
     overheads.sort_by(f64::total_cmp);
     runs.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
     let mut median = runs.swap_remove(TIMED_RUNS / 2);
+    median.median_overhead = overheads[TIMED_RUNS / 2];
     median.overheads = overheads;
     Ok(median)
-}
-
-impl SimBench {
-    /// The median of the timed runs' overheads, each over its own bare replay.
-    pub fn median_overhead(&self) -> f64 {
-        let o = &self.overheads;
-        match o.len() {
-            0 => self.overhead,
-            n if n % 2 == 1 => o[n / 2],
-            n => 0.5 * (o[n / 2 - 1] + o[n / 2]),
-        }
-    }
 }
 
 fn run(
@@ -147,6 +138,8 @@ fn run(
     let mujoco = profiled(&mut session()?, &commands, nu);
     let steps = (commands.len() / nu.max(1)) as u64;
     let t = report.timing;
+    // One run is one pair; `median_run` puts every timed run's pair in its report.
+    let overhead = stepping_s / bare_s - 1.0;
     Ok(SimBench {
         collision: match collision {
             Collision::Primitives => "primitives",
@@ -165,9 +158,10 @@ fn run(
         stepping_s,
         bare_s,
         bare_real_time_factor: report.duration / bare_s,
-        overhead: stepping_s / bare_s - 1.0,
+        overhead,
         physics_over_bare: t.physics / bare_s - 1.0,
-        overheads: Vec::new(),
+        overheads: vec![overhead],
+        median_overhead: overhead,
         mujoco,
     })
 }

@@ -66,7 +66,7 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
                     "overhead_over_bare": b.overhead,
                     "physics_over_bare": b.physics_over_bare,
                     "overheads_over_bare": b.overheads,
-                    "median_overhead_over_bare": b.median_overhead(),
+                    "median_overhead_over_bare": b.median_overhead,
                     "mujoco": b.mujoco,
                     "success": b.success,
                 })
@@ -109,7 +109,7 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
         out!(
             "  overhead over bare, each of the {} timed runs against its own replay: median {:+.1} % (from {:+.1} to {:+.1} %; target ≤ 15 %)",
             b.overheads.len(),
-            100.0 * b.median_overhead(),
+            100.0 * b.median_overhead,
             100.0 * lo,
             100.0 * hi
         );
