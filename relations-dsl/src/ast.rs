@@ -186,7 +186,8 @@ pub struct Atom {
 pub enum Item {
     /// `branch z;`: a sign ±1 fixed at grounding.
     Branch(Ident),
-    /// `param gap: length = 0 m;`.
+    /// `param gap: length = 0 m;`, or with a bound on its magnitude,
+    /// `param target: angle = 0 deg within 360 deg;`.
     Param {
         /// The name.
         name: Ident,
@@ -194,6 +195,8 @@ pub enum Item {
         quantity: Ident,
         /// The default, if the user may omit it.
         default: Option<Quantity>,
+        /// The largest magnitude a user may state (`within …`), if the form bounds it.
+        within: Option<Quantity>,
     },
     /// `let name = expr;`.
     Let(Ident, Expr),
@@ -220,12 +223,15 @@ pub enum Item {
         /// The whole item.
         span: Span,
     },
-    /// `progress x[i];`: the component that measures progress along the preserved path.
+    /// `progress x[i];` or `progress x[i] to target;`: the component that measures progress
+    /// along the preserved path, and the parameter that says where it ends.
     Progress {
         /// The output name.
         output: Ident,
         /// The component.
         index: usize,
+        /// The parameter that sets the goal of the progress, if any.
+        to: Option<Ident>,
         /// The whole term.
         span: Span,
     },

@@ -21,6 +21,8 @@ pub struct Roots {
     pub jac_reference: Vec<[Reg; 6]>,
     /// h.
     pub curvature: Vec<Reg>,
+    /// The continued angle of each `unwrap` site.
+    pub windings: Vec<Reg>,
 }
 
 impl Roots {
@@ -50,6 +52,8 @@ pub struct Outputs {
     pub jac_reference: Vec<[f64; 6]>,
     /// h.
     pub curvature: Vec<f64>,
+    /// The continued angle of each `unwrap` site.
+    pub windings: Vec<f64>,
 }
 
 /// A form after every stage of the pipeline.
@@ -78,6 +82,10 @@ impl Compiled {
         for (k, &s) in symbols.params.iter().enumerate() {
             inputs.insert(s, Input::Param(k));
         }
+        // The sites' states follow the parameters in the same array.
+        for (k, &s) in symbols.windings.iter().enumerate() {
+            inputs.insert(s, Input::Param(symbols.params.len() + k));
+        }
         if let Some(b) = symbols.branch {
             inputs.insert(b, Input::Branch);
         }
@@ -95,6 +103,7 @@ impl Compiled {
         let jac_subject = rows(&d.jac_subject, &mut low);
         let jac_reference = rows(&d.jac_reference, &mut low);
         let curvature = d.curvature.iter().map(|p| low.poly(p)).collect();
+        let windings = d.windings.iter().map(|p| low.poly(p)).collect();
         let listing = listing(&ir, cas, d);
         Compiled {
             ir,
@@ -104,6 +113,7 @@ impl Compiled {
                 jac_subject,
                 jac_reference,
                 curvature,
+                windings,
             },
             listing,
         }
@@ -123,6 +133,7 @@ impl Compiled {
                 .iter()
                 .map(|&k| v[k as usize])
                 .collect(),
+            windings: self.roots.windings.iter().map(|&k| v[k as usize]).collect(),
         }
     }
 }

@@ -71,6 +71,7 @@ impl Checker<'_> {
                 Item::Progress {
                     output,
                     index,
+                    to,
                     span,
                 } => {
                     if !self.first(&mut seen[2], *span, "`progress`") {
@@ -94,6 +95,27 @@ impl Checker<'_> {
                         );
                     } else {
                         behaviour.progress = Some(*index);
+                    }
+                    if let Some(to) = to {
+                        match shape.params.iter().position(|p| p.name == to.name) {
+                            Some(k) => behaviour.progress_to = Some(k),
+                            None => {
+                                let names: Vec<&str> =
+                                    shape.params.iter().map(|p| p.name.as_str()).collect();
+                                self.errors.push(
+                                    Diagnostic::new(
+                                        to.span,
+                                        format!("`{}` is not a parameter of this form", to.name),
+                                        "unknown parameter",
+                                    )
+                                    .with_note(if names.is_empty() {
+                                        "this form has no parameters".to_string()
+                                    } else {
+                                        format!("its parameters are {}", names.join(", "))
+                                    }),
+                                );
+                            }
+                        }
                     }
                 }
                 _ => {}
@@ -189,7 +211,18 @@ impl Checker<'_> {
                 continue;
             };
             let dimension = param.dimension;
-            param.default = self.quantity(quantity, Some(dimension)).or(param.default);
+            let value = self.quantity(quantity, Some(dimension));
+            if let (Some(v), Some(limit)) = (value, param.limit)
+                && v.abs() > limit
+            {
+                self.err(
+                    quantity.span,
+                    format!("`{}` is declared `within` a smaller magnitude", name.name),
+                    "beyond the parameter's bound",
+                );
+                continue;
+            }
+            param.default = value.or(param.default);
         }
         Some(Registration {
             relation,

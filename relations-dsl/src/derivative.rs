@@ -3,7 +3,7 @@
 
 use std::collections::HashMap;
 
-use crate::ir::Ir;
+use crate::ir::{Builtin, Ir, Node};
 use crate::poly::{Cas, Differentiator, Poly};
 use crate::spec::Side;
 use crate::symbolic::{Evaluator, Symbols, coefficient_tangents};
@@ -19,6 +19,9 @@ pub struct Derivatives {
     pub jac_reference: Vec<[Poly; 6]>,
     /// h(V_s, V_r) = d²x/dt² along constant twists (the twist symbols appear in it).
     pub curvature: Vec<Poly>,
+    /// The angle of each `unwrap` site, continued from its state: what the runtime keeps as
+    /// the site's new state after a step.
+    pub windings: Vec<Poly>,
 }
 
 fn kind_of(ir: &Ir, side: Side) -> crate::kind::Kind {
@@ -30,12 +33,20 @@ fn kind_of(ir: &Ir, side: Side) -> crate::kind::Kind {
 
 /// Builds x, both Jacobians and h for a checked form.
 pub fn differentiate(cas: &mut Cas, ir: &Ir, symbols: &Symbols) -> Derivatives {
-    let value: Vec<Poly> = {
+    let (value, windings): (Vec<Poly>, Vec<Poly>) = {
         let mut ev = Evaluator::new(cas, ir, symbols);
-        ir.output
+        let value = ir
+            .output
             .iter()
             .map(|c| ev.eval(c.node).0[0].clone())
-            .collect()
+            .collect();
+        let mut windings = vec![Poly::zero(); ir.windings()];
+        for (id, n) in ir.nodes.iter().enumerate() {
+            if let Node::Call(Builtin::Unwrap(k), _) = n.node {
+                windings[k as usize] = ev.eval(id).0[0].clone();
+            }
+        }
+        (value, windings)
     };
     let jac = |side: Side, cas: &mut Cas| -> Vec<[Poly; 6]> {
         let mut columns: Vec<Vec<Poly>> = Vec::new();
@@ -78,5 +89,6 @@ pub fn differentiate(cas: &mut Cas, ir: &Ir, symbols: &Symbols) -> Derivatives {
         jac_subject,
         jac_reference,
         curvature,
+        windings,
     }
 }

@@ -203,7 +203,14 @@ fn params_of(params: &[crate::ir::Param]) -> TokenStream {
             }
             None => quote!(None),
         };
-        quote!(::relations::ParamSpec { name: #n, quantity: #q, default: #default })
+        let limit = match p.limit {
+            Some(v) => {
+                let v = float(v);
+                quote!(Some(#v))
+            }
+            None => quote!(None),
+        };
+        quote!(::relations::ParamSpec { name: #n, quantity: #q, default: #default, limit: #limit })
     });
     quote!(&[#(#params),*])
 }
@@ -260,10 +267,15 @@ fn behaviour(b: &crate::spec::Behaviour) -> TokenStream {
         Some(i) => quote!(Some(#i)),
         None => quote!(None),
     };
+    let progress_to = match b.progress_to {
+        Some(i) => quote!(Some(#i)),
+        None => quote!(None),
+    };
     quote!(::relations::Behaviour {
         drives: #drives,
         capture: ::relations::Capture::#capture,
         progress: #progress,
+        progress_to: #progress_to,
     })
 }
 
@@ -313,7 +325,9 @@ pub fn registry_rows(
 pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>) -> TokenStream {
     let ir = &c.ir;
     let m = ir.dim();
-    let np = ir.params.len();
+    let nw = ir.windings();
+    // The parameters, then each `unwrap` site's state.
+    let np = ir.params.len() + nw;
     let (subject_ty, subject_kind) = kind(ir.subject.1);
     let (reference_ty, reference_kind) = kind(ir.reference.1);
     let form_name = &ir.name;
@@ -370,6 +384,41 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
         Some(base) => delegated(base, m, &sig, &twists),
         None => generated(c, &sig, &twists),
     };
+    // Forms without `unwrap` keep the trait's defaults (no state, nothing to continue).
+    let windings = match (nw, base) {
+        (0, _) => TokenStream::new(),
+        (_, Some(base)) => {
+            let form = quote!(<#base as ::relations::RelationForm<#m>>);
+            quote! {
+                const WINDINGS: usize = #nw;
+
+                #[inline]
+                fn wind(s: &Self::Subject, r: &Self::Reference, z: ::relations::Sign, p: &mut [f64; #np]) {
+                    #form::wind(s, r, z, p)
+                }
+            }
+        }
+        (_, None) => {
+            let wind = body(c, &c.roots.windings);
+            let (stmts, results) = (&wind.statements, &wind.results);
+            let first = ir.params.len();
+            let slots = (first..first + nw).map(|k| quote!(p[#k]));
+            quote! {
+                const WINDINGS: usize = #nw;
+
+                #[inline]
+                fn wind(s: &Self::Subject, r: &Self::Reference, z: ::relations::Sign, p: &mut [f64; #np]) {
+                    let _ = (s, r, z);
+                    let next = {
+                        let p: &[f64; #np] = p;
+                        #stmts
+                        [#(#results),*]
+                    };
+                    [#(#slots),*] = next;
+                }
+            }
+        }
+    };
     quote! {
         impl ::relations::RelationForm<#m> for #name {
             type Subject = #subject_ty;
@@ -399,6 +448,8 @@ pub fn emit(c: &Compiled, name: &Ident, include_path: &str, base: Option<&Ident>
             };
 
             #functions
+
+            #windings
 
             fn complete(x: &::relations::nalgebra::SVector<f64, #m>, p: &[f64; #np], sense: ::relations::Sense) -> Option<bool> {
                 let _ = (x, p);

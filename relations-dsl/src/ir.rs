@@ -125,6 +125,10 @@ pub enum Builtin {
     Cos,
     /// `wrap(s)`: an angle shifted by whole turns into (−π, π].
     Wrap,
+    /// `unwrap(s)`: an angle continued across the cut from the value this site had last, which
+    /// the runtime keeps as state `k` after the parameters (0 at grounding, so the first value
+    /// lies in (−π, π]): φ₀ + wrap(s − φ₀). Locally it is s plus a whole number of turns.
+    Unwrap(u32),
 }
 
 /// A set of grades 0..=5 as a bit mask.
@@ -267,6 +271,8 @@ pub struct Param {
     pub dimension: Dimension,
     /// Default in SI units.
     pub default: Option<f64>,
+    /// The largest magnitude a user may state, in SI units (`within …`).
+    pub limit: Option<f64>,
     /// Source span.
     pub span: Span,
 }
@@ -381,6 +387,15 @@ impl Ir {
     /// Output dimension m.
     pub fn dim(&self) -> usize {
         self.output.len()
+    }
+
+    /// How many `unwrap` sites the form has. Each keeps the angle it had last as a state that
+    /// follows the parameters: the form's parameter array holds the parameters, then these.
+    pub fn windings(&self) -> usize {
+        self.nodes
+            .iter()
+            .filter(|n| matches!(n.node, Node::Call(Builtin::Unwrap(_), _)))
+            .count()
     }
 }
 

@@ -182,10 +182,17 @@ impl Parser {
                 } else {
                     None
                 };
+                let within = if self.is_keyword("within") {
+                    self.pos += 1;
+                    Some(self.quantity()?)
+                } else {
+                    None
+                };
                 Item::Param {
                     name,
                     quantity,
                     default,
+                    within,
                 }
             }
             "let" => {
@@ -264,10 +271,17 @@ impl Parser {
                 self.expect_punct("[")?;
                 let (index, _) = self.integer("a component index")?;
                 let end = self.expect_punct("]")?;
+                let to = if self.is_keyword("to") {
+                    self.pos += 1;
+                    Some(self.ident("the parameter that sets where the progress ends")?)
+                } else {
+                    None
+                };
                 Item::Progress {
-                    span: output.span.to(end),
+                    span: output.span.to(to.as_ref().map_or(end, |t| t.span)),
                     output,
                     index,
+                    to,
                 }
             }
             other => {

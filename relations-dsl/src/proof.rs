@@ -27,7 +27,7 @@ pub struct Sample {
     pub subject: Vec<f64>,
     /// Reference coefficients.
     pub reference: Vec<f64>,
-    /// Parameters in SI units.
+    /// Parameters in SI units, then the last angle of each `unwrap` site.
     pub params: Vec<f64>,
     /// Branch sign.
     pub branch: f64,
@@ -50,20 +50,29 @@ impl Sample {
 pub fn samples(c: &Compiled, seed: u64, count: usize) -> Vec<Sample> {
     let mut rng = Sampler::new(seed);
     (0..count)
-        .map(|_| Sample {
-            subject: rng.primitive(c.ir.subject.1),
-            reference: rng.primitive(c.ir.reference.1),
-            params: c
-                .ir
-                .params
-                .iter()
-                .map(|p| match (p.default, p.dimension) {
-                    (Some(d), _) => d,
-                    (None, Dimension::Angle) => rng.uniform(0.1, 1.0),
-                    (None, _) => rng.uniform(0.01, 0.1),
-                })
-                .collect(),
-            branch: rng.sign(),
+        .map(|_| {
+            let mut sample = Sample {
+                subject: rng.primitive(c.ir.subject.1),
+                reference: rng.primitive(c.ir.reference.1),
+                params: c
+                    .ir
+                    .params
+                    .iter()
+                    .map(|p| match (p.default, p.dimension) {
+                        (Some(d), _) => d,
+                        (None, Dimension::Angle) => rng.uniform(0.1, 1.0),
+                        (None, _) => rng.uniform(0.01, 0.1),
+                    })
+                    .collect(),
+                branch: rng.sign(),
+            };
+            // Drawn last, so forms without windings sample exactly as before. Any turn count
+            // is generic: a state several turns out must behave as one near zero.
+            let turns = std::f64::consts::TAU;
+            sample.params.extend(
+                (0..c.ir.windings()).map(|_| rng.uniform(-3.0 * turns, 3.0 * turns)),
+            );
+            sample
         })
         .collect()
 }

@@ -385,6 +385,11 @@ impl<T: Scalar> Interpreter<'_, T> {
                 }
                 Dense::scalar(c * T::constant(*sign))
             }
+            Node::Call(Builtin::Unwrap(k), args) => {
+                let last = T::constant(self.params[self.ir.params.len() + *k as usize]);
+                let s = self.eval(args[0]).0[0];
+                Dense::scalar((s - last).wrap() + last)
+            }
             Node::Call(builtin, args) => {
                 let args: Vec<Dense<T>> = args.clone().iter().map(|&a| self.eval(a)).collect();
                 call(*builtin, &args)
@@ -429,6 +434,7 @@ fn call<T: Scalar>(builtin: Builtin, args: &[Dense<T>]) -> Dense<T> {
         Builtin::Sin => Dense::scalar(x.0[0].sin()),
         Builtin::Cos => Dense::scalar(x.0[0].cos()),
         Builtin::Wrap => Dense::scalar(x.0[0].wrap()),
+        Builtin::Unwrap(_) => unreachable!("evaluated with its state in `eval`"),
         Builtin::Atan2 => Dense::scalar(x.0[0].atan2(args[1].0[0])),
     }
 }
@@ -450,6 +456,31 @@ pub fn evaluate<T: Scalar>(
         memo: vec![None; ir.nodes.len()],
     };
     ir.output.iter().map(|c| it.eval(c.node).0[0]).collect()
+}
+
+/// The continued angle of each `unwrap` site, by site: what a step stores as its new state.
+pub fn windings(
+    ir: &Ir,
+    subject: &[f64],
+    reference: &[f64],
+    params: &[f64],
+    branch: f64,
+) -> Vec<f64> {
+    let mut it = Interpreter {
+        ir,
+        subject,
+        reference,
+        params,
+        branch,
+        memo: vec![None; ir.nodes.len()],
+    };
+    let mut out = vec![0.0; ir.windings()];
+    for (id, n) in ir.nodes.iter().enumerate() {
+        if let Node::Call(Builtin::Unwrap(k), _) = n.node {
+            out[k as usize] = it.eval(id).0[0];
+        }
+    }
+    out
 }
 
 /// The coefficients of a primitive moved along the screw curve t ↦ M(t) = T(t v) R(t ω), a
@@ -568,5 +599,6 @@ pub fn reference(
         jac_subject,
         jac_reference,
         curvature: both.iter().map(|j| j.dd).collect(),
+        windings: windings(ir, subject, reference, params, branch),
     }
 }

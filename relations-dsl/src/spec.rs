@@ -70,6 +70,9 @@ pub struct ParamSpec {
     pub quantity: &'static str,
     /// Default in SI units, if U may omit it.
     pub default: Option<f64>,
+    /// The largest magnitude U may state, in SI units, when the form bounds it (`within …`);
+    /// otherwise the vocabulary's bound for the quantity applies.
+    pub limit: Option<f64>,
 }
 
 /// Arithmetic counts of one generated function.
@@ -133,6 +136,10 @@ pub struct Behaviour {
     /// The output component that measures progress along the path the relation preserves
     /// (`progress x[i];`): what a lock obstructs, what a stall falls short in.
     pub progress: Option<usize>,
+    /// The parameter that sets where the progress ends (`progress x[i] to target;`), measured
+    /// from the reference path's start in the path's own unit — radians around a circle,
+    /// metres along a line: how far, and which way, the relation asks the subject to travel.
+    pub progress_to: Option<usize>,
 }
 
 impl Default for Behaviour {
@@ -141,6 +148,7 @@ impl Default for Behaviour {
             drives: true,
             capture: Capture::Nothing,
             progress: None,
+            progress_to: None,
         }
     }
 }

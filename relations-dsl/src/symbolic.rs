@@ -76,6 +76,8 @@ pub struct Symbols {
     pub reference: Vec<SymId>,
     /// Parameters.
     pub params: Vec<SymId>,
+    /// The last angle of each `unwrap` site (state after the parameters).
+    pub windings: Vec<SymId>,
     /// The branch sign.
     pub branch: Option<SymId>,
     /// Subject twist (ωx, ωy, ωz, vx, vy, vz) used by the curvature.
@@ -99,6 +101,9 @@ impl Symbols {
             .iter()
             .map(|p| cas.symbol(p.name.clone(), false))
             .collect();
+        let windings = (0..ir.windings())
+            .map(|k| cas.symbol(format!("phi{k}"), false))
+            .collect();
         let branch = ir.branch.as_ref().map(|b| cas.symbol(b.clone(), true));
         let twist = |prefix: &str, cas: &mut Cas| -> [SymId; 6] {
             std::array::from_fn(|k| cas.symbol(format!("{prefix}{k}"), false))
@@ -109,6 +114,7 @@ impl Symbols {
             subject,
             reference,
             params,
+            windings,
             branch,
             twist_subject,
             twist_reference,
@@ -415,6 +421,11 @@ impl<'a> Evaluator<'a> {
             Builtin::Sin => Mv::scalar(self.cas.sin(&scalar(&args[0]))),
             Builtin::Cos => Mv::scalar(self.cas.cos(&scalar(&args[0]))),
             Builtin::Wrap => Mv::scalar(self.cas.wrap(&scalar(&args[0]))),
+            Builtin::Unwrap(k) => {
+                let last = Poly::symbol(self.symbols.windings[k as usize]);
+                let turned = self.cas.wrap(&scalar(&args[0]).minus(&last));
+                Mv::scalar(turned.plus(&last))
+            }
             Builtin::Atan2 => Mv::scalar(self.cas.atan2(&scalar(&args[0]), &scalar(&args[1]))),
         }
     }

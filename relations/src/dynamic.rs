@@ -52,7 +52,19 @@ pub struct FormInfo {
     pub features: [&'static [&'static str]; 2],
     /// Op counts.
     pub ops: FormOps,
+    /// How many `unwrap` sites keep state after the parameters.
+    pub windings: usize,
 }
+
+impl FormInfo {
+    /// How many values a parameter array holds: the parameters, then the windings' states.
+    pub fn state_len(&self) -> usize {
+        self.params.len() + self.windings
+    }
+}
+
+/// Most parameters and windings a form has.
+pub const MAX_PARAMS: usize = 8;
 
 /// Results of [`DynForm::evaluate`]; rows beyond `dim` are zero.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -149,6 +161,15 @@ pub trait DynForm: Send + Sync {
     }
     /// The completion predicate for `sense` (`None`: not a sense of this form).
     fn complete(&self, x: &[f64], params: &[f64], sense: Sense) -> Result<Option<bool>, FormError>;
+    /// Continues the `unwrap` sites' states in `params` (all [`FormInfo::state_len`] values)
+    /// to the operands as they are now; see [`RelationForm::wind`].
+    fn wind(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &mut [f64],
+    ) -> Result<(), FormError>;
 }
 
 /// The [`DynForm`] of a generated form type.
@@ -170,12 +191,26 @@ impl<F, const M: usize> Default for Registered<F, M> {
 impl<F: RelationForm<M>, const M: usize> Registered<F, M> {
     const FITS: () = assert!(M <= MAX_DIM, "a form's output exceeds MAX_DIM");
 
+    const STATE_FITS: () = assert!(
+        F::PARAMS.len() + F::WINDINGS <= MAX_PARAMS,
+        "a form's parameters and windings exceed MAX_PARAMS"
+    );
+
+    /// The form's parameter array from the parameters alone (every winding at its grounding
+    /// state, zero) or from parameters and windings.
     fn params(p: &[f64]) -> Result<F::Params, FormError> {
-        F::Params::try_from(p).map_err(|_| FormError::Params {
+        let () = Self::STATE_FITS;
+        let error = || FormError::Params {
             form: F::NAME,
             expected: F::PARAMS.len(),
             found: p.len(),
-        })
+        };
+        if F::WINDINGS > 0 && p.len() == F::PARAMS.len() {
+            let mut full = [0.0; MAX_PARAMS];
+            full[..p.len()].copy_from_slice(p);
+            return F::Params::try_from(&full[..p.len() + F::WINDINGS]).map_err(|_| error());
+        }
+        F::Params::try_from(p).map_err(|_| error())
     }
 
     fn operand<'a, P: Primitive>(
@@ -213,6 +248,7 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
             registrations: F::REGISTRATIONS,
             features: F::FEATURES,
             ops: F::OPS,
+            windings: F::WINDINGS,
         }
     }
 
@@ -272,5 +308,30 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
             &p,
             sense,
         ))
+    }
+
+    fn wind(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &mut [f64],
+    ) -> Result<(), FormError> {
+        if F::WINDINGS == 0 {
+            return Ok(());
+        }
+        let s = Self::operand::<F::Subject>(s, "subject")?;
+        let r = Self::operand::<F::Reference>(r, "reference")?;
+        if params.len() != F::PARAMS.len() + F::WINDINGS {
+            return Err(FormError::Params {
+                form: F::NAME,
+                expected: F::PARAMS.len() + F::WINDINGS,
+                found: params.len(),
+            });
+        }
+        let mut p = Self::params(params)?;
+        F::wind(s, r, z, &mut p);
+        params.copy_from_slice(p.as_ref());
+        Ok(())
     }
 }

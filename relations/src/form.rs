@@ -68,8 +68,15 @@ pub trait RelationForm<const M: usize>: Copy + Default + Send + Sync + 'static {
     type Subject: Primitive;
     /// The reference primitive type.
     type Reference: Primitive;
-    /// Parameter values from U, in SI units (`[f64; P]`).
-    type Params: Copy + AsRef<[f64]> + for<'a> TryFrom<&'a [f64]> + Send + Sync + 'static;
+    /// Parameter values from U, in SI units, then the state of each `unwrap` site
+    /// (`[f64; P + WINDINGS]`).
+    type Params: Copy
+        + AsRef<[f64]>
+        + AsMut<[f64]>
+        + for<'a> TryFrom<&'a [f64]>
+        + Send
+        + Sync
+        + 'static;
     /// The form's name (the `.rel` file's `form` name).
     const NAME: &'static str;
     /// The form's doc comment.
@@ -104,6 +111,18 @@ pub trait RelationForm<const M: usize>: Copy + Default + Send + Sync + 'static {
     const FEATURES: [&'static [&'static str]; 2];
     /// Operation counts of the generated code.
     const OPS: FormOps;
+    /// How many `unwrap` sites the form has: the last `WINDINGS` entries of [`Self::Params`]
+    /// hold each site's angle as it last was (zero at grounding), so the angle stays
+    /// continuous across the cut of `atan2` — a progress of 300° stays 300°, not −60°.
+    const WINDINGS: usize = 0;
+
+    /// Continues every `unwrap` site's angle from its state to the operands as they are now,
+    /// and stores it as the new state. Called once per step before the form is evaluated; a
+    /// site follows the operands as long as they turn less than half a turn between calls.
+    #[inline]
+    fn wind(s: &Self::Subject, r: &Self::Reference, z: Sign, p: &mut Self::Params) {
+        let _ = (s, r, z, p);
+    }
 
     /// x.
     fn eval(s: &Self::Subject, r: &Self::Reference, z: Sign, p: &Self::Params) -> SVector<f64, M>;

@@ -3,6 +3,8 @@
 //! generated forms: `taskmap forms check` and `forms eval --file` try a form this way before
 //! it is built. Slower than generated code by three orders of magnitude, and independent of it.
 
+use std::borrow::Cow;
+
 use crate::dynamic::{DynEvaluation, DynForm, FormError, FormInfo, MAX_DIM};
 use crate::form::{Sign, Twist};
 use crate::primitive::AnyPrimitive;
@@ -61,6 +63,7 @@ fn params(list: &[relations_dsl::ir::Param]) -> &'static [ParamSpec] {
                 name: text(&p.name),
                 quantity: p.dimension.name(),
                 default: p.default,
+                limit: p.limit,
             })
             .collect(),
     )
@@ -121,6 +124,7 @@ impl Interpreted {
                 curvature: Default::default(),
                 evaluate: Default::default(),
             },
+            windings: ir.windings(),
         };
         Ok(Interpreted { compiled, info })
     }
@@ -130,15 +134,40 @@ impl Interpreted {
         &self.compiled
     }
 
-    fn check_params(&self, params: &[f64]) -> Result<(), FormError> {
+    /// The parameters and windings' states: as given, or with every winding at its grounding
+    /// state (zero) when only the parameters are.
+    fn full_params<'p>(&self, params: &'p [f64]) -> Result<Cow<'p, [f64]>, FormError> {
+        if params.len() == self.info.state_len() {
+            return Ok(Cow::Borrowed(params));
+        }
         if params.len() == self.info.params.len() {
-            return Ok(());
+            let mut full = params.to_vec();
+            full.resize(self.info.state_len(), 0.0);
+            return Ok(Cow::Owned(full));
         }
         Err(FormError::Params {
             form: self.info.name,
             expected: self.info.params.len(),
             found: params.len(),
         })
+    }
+
+    fn check_kinds(&self, s: &AnyPrimitive, r: &AnyPrimitive) -> Result<(), FormError> {
+        let info = self.info;
+        for (side, p, expected) in [
+            ("subject", s, info.subject),
+            ("reference", r, info.reference),
+        ] {
+            if p.kind() != expected {
+                return Err(FormError::WrongKind {
+                    form: info.name,
+                    side,
+                    expected,
+                    found: p.kind(),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// How the runtime would treat it.
@@ -162,20 +191,8 @@ impl DynForm for Interpreted {
         vr: &Twist,
     ) -> Result<DynEvaluation, FormError> {
         let info = self.info;
-        for (side, p, expected) in [
-            ("subject", s, info.subject),
-            ("reference", r, info.reference),
-        ] {
-            if p.kind() != expected {
-                return Err(FormError::WrongKind {
-                    form: info.name,
-                    side,
-                    expected,
-                    found: p.kind(),
-                });
-            }
-        }
-        self.check_params(params)?;
+        self.check_kinds(s, r)?;
+        let params = &*self.full_params(params)?;
         let twist = |t: &Twist| std::array::from_fn(|k| t[k]);
         let out = relations_dsl::reference::reference(
             &self.compiled.ir,
@@ -205,7 +222,36 @@ impl DynForm for Interpreted {
                 found: x.len(),
             });
         }
-        self.check_params(params)?;
+        let params = &*self.full_params(params)?;
         Ok(self.compiled.ir.complete(x, params, sense))
+    }
+
+    fn wind(
+        &self,
+        s: &AnyPrimitive,
+        r: &AnyPrimitive,
+        z: Sign,
+        params: &mut [f64],
+    ) -> Result<(), FormError> {
+        if self.info.windings == 0 {
+            return Ok(());
+        }
+        self.check_kinds(s, r)?;
+        if params.len() != self.info.state_len() {
+            return Err(FormError::Params {
+                form: self.info.name,
+                expected: self.info.state_len(),
+                found: params.len(),
+            });
+        }
+        let next = relations_dsl::reference::windings(
+            &self.compiled.ir,
+            s.coefficients(),
+            r.coefficients(),
+            params,
+            z.value(),
+        );
+        params[self.info.params.len()..].copy_from_slice(&next);
+        Ok(())
     }
 }

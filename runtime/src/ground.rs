@@ -90,7 +90,8 @@ pub struct GroundedRelation {
     pub reference: Carried,
     /// Branch state z, fixed at activation.
     pub branch: Sign,
-    /// Parameter values (SI).
+    /// Parameter values (SI), then the state of each of the form's `unwrap` sites: the angle
+    /// it had when last wound (zero at grounding), the progress branch the run holds.
     pub params: Vec<f64>,
 }
 
@@ -252,13 +253,16 @@ pub fn ground(
             BranchError::NotFinite => GroundError::NotFinite(relation.id.clone()),
         })?
     };
+    // The windings start at zero: the first angle of each `unwrap` site lies in (−π, π].
+    let mut params = params.clone();
+    params.resize(registration.form.info().state_len(), 0.0);
     Ok(GroundedRelation {
         id: relation.id.clone(),
         registration,
         subject,
         reference,
         branch,
-        params: params.clone(),
+        params,
     })
 }
 

@@ -77,6 +77,8 @@ pub struct RelationLeaf {
     pub policy: Policy,
     /// What it did at the last step.
     pub state: LeafState,
+    /// Whether the form keeps windings to continue before each step.
+    winds: bool,
 }
 
 /// A [`Carrier`] as a leaf keeps it: an operand on a static body is held already transformed
@@ -241,12 +243,14 @@ impl RelationLeaf {
             Sense::Equality => Policy::Attractor(Attractor::default()),
             Sense::Inequality => Policy::Barrier(Barrier::default()),
         };
+        let winds = grounded.registration.form.info().windings > 0;
         Ok(RelationLeaf {
             grounded,
             subject,
             reference,
             policy,
             state: LeafState::default(),
+            winds,
         })
     }
 
@@ -395,13 +399,29 @@ impl RelationLeaf {
         Ok(t.map.jt * t.pulled())
     }
 
-    /// Evaluates the leaf and adds its pullback to the root.
+    /// Continues the form's windings (its unwrapped angles) to the operands as they are now,
+    /// so the progress it measures stays continuous across the cut of `atan2`.
+    pub fn wind(&mut self, robot: &impl Robot) -> Result<(), LeafError> {
+        if !self.winds {
+            return Ok(());
+        }
+        let g = &mut self.grounded;
+        let s = operand(&g.subject.local, &self.subject, robot);
+        let r = operand(&g.reference.local, &self.reference, robot);
+        g.registration
+            .form
+            .wind(&s.world, &r.world, g.branch, &mut g.params)
+            .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))
+    }
+
+    /// Continues the windings, evaluates the leaf and adds its pullback to the root.
     pub fn pull(
         &mut self,
         robot: &impl Robot,
         qd: &Joints,
         root: &mut Root,
     ) -> Result<(), LeafError> {
+        self.wind(robot)?;
         let mut t = Terms::default();
         self.terms(robot, qd, &mut t)?;
         let e = &t.map.e;

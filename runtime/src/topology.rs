@@ -86,6 +86,17 @@ impl Unit {
         })
     }
 
+    /// Its symbol as a topology writes it (`cm`, `deg`).
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Unit::M => "m",
+            Unit::Cm => "cm",
+            Unit::Mm => "mm",
+            Unit::Deg => "deg",
+            Unit::Rad => "rad",
+        }
+    }
+
     /// `length` or `angle`.
     pub fn quantity(self) -> &'static str {
         match self {

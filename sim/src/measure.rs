@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
 use runtime::catalog::Catalog;
 use runtime::scene_measure::{self, Coverage, FeatureRef, Pointing, SceneMeasure};
-use runtime::validate::{ResolvedBinding, TypedTopology};
+use runtime::validate::{ResolvedBinding, TypedAction, TypedTopology};
 
 use crate::observer::{ROBOT, Track};
 use serde::Serialize;
@@ -26,6 +26,10 @@ pub struct Criterion {
     pub bound: f64,
     /// Whether it holds.
     pub holds: bool,
+    /// What set the measure's extent when the topology did rather than the scene (a
+    /// traversal's own target or length), and what the scene marks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub basis: Option<String>,
 }
 
 impl Criterion {
@@ -37,6 +41,7 @@ impl Criterion {
             cmp: "≤",
             bound,
             holds: value.is_finite() && value <= bound,
+            basis: None,
         }
     }
 
@@ -48,13 +53,18 @@ impl Criterion {
             cmp: "≥",
             bound,
             holds: value.is_finite() && value >= bound,
+            basis: None,
         }
     }
 
-    /// One line: what, its value, its bound.
+    /// One line: what, its value, its bound, and what set its extent.
     pub fn line(&self) -> String {
+        let basis = match &self.basis {
+            Some(b) => format!(" ({b})"),
+            None => String::new(),
+        };
         format!(
-            "{}: {:.3} {}{} {} {} {}",
+            "{}: {:.3} {}{} {} {} {}{basis}",
             self.measure,
             self.value,
             self.unit,
@@ -166,7 +176,7 @@ pub fn evaluate(
         .iter()
         .map(|m| match m {
             SceneMeasure::NoContact([a, b]) => no_contact(catalog, track, a, b),
-            SceneMeasure::Coverage(c) => coverage(catalog, track, c),
+            SceneMeasure::Coverage(c) => coverage(catalog, typed, track, c),
             SceneMeasure::Pointing(p) => pointing(catalog, typed, phase_ends, track, p),
         })
         .collect()
@@ -197,8 +207,8 @@ fn at(catalog: &Catalog, track: &Track, f: &FeatureRef, i: usize) -> Option<AnyP
 }
 
 /// Where a point is along a path at one sample: (progress in the path's own unit — metres
-/// along a line, radians around a circle from its start —, distance from the path, metres
-/// per unit of progress).
+/// along a line, radians around a circle from its start in (−π, π] —, distance from the
+/// path, metres per unit of progress).
 fn along(path: &AnyPrimitive, p: Vector3<f64>) -> Option<(f64, f64, f64)> {
     match path {
         AnyPrimitive::Line(l) => {
@@ -212,8 +222,7 @@ fn along(path: &AnyPrimitive, p: Vector3<f64>) -> Option<(f64, f64, f64)> {
             let in_plane = d - c.normal() * h;
             let theta = in_plane
                 .dot(&c.normal().cross(&c.start()))
-                .atan2(in_plane.dot(&c.start()))
-                .rem_euclid(std::f64::consts::TAU);
+                .atan2(in_plane.dot(&c.start()));
             Some((
                 theta,
                 ((in_plane.norm() - c.radius()).powi(2) + h * h).sqrt(),
@@ -235,11 +244,79 @@ fn point_at(catalog: &Catalog, track: &Track, f: &FeatureRef, i: usize) -> Optio
 /// between two touching samples crosses it.
 const BINS: usize = 200;
 
-fn coverage(catalog: &Catalog, track: &Track, c: &Coverage) -> Criterion {
-    let extent = c.extent.value * c.extent.unit.to_si();
+/// The extent a coverage judges, signed (which way along the path, from its start), in the
+/// path's own unit, and what set it when the topology did.
+struct Asked {
+    extent: f64,
+    basis: Option<String>,
+}
+
+/// A traversal in the topology of the coverage's path by its point sets the extent: its
+/// form's `progress … to` parameter, how far and which way the task asks. Otherwise the
+/// scene's marked extent, forwards.
+fn asked(typed: &TypedTopology, c: &Coverage) -> Asked {
+    let marked = c.extent.value * c.extent.unit.to_si();
+    let is = |b: &Option<ResolvedBinding>, f: &FeatureRef| {
+        b.as_ref()
+            .is_some_and(|b| b.catalog == f[0] && b.feature.as_deref() == Some(f[1].as_str()))
+    };
+    let traversal = typed.relations.iter().find_map(|r| {
+        let TypedAction::Continuous {
+            registration,
+            params,
+        } = &r.action
+        else {
+            return None;
+        };
+        let info = registration.form.info();
+        let k = info.behaviour.progress_to?;
+        (is(&r.subject, &c.point) && is(&r.reference, &c.path))
+            .then(|| (r, params[k], info.params[k].quantity))
+    });
+    let Some((relation, goal, quantity)) = traversal else {
+        return Asked {
+            extent: marked,
+            basis: None,
+        };
+    };
+    let show = |v: f64| match quantity {
+        "angle" => format!("{:.1} deg", v.to_degrees()),
+        _ => format!("{:.1} cm", v * 1e2),
+    };
+    Asked {
+        extent: goal,
+        basis: Some(format!(
+            "over {} from the path's start as `{}` asks; the scene marks {}",
+            show(goal),
+            relation.id,
+            show(marked)
+        )),
+    }
+}
+
+fn coverage(catalog: &Catalog, typed: &TypedTopology, track: &Track, c: &Coverage) -> Criterion {
+    let Asked { extent, basis } = asked(typed, c);
+    let name = format!(
+        "share of `{}.{}` covered by `{}.{}`",
+        c.path[0], c.path[1], c.point[0], c.point[1]
+    );
+    if extent == 0.0 {
+        // Nothing asked of the path: nothing of it can be missed.
+        return Criterion {
+            basis,
+            ..Criterion::at_least(name, 100.0, "%", c.at_least_percent)
+        };
+    }
+    let (lo, hi) = (extent.min(0.0), extent.max(0.0));
+    let span = hi - lo;
     let within = c.within.value * c.within.unit.to_si();
     let mut covered = [false; BINS];
     let mut previous: Option<f64> = None;
+    // Around a circle the angle continues from sample to sample, so a sweep past half a turn
+    // keeps counting; it is taken within half a turn of the start when the point first
+    // touches, wherever it came from.
+    let mut continued: Option<f64> = None;
+    let mut touched = false;
     for i in 0..track.time.len() {
         let (Some(p), Some(path)) = (
             point_at(catalog, track, &c.point, i),
@@ -248,9 +325,14 @@ fn coverage(catalog: &Catalog, track: &Track, c: &Coverage) -> Criterion {
             previous = None;
             continue;
         };
-        let Some((progress, off_path, _)) = along(&path, p) else {
+        let Some((raw, off_path, _)) = along(&path, p) else {
             break;
         };
+        let progress = match (&path, continued) {
+            (AnyPrimitive::Circle(_), Some(q)) => q + relations::wrap_angle(raw - q),
+            _ => raw,
+        };
+        continued = Some(progress);
         let gap = match &c.on {
             Some(on) => match at(catalog, track, on, i) {
                 Some(AnyPrimitive::Plane(plane)) => (p - plane.point()).dot(&plane.normal()).abs(),
@@ -262,28 +344,32 @@ fn coverage(catalog: &Catalog, track: &Track, c: &Coverage) -> Criterion {
             previous = None;
             continue;
         }
-        let (lo, hi) = match previous {
+        let progress = if touched {
+            progress
+        } else {
+            touched = true;
+            continued = Some(raw);
+            raw
+        };
+        let (from, to) = match previous {
             // Two touching samples 10 ms apart swept what lies between them.
-            Some(q) if (q - progress).abs() < extent / 10.0 => (q.min(progress), q.max(progress)),
+            Some(q) if (q - progress).abs() < span / 10.0 => (q.min(progress), q.max(progress)),
             _ => (progress, progress),
         };
-        let first = (lo / extent * BINS as f64).floor().max(0.0);
-        let last = (hi / extent * BINS as f64).floor().min(BINS as f64 - 1.0);
+        let first = ((from - lo) / span * BINS as f64).floor().max(0.0);
+        let last = ((to - lo) / span * BINS as f64)
+            .floor()
+            .min(BINS as f64 - 1.0);
         if first <= last {
             covered[first as usize..=last as usize].fill(true);
         }
         previous = Some(progress);
     }
     let share = covered.iter().filter(|&&c| c).count() as f64 * 100.0 / BINS as f64;
-    Criterion::at_least(
-        format!(
-            "share of `{}.{}` covered by `{}.{}`",
-            c.path[0], c.path[1], c.point[0], c.point[1]
-        ),
-        share,
-        "%",
-        c.at_least_percent,
-    )
+    Criterion {
+        basis,
+        ..Criterion::at_least(name, share, "%", c.at_least_percent)
+    }
 }
 
 /// From the end of the first phase with a relation between `a` and `b` (either way round)

@@ -7,7 +7,7 @@ use crate::ir::*;
 
 use super::{Checker, Name};
 
-const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos, wrap";
+const FUNCTIONS: &str = "point, line, plane, sphere, circle, anchor, center, direction, normal, radius, start, rotor, up, translator, dual, unit, norm, grade, cross, sqrt, atan2, sin, cos, wrap, unwrap";
 
 impl Checker<'_> {
     pub(super) fn call(&mut self, fname: &ast::Ident, args: &[Expr], span: Span) -> Option<NodeId> {
@@ -130,6 +130,9 @@ impl Checker<'_> {
             "sin" => (Builtin::Sin, 1),
             "cos" => (Builtin::Cos, 1),
             "wrap" => (Builtin::Wrap, 1),
+            // Sites are numbered in the order they are checked; a call that fails adds no node,
+            // so the numbers stay dense.
+            "unwrap" => (Builtin::Unwrap(self.windings() as u32), 1),
             other => {
                 self.errors.push(
                     Diagnostic::new(
@@ -195,7 +198,12 @@ impl Checker<'_> {
             ),
             Builtin::Unit => grades_of(0),
             Builtin::Norm => Grades::SCALAR,
-            Builtin::Sqrt | Builtin::Sin | Builtin::Cos | Builtin::Atan2 | Builtin::Wrap => {
+            Builtin::Sqrt
+            | Builtin::Sin
+            | Builtin::Cos
+            | Builtin::Atan2
+            | Builtin::Wrap
+            | Builtin::Unwrap(_) => {
                 for i in 0..ids.len() {
                     let ok = grades_of(i).is_scalar();
                     if !need(self, i, ok, "a scalar") {

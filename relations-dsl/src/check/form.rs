@@ -113,7 +113,13 @@ impl Checker<'_> {
                 name,
                 quantity,
                 default,
-            } => self.param(name, quantity, default.as_ref(), &mut items.params),
+                within,
+            } => self.param(
+                name,
+                quantity,
+                (default.as_ref(), within.as_ref()),
+                &mut items.params,
+            ),
             Item::Let(name, expr) => self.let_item(name, expr),
             Item::Output(name, expr) => {
                 items.output_attempted = true;
@@ -169,7 +175,7 @@ impl Checker<'_> {
         &mut self,
         name: &ast::Ident,
         quantity: &ast::Ident,
-        default: Option<&ast::Quantity>,
+        (default, within): (Option<&ast::Quantity>, Option<&ast::Quantity>),
         params: &mut Vec<Param>,
     ) {
         let Some(dim) = Dimension::of_quantity(&quantity.name) else {
@@ -180,12 +186,38 @@ impl Checker<'_> {
             );
             return;
         };
+        let source = self.source;
+        let written_default = default.map(|q| &source[q.span.start..q.span.end]);
         let default = default.and_then(|q| self.quantity(q, Some(dim)));
+        let limit = within.and_then(|q| {
+            let limit = self.quantity(q, Some(dim))?;
+            if limit <= 0.0 {
+                self.err(
+                    q.span,
+                    "a bound on a parameter's magnitude is positive",
+                    "not above zero",
+                );
+                return None;
+            }
+            if default.is_some_and(|d| d.abs() > limit) {
+                self.err(
+                    q.span,
+                    format!(
+                        "the default `{}` lies beyond this bound",
+                        written_default.unwrap_or_default()
+                    ),
+                    "smaller than the default",
+                );
+                return None;
+            }
+            Some(limit)
+        });
         self.declare(name, Name::Param(params.len()));
         params.push(Param {
             name: name.name.clone(),
             dimension: dim,
             default,
+            limit,
             span: name.span,
         });
     }

@@ -88,6 +88,14 @@ impl<'s> Checker<'s> {
         self.errors.push(Diagnostic::new(span, message, label));
     }
 
+    /// How many `unwrap` sites are checked so far.
+    fn windings(&self) -> usize {
+        self.nodes
+            .iter()
+            .filter(|n| matches!(n.node, Node::Call(Builtin::Unwrap(_), _)))
+            .count()
+    }
+
     fn push(&mut self, node: Node, grades: Grades, span: Span) -> NodeId {
         self.nodes.push(Typed { node, grades, span });
         self.nodes.len() - 1

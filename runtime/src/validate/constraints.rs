@@ -143,10 +143,7 @@ impl Validator<'_> {
                 format!(
                     "`{name}` is a {}, but `{}` is a unit of {}",
                     spec.quantity,
-                    serde_json::to_value(unit)
-                        .ok()
-                        .and_then(|v| v.as_str().map(str::to_string))
-                        .unwrap_or_default(),
+                    unit.symbol(),
                     unit.quantity()
                 ),
             )
@@ -158,25 +155,22 @@ impl Validator<'_> {
             return None;
         }
         let si = number * unit.to_si();
-        let limit = if spec.quantity == "length" {
-            LENGTH_LIMIT_M
+        let (general, in_unit) = if spec.quantity == "length" {
+            (LENGTH_LIMIT_M, (1.0, "m"))
         } else {
-            ANGLE_LIMIT_RAD
+            (ANGLE_LIMIT_RAD, (1f64.to_degrees(), "deg"))
         };
+        let limit = spec.limit.unwrap_or(general);
         if !si.is_finite() || si.abs() > limit {
-            self.err(
-                "value-range",
-                format!("{q_at}/value"),
-                format!(
-                    "`{name}` = {number} is out of range (|{}| ≤ {})",
-                    spec.quantity,
-                    if spec.quantity == "length" {
-                        "2 m"
-                    } else {
-                        "360 deg"
-                    }
+            let bound = format!("|{name}| ≤ {} {}", limit * in_unit.0, in_unit.1);
+            let message = match spec.limit {
+                Some(_) => format!(
+                    "`{name}` = {number} {} is beyond what the relation's form declares: {bound}",
+                    unit.symbol()
                 ),
-            );
+                None => format!("`{name}` = {number} is out of range ({bound})"),
+            };
+            self.err("value-range", format!("{q_at}/value"), message);
             return None;
         }
         Some(si)
