@@ -30,13 +30,15 @@ impl<F: RelationForm<M>, const M: usize> Configuration<F, M> {
         let reference_any =
             AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rng.primitive(F::REFERENCE_KIND))
                 .expect("the sampler draws valid primitives");
+        // Windings at their grounding state.
         let params: Vec<f64> = F::PARAMS
             .iter()
             .map(|p| p.default.unwrap_or(0.05))
+            .chain(std::iter::repeat_n(0.0, F::WINDINGS))
             .collect();
         let typed_params = F::Params::try_from(&params[..])
             .ok()
-            .expect("one value per parameter");
+            .expect("one value per parameter and winding");
         Configuration {
             subject: F::Subject::from_any(&subject_any)
                 .expect("sampled with the form's kind")

@@ -257,6 +257,21 @@ fn validate_accepts_the_task_families_and_explains_refusals() {
             .iter()
             .any(|d| d["code"] == "unknown-feature" && d["hint"] == "did you mean `top`?")
     );
+    // A traversal past the bound its form declares (one turn) is refused with the bound and
+    // where the value is, not folded into a shorter one.
+    let far = dir.join("far.json");
+    let text = std::fs::read_to_string(repo("examples/circular_orbit.topology.json"))
+        .unwrap()
+        .replace("\"value\": 120", "\"value\": 400");
+    std::fs::write(&far, text).unwrap();
+    let o = taskmap(&["validate", far.to_str().unwrap(), "--scene", "circular_orbit"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("/relations/2/constraints/target/value")
+            && out.contains("|target| ≤ 360 deg"),
+        "{out}"
+    );
     // Unreadable input: missing file, non-UTF-8 bytes, not JSON, unknown scene.
     let garbage = dir.join("garbage.json");
     std::fs::write(&garbage, [0xff, 0xfe, 0x00, 0x81]).unwrap();

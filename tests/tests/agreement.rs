@@ -37,6 +37,8 @@ impl FormVisitor for Agreement {
             prop::collection::vec(-2.0..2.0f64, 12),
             any::<bool>(),
             prop::collection::vec(-0.1..0.1f64, F::PARAMS.len()),
+            // Windings' states up to three turns either way.
+            prop::collection::vec(-20.0..20.0f64, F::WINDINGS),
         );
         let mut runner = TestRunner::new(Config {
             cases: 256,
@@ -44,7 +46,8 @@ impl FormVisitor for Agreement {
             ..Config::default()
         });
         runner
-            .run(&strategy, |(sc, rc, twists, plus, params)| {
+            .run(&strategy, |(sc, rc, twists, plus, params, windings)| {
+                let params = [params, windings].concat();
                 let (Ok(s), Ok(r)) = (
                     AnyPrimitive::from_coefficients(F::SUBJECT_KIND, &sc),
                     AnyPrimitive::from_coefficients(F::REFERENCE_KIND, &rc),
@@ -69,6 +72,19 @@ impl FormVisitor for Agreement {
                     &twists[..6].try_into().unwrap(),
                     &twists[6..].try_into().unwrap(),
                 );
+                let mut wound = p;
+                F::wind(ts, tr, z, &mut wound);
+                let want_windings = relations_dsl::reference::windings(
+                    &ir,
+                    s.coefficients(),
+                    r.coefficients(),
+                    &params,
+                    z.value(),
+                );
+                for (k, want) in want_windings.iter().enumerate() {
+                    let got = wound.as_ref()[F::PARAMS.len() + k];
+                    prop_assert!(close(got, *want), "{} winding {k} {got} vs {want}", F::NAME);
+                }
                 for i in 0..M {
                     prop_assert!(
                         close(got.value[i], want.value[i]),

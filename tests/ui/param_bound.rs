@@ -1,0 +1,4 @@
+#[relations::relation_form("param_bound.rel")]
+pub struct ParamBound;
+
+fn main() {}

@@ -1,0 +1,4 @@
+#[relations::relation_form("progress_to.rel")]
+pub struct ProgressTo;
+
+fn main() {}
