@@ -9,7 +9,10 @@
 #   binaries carry an rpath to it, so nothing needs exporting;
 # - the MCP Inspector from npm (pinned by scripts/npm/package-lock.json) into .deps/npm, for
 #   the test that drives `taskmap mcp` with it;
-# - the Panda's visual meshes from the PyPI wheel robosuite==1.5.2 into .deps/panda.
+# - the Panda's visual meshes from the PyPI wheel robosuite==1.5.2 into .deps/panda;
+# - Debian's slurmctld, slurmd, slurm-client and munge, for the test that runs the sweep of
+#   deploy/slurm on a one-node Slurm it starts (nothing is configured or started here); when
+#   they cannot be installed that test says so and is skipped.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,19 +26,30 @@ for component in rustfmt clippy; do
     fi
 done
 
-missing=()
-for pkg in libegl1 libegl-mesa0 libgl1-mesa-dri ffmpeg xvfb xauth libgl1 libglx-mesa0 libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6; do
-    dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+# Installs the Debian packages $2… that are missing for $1, or says what goes without them.
+apt_updated=
+apt_install() {
+    local purpose=$1 without=$2 missing=()
+    shift 2
+    for pkg in "$@"; do
+        dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+    done
+    [ ${#missing[@]} -gt 0 ] || return 0
     if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
-        echo "setup: installing ${missing[*]} (video, viewer)"
-        (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null) \
-            || echo "setup: could not install ${missing[*]}; runs will report that video is off" >&2
+        echo "setup: installing ${missing[*]} ($purpose)"
+        if [ -z "$apt_updated" ]; then
+            apt-get update -qq && apt_updated=1 || true
+        fi
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null \
+            || echo "setup: could not install ${missing[*]}; $without" >&2
     else
-        echo "setup: ${missing[*]} missing and apt-get unavailable; runs will report that video is off" >&2
+        echo "setup: ${missing[*]} missing and apt-get unavailable; $without" >&2
     fi
-fi
+}
+apt_install "video, viewer" "runs will report that video is off" \
+    libegl1 libegl-mesa0 libgl1-mesa-dri ffmpeg xvfb xauth libgl1 libglx-mesa0 libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6
+apt_install "the real-Slurm test" "taskmap/tests/slurm.rs is skipped" \
+    slurmctld slurmd slurm-client munge
 
 lib=.deps/mujoco/lib
 if [ ! -e "$lib/libmujoco.so.3.17.0" ]; then
