@@ -1,6 +1,7 @@
 //! The files in `deploy/`: the Kubernetes manifests parse as an Indexed Job and its merge on
-//! one shared volume, the Slurm scripts submit a job array and a merge that waits for it, and
-//! every taskmap command line they run is one the command line parser accepts.
+//! one shared volume, the Slurm scripts submit a job array and a merge that waits for it (with
+//! stand-ins for `sbatch`, `sinfo` and `taskmap`: taskmap/tests/slurm.rs runs them on a real
+//! Slurm), and every taskmap command line they run is one the command line parser accepts.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -141,12 +142,14 @@ fn kubernetes_runs_an_indexed_job_of_shards_and_a_merge_on_one_volume() {
 }
 
 /// A stand-in for a program that records each call's arguments in `STUBS/NAME.N` and prints
-/// a job id (what `sbatch --parsable` prints).
-fn stub(dir: &Path, name: &str) -> PathBuf {
+/// `says` (for sbatch, what `sbatch --parsable` prints: a job id).
+fn stub(dir: &Path, name: &str, says: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(
         &path,
-        "#!/bin/bash\nn=$(find \"$STUBS\" -name \"$(basename \"$0\").*\" | wc -l)\nprintf '%s\\0' \"$@\" > \"$STUBS/$(basename \"$0\").$n\"\necho '4242;cluster'\n",
+        format!(
+            "#!/bin/bash\nn=$(find \"$STUBS\" -name \"$(basename \"$0\").*\" | wc -l)\nprintf '%s\\0' \"$@\" > \"$STUBS/$(basename \"$0\").$n\"\nprintf '{says}'\n"
+        ),
     )
     .unwrap();
     Command::new("chmod").arg("+x").arg(&path).status().unwrap();
@@ -211,60 +214,89 @@ fn slurm_submits_an_array_of_shards_and_a_merge_after_it() {
     let stubs = temp("slurm");
     let out = stubs.join("out");
     let (stubs_s, out_s) = (stubs.to_str().unwrap(), out.to_str().unwrap());
-    stub(&stubs, "sbatch");
-    let taskmap = stub(&stubs, "taskmap");
+    stub(&stubs, "sbatch", "4242;cluster\\n");
+    // Two partitions, the smaller of whose nodes have 2 CPUs (`+`: some have more).
+    stub(&stubs, "sinfo", "8\\n2+\\n");
+    let taskmap = stub(&stubs, "taskmap", "");
     let path = format!("{stubs_s}:{}", std::env::var("PATH").unwrap_or_default());
     let env = [
         ("STUBS", stubs_s),
         ("TASKMAP_SWEEP_OUT", out_s),
         ("SHARDS", "3"),
     ];
-    bash(
-        "deploy/slurm/submit.sh",
-        &[("PATH", path.as_str()), env[0], env[1], env[2]],
-    );
+    let submit = |more: &[(&str, &str)]| {
+        let all: Vec<(&str, &str)> = [("PATH", path.as_str())]
+            .iter()
+            .chain(&env)
+            .chain(more)
+            .copied()
+            .collect();
+        bash("deploy/slurm/submit.sh", &all);
+    };
+    submit(&[]);
+    // What a task asks for never exceeds the smallest node (4 on a 2-CPU node pends forever).
+    submit(&[("CPUS_PER_TASK", "3")]);
     let submitted = calls(&stubs, "sbatch");
-    assert_eq!(submitted.len(), 2, "{submitted:?}");
-    assert!(
-        submitted[0].contains(&"--array=0-2".to_string()),
-        "{submitted:?}"
+    assert_eq!(submitted.len(), 4, "{submitted:?}");
+    for (array, cpus) in [(&submitted[0], "2"), (&submitted[2], "3")] {
+        assert!(array.contains(&"--array=0-2".to_string()), "{array:?}");
+        assert!(
+            array.contains(&format!("--cpus-per-task={cpus}")),
+            "{array:?}"
+        );
+        assert_eq!(array.last().unwrap(), "deploy/slurm/sweep.sbatch");
+    }
+    assert_eq!(
+        calls(&stubs, "sinfo").len(),
+        1,
+        "asked only without CPUS_PER_TASK"
     );
-    assert_eq!(submitted[0].last().unwrap(), "deploy/slurm/sweep.sbatch");
+    // afterany: the merge runs however the tasks ended and names what is missing.
     assert!(
-        submitted[1].contains(&"--dependency=afterok:4242".to_string()),
+        submitted[1].contains(&"--dependency=afterany:4242".to_string()),
         "{submitted:?}"
     );
     assert_eq!(submitted[1].last().unwrap(), "deploy/slurm/merge.sbatch");
 
-    // Each script run as Slurm runs it, with the stub in place of taskmap.
+    // Each script run as Slurm runs it, with the stub in place of taskmap: the default
+    // sweep, another one from TASKMAP_SWEEP, and the merge.
     let task = [
         ("TASKMAP", taskmap.to_str().unwrap()),
         ("SLURM_ARRAY_TASK_ID", "2"),
         ("SLURM_ARRAY_TASK_COUNT", "3"),
         ("SLURM_CPUS_PER_TASK", "4"),
     ];
-    bash(
+    let run = |script: &str, more: &[(&str, &str)]| {
+        let all: Vec<(&str, &str)> = env[..2].iter().chain(&task).chain(more).copied().collect();
+        bash(script, &all);
+    };
+    run("deploy/slurm/sweep.sbatch", &[]);
+    run(
         "deploy/slurm/sweep.sbatch",
-        &[env[0], env[1], task[0], task[1], task[2], task[3]],
+        &[("TASKMAP_SWEEP", "ablate lock --seeds 2")],
     );
-    bash("deploy/slurm/merge.sbatch", &[env[0], env[1], task[0]]);
+    run("deploy/slurm/merge.sbatch", &[]);
     let ran = calls(&stubs, "taskmap");
-    assert_eq!(ran.len(), 2, "{ran:?}");
-    let shard: Vec<String> = ["taskmap".to_string()]
-        .into_iter()
-        .chain(ran[0].clone())
-        .collect();
-    let args = accepted(&shard);
-    assert_eq!(after(args, "--lines"), format!("{out_s}/shard-2.jsonl"));
-    assert!(
-        !args.iter().any(|a| a.starts_with("--shard")),
-        "Slurm's variables say the shard"
-    );
-    let merge: Vec<String> = ["taskmap".to_string()]
-        .into_iter()
-        .chain(ran[1].clone())
-        .collect();
+    assert_eq!(ran.len(), 3, "{ran:?}");
+    let argv = |i: usize| -> Vec<String> {
+        ["taskmap".to_string()]
+            .into_iter()
+            .chain(ran[i].clone())
+            .collect()
+    };
+    for (i, sweep) in [(0, "table reuse --seeds 5"), (1, "ablate lock --seeds 2")] {
+        let shard = argv(i);
+        let args = accepted(&shard);
+        assert_eq!(args[..sweep.split(' ').count()].join(" "), sweep);
+        assert_eq!(after(args, "--jobs"), "4", "the task's CPUs: {args:?}");
+        assert_eq!(after(args, "--lines"), format!("{out_s}/shard-2.jsonl"));
+        assert!(
+            !args.iter().any(|a| a.starts_with("--shard")),
+            "Slurm's variables say the shard"
+        );
+    }
+    let merge = argv(2);
     let args = accepted(&merge);
-    assert_eq!(args[0], "merge");
+    assert_eq!(args[..2], ["merge", out_s]);
     std::fs::remove_dir_all(stubs).ok();
 }

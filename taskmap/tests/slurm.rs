@@ -374,6 +374,7 @@ AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 JobAcctGatherType=jobacct_gather/none
 MailProg=/bin/true
+MpiDefault=none
 # A node an administrator set down stays down until resumed, as on most clusters.
 ReturnToService=1
 SchedulerParameters=batch_sched_delay=0,sched_min_interval=100000,sched_interval=2,bf_interval=2
