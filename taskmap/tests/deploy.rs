@@ -115,6 +115,13 @@ fn kubernetes_runs_an_indexed_job_of_shards_and_a_merge_on_one_volume() {
         completions.to_string(),
         "--shards is the completions"
     );
+    let cpus =
+        &indexed["spec"]["template"]["spec"]["containers"][0]["resources"]["requests"]["cpu"];
+    assert_eq!(
+        after(args, "--jobs"),
+        cpus.as_str().unwrap_or_default(),
+        "a worker for each CPU the pod asks for"
+    );
     let lines = after(args, "--lines");
     assert!(
         lines.starts_with(&format!("{mount}/")),
@@ -139,6 +146,162 @@ fn kubernetes_runs_an_indexed_job_of_shards_and_a_merge_on_one_volume() {
         Path::new(lines).parent().unwrap(),
         "the merge reads the folder the shards write"
     );
+}
+
+/// The instructions of a Containerfile, each as its keyword and the rest, with continued
+/// lines joined and comments left out.
+fn instructions(text: &str) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut pending = String::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with('#') || (line.is_empty() && pending.is_empty()) {
+            continue;
+        }
+        match line.strip_suffix('\\') {
+            Some(part) => pending.push_str(part),
+            None => {
+                pending.push_str(line);
+                let (keyword, rest) = pending.split_once(' ').unwrap_or((&pending, ""));
+                out.push((keyword.to_uppercase(), rest.trim().to_string()));
+                pending.clear();
+            }
+        }
+    }
+    out
+}
+
+/// The image's binary is where both manifests run it, built from every crate of the workspace
+/// with the toolchain the repository pins, after setup.sh, and the command it checks the
+/// build with is a taskmap command line.
+#[test]
+fn the_containerfile_builds_the_binary_the_manifests_run() {
+    let file = "deploy/kubernetes/Containerfile";
+    let text = std::fs::read_to_string(repo(file)).unwrap();
+    let steps = instructions(&text);
+    let all = |keyword: &str| -> Vec<&str> {
+        steps
+            .iter()
+            .filter(|(k, _)| k == keyword)
+            .map(|(_, rest)| rest.as_str())
+            .collect()
+    };
+    let position = |keyword: &str, has: &str| {
+        steps
+            .iter()
+            .position(|(k, rest)| k == keyword && rest.contains(has))
+            .unwrap_or_else(|| panic!("{keyword} … {has} in {file}"))
+    };
+
+    let toolchain = std::fs::read_to_string(repo("rust-toolchain.toml")).unwrap();
+    let channel = toolchain
+        .lines()
+        .find_map(|l| l.strip_prefix("channel = "))
+        .expect("a pinned channel")
+        .trim_matches('"');
+    let from = all("FROM");
+    assert_eq!(from.len(), 1, "{from:?}");
+    assert!(
+        from[0].contains(&format!("/rust:{channel}-")),
+        "the pinned toolchain {channel}: {from:?}"
+    );
+
+    let workdir = all("WORKDIR");
+    assert_eq!(workdir, ["/taskmap"], "built in place at /taskmap");
+    let binary = format!("{}/target/release/taskmap", workdir[0]);
+    assert!(
+        !text.contains("CARGO_TARGET_DIR") && !text.contains("--target-dir"),
+        "the binary under the repository's target/"
+    );
+    let setup = position("RUN", "bash scripts/setup.sh");
+    let build = position("RUN", "cargo build --release --locked -p taskmap");
+    let copies: Vec<Vec<&str>> = all("COPY")
+        .iter()
+        .map(|c| c.split_whitespace().collect())
+        .collect();
+    let copied = |path: &str| {
+        steps[..setup]
+            .iter()
+            .filter(|(k, _)| k == "COPY")
+            .map(|(_, rest)| rest.split_whitespace().collect::<Vec<_>>())
+            .any(|words| {
+                let (to, from) = words.split_last().expect("COPY FROM… TO");
+                from.contains(&path) && (*to == "./" || *to == path)
+            })
+    };
+    for c in &copies {
+        for from in &c[..c.len() - 1] {
+            assert!(
+                repo(from).exists(),
+                "{file} copies {from}, which is not in the repository"
+            );
+        }
+    }
+    let cargo = std::fs::read_to_string(repo("Cargo.toml")).unwrap();
+    let members = cargo
+        .lines()
+        .find_map(|l| l.strip_prefix("members = "))
+        .expect("the workspace's members");
+    let members: Vec<&str> = members
+        .trim_matches(['[', ']'])
+        .split(',')
+        .map(|m| m.trim().trim_matches('"'))
+        .collect();
+    assert!(members.contains(&"taskmap"), "{members:?}");
+    let needed = [
+        "Cargo.toml",
+        "Cargo.lock",
+        "rust-toolchain.toml",
+        ".cargo",
+        "scripts",
+        "examples",
+    ];
+    for path in members.iter().chain(&needed) {
+        assert!(
+            copied(path),
+            "{file} copies {path} to /taskmap before setup.sh and the build"
+        );
+    }
+    assert!(
+        !copied("target") && !copied(".deps") && !copied("."),
+        "no build output copied"
+    );
+
+    // The build is checked by running the binary from elsewhere, on a file of the image.
+    let check = steps[build + 1..]
+        .iter()
+        .find(|(k, rest)| k == "RUN" && rest.contains(&binary))
+        .map(|(_, rest)| rest.as_str())
+        .unwrap_or_else(|| panic!("{file} runs {binary} once built"));
+    let argv: Vec<String> = check
+        .split_once(&binary)
+        .map(|(_, args)| args)
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
+    let argv: Vec<String> = std::iter::once(binary.clone()).chain(argv).collect();
+    let args = accepted(&argv);
+    for a in args.iter().filter(|a| a.starts_with("/taskmap/")) {
+        let inside = a.strip_prefix("/taskmap/").unwrap_or_default();
+        assert!(repo(inside).exists(), "{a} is in the image");
+    }
+
+    // Both manifests run that binary, from the image the build comment tags.
+    for manifest in [
+        "deploy/kubernetes/sweep-job.yaml",
+        "deploy/kubernetes/merge-job.yaml",
+    ] {
+        for doc in documents(manifest).iter().filter(|d| d["kind"] == "Job") {
+            let container = &doc["spec"]["template"]["spec"]["containers"][0];
+            assert_eq!(words(&container["command"])[0], binary, "{manifest}");
+            let image = container["image"].as_str().unwrap();
+            assert!(
+                text.contains(&format!("-f {file} -t {image} .")),
+                "{file} says how to build {image}, which {manifest} runs"
+            );
+        }
+    }
 }
 
 /// A stand-in for a program that records each call's arguments in `STUBS/NAME.N` and prints
