@@ -245,18 +245,27 @@ impl Cluster {
         text(&o.stdout).trim().to_string()
     }
 
+    /// Whether slurmctld runs: a client without one retries for minutes.
+    fn controller_up(&self) -> bool {
+        let folder = self.dir.display().to_string();
+        (self.daemons.iter()).any(|&(name, pid)| name == "slurmctld" && mentions(pid, &folder))
+    }
+
     /// The queue, the node and the daemons' logs' last lines, for a failure's message.
     fn summary(&self) -> String {
-        let queue = self.run("squeue", &["--all", "--array", "--format=%i %T %r"]);
+        let state = if self.controller_up() {
+            let queue = self.run("squeue", &["--all", "--array", "--format=%i %T %r"]);
+            format!("{}-- node: {}", text(&queue.stdout), self.node_state())
+        } else {
+            "slurmctld is not running".to_string()
+        };
         let tail = |name: &str| {
             let log = read(&self.dir.join("log").join(name));
             let lines: Vec<&str> = log.lines().collect();
             lines[lines.len().saturating_sub(15)..].join("\n")
         };
         format!(
-            "\n-- queue:\n{}-- node: {}\n-- slurmctld.log:\n{}\n-- slurmd.log:\n{}\n-- folder: {}",
-            text(&queue.stdout),
-            self.node_state(),
+            "\n-- queue:\n{state}\n-- slurmctld.log:\n{}\n-- slurmd.log:\n{}\n-- folder: {}",
             tail("slurmctld.log"),
             tail("slurmd.log"),
             self.dir.display()
@@ -466,7 +475,7 @@ PartitionName={PARTITION} Nodes={node} Default=YES MaxTime=INFINITE State=UP
             return Vec::new();
         }
         self.stopped = true;
-        if self.daemons.iter().any(|(name, _)| *name == "slurmctld") {
+        if self.controller_up() {
             let _ = self.run("scancel", &["--partition", PARTITION]);
             let start = Instant::now();
             while start.elapsed() < Duration::from_secs(10) {
