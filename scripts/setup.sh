@@ -32,7 +32,8 @@ apt_install() {
     local purpose=$1 without=$2 missing=()
     shift 2
     for pkg in "$@"; do
-        dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+        # Not `dpkg -s`, which succeeds for a removed package whose configuration is left.
+        [ "$(dpkg-query -W -f='${db:Status-Status}' "$pkg" 2>/dev/null)" = installed ] || missing+=("$pkg")
     done
     [ ${#missing[@]} -gt 0 ] || return 0
     if command -v apt-get >/dev/null 2>&1 && [ "$(id -u)" = 0 ]; then
