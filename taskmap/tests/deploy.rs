@@ -1,6 +1,7 @@
 //! The files in `deploy/`: the Kubernetes manifests parse as an Indexed Job and its merge on
-//! one shared volume, the Slurm scripts submit a job array and a merge that waits for it, and
-//! every taskmap command line they run is one the command line parser accepts.
+//! one shared volume, the Slurm scripts submit a job array and a merge that waits for it (with
+//! stand-ins for `sbatch`, `sinfo` and `taskmap`: taskmap/tests/slurm.rs runs them on a real
+//! Slurm), and every taskmap command line they run is one the command line parser accepts.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -114,6 +115,13 @@ fn kubernetes_runs_an_indexed_job_of_shards_and_a_merge_on_one_volume() {
         completions.to_string(),
         "--shards is the completions"
     );
+    let cpus =
+        &indexed["spec"]["template"]["spec"]["containers"][0]["resources"]["requests"]["cpu"];
+    assert_eq!(
+        after(args, "--jobs"),
+        cpus.as_str().unwrap_or_default(),
+        "a worker for each CPU the pod asks for"
+    );
     let lines = after(args, "--lines");
     assert!(
         lines.starts_with(&format!("{mount}/")),
@@ -140,13 +148,171 @@ fn kubernetes_runs_an_indexed_job_of_shards_and_a_merge_on_one_volume() {
     );
 }
 
+/// The instructions of a Containerfile, each as its keyword and the rest, with continued
+/// lines joined and comments left out.
+fn instructions(text: &str) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = Vec::new();
+    let mut pending = String::new();
+    for line in text.lines() {
+        let line = line.trim();
+        if line.starts_with('#') || (line.is_empty() && pending.is_empty()) {
+            continue;
+        }
+        match line.strip_suffix('\\') {
+            Some(part) => pending.push_str(part),
+            None => {
+                pending.push_str(line);
+                let (keyword, rest) = pending.split_once(' ').unwrap_or((&pending, ""));
+                out.push((keyword.to_uppercase(), rest.trim().to_string()));
+                pending.clear();
+            }
+        }
+    }
+    out
+}
+
+/// The image's binary is where both manifests run it, built from every crate of the workspace
+/// with the toolchain the repository pins, after setup.sh, and the command it checks the
+/// build with is a taskmap command line.
+#[test]
+fn the_containerfile_builds_the_binary_the_manifests_run() {
+    let file = "deploy/kubernetes/Containerfile";
+    let text = std::fs::read_to_string(repo(file)).unwrap();
+    let steps = instructions(&text);
+    let all = |keyword: &str| -> Vec<&str> {
+        steps
+            .iter()
+            .filter(|(k, _)| k == keyword)
+            .map(|(_, rest)| rest.as_str())
+            .collect()
+    };
+    let position = |keyword: &str, has: &str| {
+        steps
+            .iter()
+            .position(|(k, rest)| k == keyword && rest.contains(has))
+            .unwrap_or_else(|| panic!("{keyword} … {has} in {file}"))
+    };
+
+    let toolchain = std::fs::read_to_string(repo("rust-toolchain.toml")).unwrap();
+    let channel = toolchain
+        .lines()
+        .find_map(|l| l.strip_prefix("channel = "))
+        .expect("a pinned channel")
+        .trim_matches('"');
+    let from = all("FROM");
+    assert_eq!(from.len(), 1, "{from:?}");
+    assert!(
+        from[0].contains(&format!("/rust:{channel}-")),
+        "the pinned toolchain {channel}: {from:?}"
+    );
+
+    let workdir = all("WORKDIR");
+    assert_eq!(workdir, ["/taskmap"], "built in place at /taskmap");
+    let binary = format!("{}/target/release/taskmap", workdir[0]);
+    assert!(
+        !text.contains("CARGO_TARGET_DIR") && !text.contains("--target-dir"),
+        "the binary under the repository's target/"
+    );
+    let setup = position("RUN", "bash scripts/setup.sh");
+    let build = position("RUN", "cargo build --release --locked -p taskmap");
+    let copies: Vec<Vec<&str>> = all("COPY")
+        .iter()
+        .map(|c| c.split_whitespace().collect())
+        .collect();
+    let copied = |path: &str| {
+        steps[..setup]
+            .iter()
+            .filter(|(k, _)| k == "COPY")
+            .map(|(_, rest)| rest.split_whitespace().collect::<Vec<_>>())
+            .any(|words| {
+                let (to, from) = words.split_last().expect("COPY FROM… TO");
+                from.contains(&path) && (*to == "./" || *to == path)
+            })
+    };
+    for c in &copies {
+        for from in &c[..c.len() - 1] {
+            assert!(
+                repo(from).exists(),
+                "{file} copies {from}, which is not in the repository"
+            );
+        }
+    }
+    let cargo = std::fs::read_to_string(repo("Cargo.toml")).unwrap();
+    let members = cargo
+        .lines()
+        .find_map(|l| l.strip_prefix("members = "))
+        .expect("the workspace's members");
+    let members: Vec<&str> = members
+        .trim_matches(['[', ']'])
+        .split(',')
+        .map(|m| m.trim().trim_matches('"'))
+        .collect();
+    assert!(members.contains(&"taskmap"), "{members:?}");
+    let needed = [
+        "Cargo.toml",
+        "Cargo.lock",
+        "rust-toolchain.toml",
+        ".cargo",
+        "scripts",
+        "examples",
+    ];
+    for path in members.iter().chain(&needed) {
+        assert!(
+            copied(path),
+            "{file} copies {path} to /taskmap before setup.sh and the build"
+        );
+    }
+    assert!(
+        !copied("target") && !copied(".deps") && !copied("."),
+        "no build output copied"
+    );
+
+    // The build is checked by running the binary from elsewhere, on a file of the image.
+    let check = steps[build + 1..]
+        .iter()
+        .find(|(k, rest)| k == "RUN" && rest.contains(&binary))
+        .map(|(_, rest)| rest.as_str())
+        .unwrap_or_else(|| panic!("{file} runs {binary} once built"));
+    let argv: Vec<String> = check
+        .split_once(&binary)
+        .map(|(_, args)| args)
+        .unwrap_or_default()
+        .split_whitespace()
+        .map(str::to_string)
+        .collect();
+    let argv: Vec<String> = std::iter::once(binary.clone()).chain(argv).collect();
+    let args = accepted(&argv);
+    for a in args.iter().filter(|a| a.starts_with("/taskmap/")) {
+        let inside = a.strip_prefix("/taskmap/").unwrap_or_default();
+        assert!(repo(inside).exists(), "{a} is in the image");
+    }
+
+    // Both manifests run that binary, from the image the build comment tags.
+    for manifest in [
+        "deploy/kubernetes/sweep-job.yaml",
+        "deploy/kubernetes/merge-job.yaml",
+    ] {
+        for doc in documents(manifest).iter().filter(|d| d["kind"] == "Job") {
+            let container = &doc["spec"]["template"]["spec"]["containers"][0];
+            assert_eq!(words(&container["command"])[0], binary, "{manifest}");
+            let image = container["image"].as_str().unwrap();
+            assert!(
+                text.contains(&format!("-f {file} -t {image} .")),
+                "{file} says how to build {image}, which {manifest} runs"
+            );
+        }
+    }
+}
+
 /// A stand-in for a program that records each call's arguments in `STUBS/NAME.N` and prints
-/// a job id (what `sbatch --parsable` prints).
-fn stub(dir: &Path, name: &str) -> PathBuf {
+/// `says` (for sbatch, what `sbatch --parsable` prints: a job id).
+fn stub(dir: &Path, name: &str, says: &str) -> PathBuf {
     let path = dir.join(name);
     std::fs::write(
         &path,
-        "#!/bin/bash\nn=$(find \"$STUBS\" -name \"$(basename \"$0\").*\" | wc -l)\nprintf '%s\\0' \"$@\" > \"$STUBS/$(basename \"$0\").$n\"\necho '4242;cluster'\n",
+        format!(
+            "#!/bin/bash\nn=$(find \"$STUBS\" -name \"$(basename \"$0\").*\" | wc -l)\nprintf '%s\\0' \"$@\" > \"$STUBS/$(basename \"$0\").$n\"\nprintf '{says}'\n"
+        ),
     )
     .unwrap();
     Command::new("chmod").arg("+x").arg(&path).status().unwrap();
@@ -211,60 +377,89 @@ fn slurm_submits_an_array_of_shards_and_a_merge_after_it() {
     let stubs = temp("slurm");
     let out = stubs.join("out");
     let (stubs_s, out_s) = (stubs.to_str().unwrap(), out.to_str().unwrap());
-    stub(&stubs, "sbatch");
-    let taskmap = stub(&stubs, "taskmap");
+    stub(&stubs, "sbatch", "4242;cluster\\n");
+    // Two partitions, the smaller of whose nodes have 2 CPUs (`+`: some have more).
+    stub(&stubs, "sinfo", "8\\n2+\\n");
+    let taskmap = stub(&stubs, "taskmap", "");
     let path = format!("{stubs_s}:{}", std::env::var("PATH").unwrap_or_default());
     let env = [
         ("STUBS", stubs_s),
         ("TASKMAP_SWEEP_OUT", out_s),
         ("SHARDS", "3"),
     ];
-    bash(
-        "deploy/slurm/submit.sh",
-        &[("PATH", path.as_str()), env[0], env[1], env[2]],
-    );
+    let submit = |more: &[(&str, &str)]| {
+        let all: Vec<(&str, &str)> = [("PATH", path.as_str())]
+            .iter()
+            .chain(&env)
+            .chain(more)
+            .copied()
+            .collect();
+        bash("deploy/slurm/submit.sh", &all);
+    };
+    submit(&[]);
+    // What a task asks for never exceeds the smallest node (4 on a 2-CPU node pends forever).
+    submit(&[("CPUS_PER_TASK", "3")]);
     let submitted = calls(&stubs, "sbatch");
-    assert_eq!(submitted.len(), 2, "{submitted:?}");
-    assert!(
-        submitted[0].contains(&"--array=0-2".to_string()),
-        "{submitted:?}"
+    assert_eq!(submitted.len(), 4, "{submitted:?}");
+    for (array, cpus) in [(&submitted[0], "2"), (&submitted[2], "3")] {
+        assert!(array.contains(&"--array=0-2".to_string()), "{array:?}");
+        assert!(
+            array.contains(&format!("--cpus-per-task={cpus}")),
+            "{array:?}"
+        );
+        assert_eq!(array.last().unwrap(), "deploy/slurm/sweep.sbatch");
+    }
+    assert_eq!(
+        calls(&stubs, "sinfo").len(),
+        1,
+        "asked only without CPUS_PER_TASK"
     );
-    assert_eq!(submitted[0].last().unwrap(), "deploy/slurm/sweep.sbatch");
+    // afterany: the merge runs however the tasks ended and names what is missing.
     assert!(
-        submitted[1].contains(&"--dependency=afterok:4242".to_string()),
+        submitted[1].contains(&"--dependency=afterany:4242".to_string()),
         "{submitted:?}"
     );
     assert_eq!(submitted[1].last().unwrap(), "deploy/slurm/merge.sbatch");
 
-    // Each script run as Slurm runs it, with the stub in place of taskmap.
+    // Each script run as Slurm runs it, with the stub in place of taskmap: the default
+    // sweep, another one from TASKMAP_SWEEP, and the merge.
     let task = [
         ("TASKMAP", taskmap.to_str().unwrap()),
         ("SLURM_ARRAY_TASK_ID", "2"),
         ("SLURM_ARRAY_TASK_COUNT", "3"),
         ("SLURM_CPUS_PER_TASK", "4"),
     ];
-    bash(
+    let run = |script: &str, more: &[(&str, &str)]| {
+        let all: Vec<(&str, &str)> = env[..2].iter().chain(&task).chain(more).copied().collect();
+        bash(script, &all);
+    };
+    run("deploy/slurm/sweep.sbatch", &[]);
+    run(
         "deploy/slurm/sweep.sbatch",
-        &[env[0], env[1], task[0], task[1], task[2], task[3]],
+        &[("TASKMAP_SWEEP", "ablate lock --seeds 2")],
     );
-    bash("deploy/slurm/merge.sbatch", &[env[0], env[1], task[0]]);
+    run("deploy/slurm/merge.sbatch", &[]);
     let ran = calls(&stubs, "taskmap");
-    assert_eq!(ran.len(), 2, "{ran:?}");
-    let shard: Vec<String> = ["taskmap".to_string()]
-        .into_iter()
-        .chain(ran[0].clone())
-        .collect();
-    let args = accepted(&shard);
-    assert_eq!(after(args, "--lines"), format!("{out_s}/shard-2.jsonl"));
-    assert!(
-        !args.iter().any(|a| a.starts_with("--shard")),
-        "Slurm's variables say the shard"
-    );
-    let merge: Vec<String> = ["taskmap".to_string()]
-        .into_iter()
-        .chain(ran[1].clone())
-        .collect();
+    assert_eq!(ran.len(), 3, "{ran:?}");
+    let argv = |i: usize| -> Vec<String> {
+        ["taskmap".to_string()]
+            .into_iter()
+            .chain(ran[i].clone())
+            .collect()
+    };
+    for (i, sweep) in [(0, "table reuse --seeds 5"), (1, "ablate lock --seeds 2")] {
+        let shard = argv(i);
+        let args = accepted(&shard);
+        assert_eq!(args[..sweep.split(' ').count()].join(" "), sweep);
+        assert_eq!(after(args, "--jobs"), "4", "the task's CPUs: {args:?}");
+        assert_eq!(after(args, "--lines"), format!("{out_s}/shard-2.jsonl"));
+        assert!(
+            !args.iter().any(|a| a.starts_with("--shard")),
+            "Slurm's variables say the shard"
+        );
+    }
+    let merge = argv(2);
     let args = accepted(&merge);
-    assert_eq!(args[0], "merge");
+    assert_eq!(args[..2], ["merge", out_s]);
     std::fs::remove_dir_all(stubs).ok();
 }
