@@ -12,7 +12,14 @@ use serde_json::{Value, json};
 use sim::session::{RunOptions, run};
 
 /// Runs `scene`'s example with relation `relation`'s constraint `name` set to `value` `unit`.
-fn variant(scene: &str, relation: &str, name: &str, value: f64, unit: &str, seed: u64) -> sim::report::Report {
+fn variant(
+    scene: &str,
+    relation: &str,
+    name: &str,
+    value: f64,
+    unit: &str,
+    seed: u64,
+) -> sim::report::Report {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let catalog = Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
     let xml = sim::scene_xml(scene).unwrap();

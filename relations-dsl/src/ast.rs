@@ -107,6 +107,20 @@ pub enum Expr {
 }
 
 impl Expr {
+    /// The same expression covering `span` (its parentheses); a bare number or name keeps
+    /// its own token's span.
+    pub fn spanning(mut self, span: Span) -> Expr {
+        match &mut self {
+            Expr::Call(_, _, s)
+            | Expr::Unary(_, _, s)
+            | Expr::Binary(_, _, _, s)
+            | Expr::Index(_, _, s)
+            | Expr::List(_, s) => *s = span,
+            Expr::Number(_) | Expr::Name(_) => {}
+        }
+        self
+    }
+
     /// The span of the whole expression.
     pub fn span(&self) -> Span {
         match self {

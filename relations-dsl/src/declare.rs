@@ -108,11 +108,13 @@ impl Checker<'_> {
                                         format!("`{}` is not a parameter of this form", to.name),
                                         "unknown parameter",
                                     )
-                                    .with_note(if names.is_empty() {
-                                        "this form has no parameters".to_string()
-                                    } else {
-                                        format!("its parameters are {}", names.join(", "))
-                                    }),
+                                    .with_note(
+                                        if names.is_empty() {
+                                            "this form has no parameters".to_string()
+                                        } else {
+                                            format!("its parameters are {}", names.join(", "))
+                                        },
+                                    ),
                                 );
                             }
                         }

@@ -542,10 +542,12 @@ impl Parser {
                 }
             }
             Some(Tok::Punct("(")) => {
+                let start = self.span();
                 self.pos += 1;
                 let e = self.expr()?;
                 self.expect_punct(")")?;
-                Ok(e)
+                // The parentheses belong to the expression: a component's label is its text.
+                Ok(e.spanning(start.to(self.prev_span())))
             }
             Some(Tok::Punct("[")) => {
                 let start = self.span();

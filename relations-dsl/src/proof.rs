@@ -69,9 +69,9 @@ pub fn samples(c: &Compiled, seed: u64, count: usize) -> Vec<Sample> {
             // Drawn last, so forms without windings sample exactly as before. Any turn count
             // is generic: a state several turns out must behave as one near zero.
             let turns = std::f64::consts::TAU;
-            sample.params.extend(
-                (0..c.ir.windings()).map(|_| rng.uniform(-3.0 * turns, 3.0 * turns)),
-            );
+            sample
+                .params
+                .extend((0..c.ir.windings()).map(|_| rng.uniform(-3.0 * turns, 3.0 * turns)));
             sample
         })
         .collect()

@@ -264,12 +264,16 @@ fn validate_accepts_the_task_families_and_explains_refusals() {
         .unwrap()
         .replace("\"value\": 120", "\"value\": 400");
     std::fs::write(&far, text).unwrap();
-    let o = taskmap(&["validate", far.to_str().unwrap(), "--scene", "circular_orbit"]);
+    let o = taskmap(&[
+        "validate",
+        far.to_str().unwrap(),
+        "--scene",
+        "circular_orbit",
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
     let out = stdout(&o);
     assert!(
-        out.contains("/relations/2/constraints/target/value")
-            && out.contains("|target| ≤ 360 deg"),
+        out.contains("/relations/2/constraints/target/value") && out.contains("|target| ≤ 360 deg"),
         "{out}"
     );
     // Unreadable input: missing file, non-UTF-8 bytes, not JSON, unknown scene.

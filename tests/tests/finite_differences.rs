@@ -33,11 +33,8 @@ impl FormVisitor for FiniteDifferences {
             // Windings' states anywhere within three turns: a form is as smooth several turns
             // out as near its start.
             let turns = 3.0 * std::f64::consts::TAU;
-            let params: Vec<f64> = F::PARAMS
-                .iter()
-                .map(|_| rng.uniform(-0.05, 0.05))
-                .chain((0..F::WINDINGS).map(|_| rng.uniform(-turns, turns)))
-                .collect();
+            let mut params: Vec<f64> = F::PARAMS.iter().map(|_| rng.uniform(-0.05, 0.05)).collect();
+            params.extend((0..F::WINDINGS).map(|_| rng.uniform(-turns, turns)));
             let p = F::Params::try_from(&params[..]).ok().unwrap();
             let z = if rng.sign() > 0.0 {
                 Sign::Plus
@@ -122,7 +119,10 @@ impl FormVisitor for AcrossTheCut {
             return;
         }
         let Some(progress) = F::BEHAVIOUR.progress else {
-            panic!("{}: a form that unwraps an angle declares its progress", F::NAME);
+            panic!(
+                "{}: a form that unwraps an angle declares its progress",
+                F::NAME
+            );
         };
         assert_eq!(
             (F::SUBJECT_KIND, F::REFERENCE_KIND),
@@ -171,10 +171,18 @@ impl FormVisitor for AcrossTheCut {
             let mut t = Twist::zeros();
             t.fixed_rows_mut::<3>(3).copy_from(&tangent);
             let anchor = on_circle(angle).anchor();
-            let fd = (F::eval(&s.transformed(&local_motion(anchor, &t, STEP)), &r, Sign::Plus, &p)
-                [progress]
-                - F::eval(&s.transformed(&local_motion(anchor, &t, -STEP)), &r, Sign::Plus, &p)
-                    [progress])
+            let fd = (F::eval(
+                &s.transformed(&local_motion(anchor, &t, STEP)),
+                &r,
+                Sign::Plus,
+                &p,
+            )[progress]
+                - F::eval(
+                    &s.transformed(&local_motion(anchor, &t, -STEP)),
+                    &r,
+                    Sign::Plus,
+                    &p,
+                )[progress])
                 / (2.0 * STEP);
             let j = (F::jac_subject(&s, &r, Sign::Plus, &p) * t)[progress];
             worst_fd = worst_fd.max((fd - j).abs());
