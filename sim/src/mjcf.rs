@@ -182,7 +182,7 @@ fn visuals() -> Option<Vec<Visual>> {
 /// What the arm and hand collide with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Collision {
-    /// Capsules fitted to the links and a box for the hand (the default; see the README).
+    /// Capsules fitted to the links and a box for the hand (the default; see docs/robots.md).
     Primitives,
     /// Franka's collision meshes for the links and the hand (robosuite's); the finger pads stay
     /// boxes, since the grasps are tuned on them.

@@ -1,8 +1,8 @@
 //! `deploy/slurm/` on a real Slurm: the test starts a one-node cluster of its own (munged on
 //! its own socket and key, slurmctld, slurmd; state, spool, logs and pid files in a temporary
 //! folder; 127.0.0.1 on free ports), submits the sweep with `deploy/slurm/submit.sh` as the
-//! README tells a user to, and checks the merged table against the unsharded `table reuse`
-//! run by the same binary, through the faults a cluster has: the node set down and resumed
+//! book tells a user to (`docs/sweeps.md`), and checks the merged table against the unsharded
+//! `table reuse` run by the same binary, through the faults a cluster has: the node set down and resumed
 //! while the tasks run, a task requeued between its items, and, in a second sweep, a task
 //! killed for good, whose items the merge must name. Every process it started is stopped by
 //! process id, also when the test fails, and the test checks that none is left.
@@ -436,7 +436,7 @@ PartitionName={PARTITION} Nodes={node} Default=YES MaxTime=INFINITE State=UP
         self.daemons.push((name, pid));
     }
 
-    /// Submits the sweep as the README says, `SHARDS=2 … bash deploy/slurm/submit.sh`, into
+    /// Submits the sweep as docs/sweeps.md says, `SHARDS=2 … bash deploy/slurm/submit.sh`, into
     /// `out`; the array's and the merge's job ids.
     fn submit(&self, out: &Path, cpus_per_task: Option<&str>) -> (String, String) {
         let mut c = self.command("bash");
