@@ -1,11 +1,11 @@
-//! `deploy/slurm/` on a real Slurm: the test starts a one-node cluster of its own (munged on
-//! its own socket and key, slurmctld, slurmd; state, spool, logs and pid files in a temporary
-//! folder; 127.0.0.1 on free ports), submits the sweep with `deploy/slurm/submit.sh` as the
-//! book tells a user to (`docs/sweeps.md`), and checks the merged table against the unsharded
-//! `table reuse` run by the same binary, through the faults a cluster has: the node set down and resumed
-//! while the tasks run, a task requeued between its items, and, in a second sweep, a task
-//! killed for good, whose items the merge must name. Every process it started is stopped by
-//! process id, also when the test fails, and the test checks that none is left.
+//! `deploy/slurm/` on a real Slurm: the test starts a one-node cluster of its own (munged on its
+//! own socket and key, slurmctld, slurmd; state, spool, logs and pid files in a temporary folder;
+//! 127.0.0.1 on free ports), submits the sweep with `deploy/slurm/submit.sh` as the book tells a
+//! user to (`docs/sweeps.md`), and checks the merged table against the unsharded `table reuse` run
+//! by the same binary, through the faults a cluster has: the node set down and resumed while the
+//! tasks run, a task requeued between its items, and, in a second sweep, a task killed for good,
+//! whose items the merge must name. Every process it started is stopped by process id, also when
+//! the test fails, and the test checks that none is left.
 //!
 //! Skipped, saying so, where Slurm is not installed (scripts/setup.sh installs it).
 
