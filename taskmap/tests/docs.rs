@@ -122,8 +122,11 @@ fn every_subcommand_in_help_is_in_the_reference() {
             queue.push(child);
         }
     }
-    // Today's tree has over thirty; a parse of `--help` that found none would pass vacuously.
-    assert!(seen > 20, "only {seen} subcommands found in `taskmap --help`");
+    // Today's tree has twenty-nine; a parse of `--help` that found none would pass vacuously.
+    assert!(
+        seen > 20,
+        "only {seen} subcommands found in `taskmap --help`"
+    );
     assert!(
         missing.is_empty(),
         "not in docs/commands.md: {missing:?}; regenerate with `{REGENERATE}`"
@@ -158,15 +161,15 @@ fn published_schemas_are_current() {
         return;
     }
     // A kind that was removed leaves no page behind.
-    let expected: BTreeSet<String> = kinds
-        .iter()
-        .map(|k| format!("{k}.schema.json"))
-        .collect();
+    let expected: BTreeSet<String> = kinds.iter().map(|k| format!("{k}.schema.json")).collect();
     let present: BTreeSet<String> = std::fs::read_dir(root().join("docs/schemas"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(present, expected, "docs/schemas/; regenerate with `{REGENERATE}`");
+    assert_eq!(
+        present, expected,
+        "docs/schemas/; regenerate with `{REGENERATE}`"
+    );
 }
 
 /// README.md and every Markdown file under docs/, relative to the root.
@@ -433,20 +436,29 @@ fn every_chapter_is_in_the_summary() {
         .filter(|p| p.starts_with(&docs) && !p.ends_with("SUMMARY.md") && !listed.contains(p))
         .map(|p| p.display().to_string())
         .collect();
-    assert!(unlisted.is_empty(), "chapters not in docs/SUMMARY.md: {unlisted:?}");
+    assert!(
+        unlisted.is_empty(),
+        "chapters not in docs/SUMMARY.md: {unlisted:?}"
+    );
 }
 
 #[test]
 fn the_readme_is_a_front_door() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
     let lines = readme.lines().count();
-    assert!(lines <= 150, "README.md has {lines} lines; details belong in docs/");
+    assert!(
+        lines <= 150,
+        "README.md has {lines} lines; details belong in docs/"
+    );
 }
 
 // The checker's own rules, on texts whose answer is known.
 #[test]
 fn the_checker_reads_markdown_as_the_renderers_do() {
-    assert_eq!(slug("The verdict: what it asks"), "the-verdict-what-it-asks");
+    assert_eq!(
+        slug("The verdict: what it asks"),
+        "the-verdict-what-it-asks"
+    );
     assert_eq!(heading_text("`taskmap forms list`"), "taskmap forms list");
     assert_eq!(slug(&heading_text("`taskmap e1 run`")), "taskmap-e1-run");
     assert_eq!(slug("Table IV / V — E3"), "table-iv--v--e3");
