@@ -12,7 +12,7 @@ use std::path::Path;
 
 use relations::primitive::AnyPrimitive;
 use runtime::lock::LockCoordinate;
-use runtime::validate::{ResolvedBinding, TypedAction, TypedRelation};
+use semantics::validate::{ResolvedBinding, TypedAction, TypedRelation};
 use serde::{Deserialize, Serialize};
 
 use crate::reuse::{Family, load_topology};

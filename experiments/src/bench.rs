@@ -5,11 +5,12 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use relations::configuration::Configuration;
+use relations::dynamic::DynForm;
 use relations::motion::local_motion;
 use relations::primitive::Primitive;
 use relations::registry::{FormVisitor, visit_forms};
 use relations::{RelationForm, Sign, Twist};
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use serde::Serialize;
 
 /// Median-time target for the generated path (ns).
@@ -69,8 +70,12 @@ struct Bench {
 
 impl FormVisitor for Bench {
     fn visit<F: RelationForm<M>, const M: usize>(&mut self) {
-        let compiled =
-            relations::registry::compile_source(F::SOURCE).expect("a registered form compiles");
+        // The DSL's reference evaluator, behind the same interface `forms check` uses.
+        let interpreted = relations::interpreted::Interpreted::new(
+            relations::registry::compile_source(F::SOURCE).expect("a registered form compiles"),
+            F::SOURCE,
+        )
+        .expect("a registered form fits the runtime");
         let mut rng = Sampler::new(0xbe4c);
         let Configuration {
             subject: s,
@@ -80,7 +85,6 @@ impl FormVisitor for Bench {
             params,
             typed_params: p,
         } = Configuration::<F, M>::sample(&mut rng);
-        let (sc, rc) = (s_any.coefficients().to_vec(), r_any.coefficients().to_vec());
         let (vs, vr) = (Twist::from(rng.twist()), Twist::from(rng.twist()));
         let z = Sign::Plus;
 
@@ -99,18 +103,20 @@ impl FormVisitor for Bench {
             self.batch_ns,
         );
 
-        let (vs_a, vr_a): ([f64; 6], [f64; 6]) = (vs.into(), vr.into());
         let reference = median_ns(
             || {
-                black_box(relations_dsl::reference::reference(
-                    &compiled.ir,
-                    black_box(&sc),
-                    black_box(&rc),
-                    &params,
-                    1.0,
-                    &vs_a,
-                    &vr_a,
-                ));
+                black_box(
+                    interpreted
+                        .evaluate(
+                            black_box(&s_any),
+                            black_box(&r_any),
+                            z,
+                            &params,
+                            black_box(&vs),
+                            black_box(&vr),
+                        )
+                        .expect("the operands have the form's kinds"),
+                );
             },
             self.batches,
             self.batch_ns,

@@ -100,7 +100,7 @@ pub struct Comparison {
 }
 
 /// The nut's (height above the seat, tilt from the peg axis) at sample `i`.
-fn height(catalog: &runtime::catalog::Catalog, track: &Track, i: usize) -> (f64, f64) {
+fn height(catalog: &semantics::catalog::Catalog, track: &Track, i: usize) -> (f64, f64) {
     seating(
         catalog,
         track,
@@ -140,13 +140,13 @@ fn execute(
         .iter()
         .map(|r| {
             let form = match &r.action {
-                runtime::validate::TypedAction::Continuous { registration, .. } => {
+                semantics::validate::TypedAction::Continuous { registration, .. } => {
                     registration.form.info().name.to_string()
                 }
-                runtime::validate::TypedAction::Gripper(c) => {
+                semantics::validate::TypedAction::Gripper(c) => {
                     format!("gripper {c:?}").to_lowercase()
                 }
-                runtime::validate::TypedAction::AvoidCollision => "collision leaves".into(),
+                semantics::validate::TypedAction::AvoidCollision => "collision leaves".into(),
             };
             (r.id.clone(), form)
         })

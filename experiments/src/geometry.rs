@@ -3,7 +3,7 @@
 use nalgebra::{Isometry3, Matrix6, SMatrix, Translation3, UnitQuaternion, Vector3};
 use relations::primitive::AnyPrimitive;
 use relations::{Feature, GeneratorSpec, Motion, Side};
-use relations_dsl::generator;
+use relations_core::generator;
 
 /// Rotation by `angle` about the line through `point` along `axis`.
 pub fn rotation_about(point: Vector3<f64>, axis: Vector3<f64>, angle: f64) -> Isometry3<f64> {

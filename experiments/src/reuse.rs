@@ -10,7 +10,7 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use relations::vocabulary::RelationType;
-use runtime::validate::TypedAction;
+use semantics::validate::TypedAction;
 use serde::{Deserialize, Serialize};
 
 use sim::mjcf::Collision;
@@ -138,9 +138,9 @@ pub struct Family {
     /// Scene name.
     pub name: String,
     /// Its catalog.
-    pub catalog: runtime::catalog::Catalog,
+    pub catalog: semantics::catalog::Catalog,
     /// The topology, validated against the catalog.
-    pub typed: runtime::validate::TypedTopology,
+    pub typed: semantics::validate::TypedTopology,
     /// Its MuJoCo bodies.
     pub xml: String,
 }
@@ -152,12 +152,12 @@ fn load(root: &Path, name: &str) -> Result<Family, String> {
 /// A scene with a topology file (relative to `root`), validated.
 pub fn load_topology(root: &Path, name: &str, topology: &str) -> Result<Family, String> {
     let catalog =
-        runtime::catalog::Catalog::load(&sim::scenes_dir().join(format!("{name}.catalog.json")))
+        semantics::catalog::Catalog::load(&sim::scenes_dir().join(format!("{name}.catalog.json")))
             .map_err(|e| e.to_string())?;
     let path = root.join(topology);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let typed = runtime::validate::validate_str(&text, &catalog)?
+    let typed = semantics::validate::validate_str(&text, &catalog)?
         .typed
         .ok_or_else(|| format!("{} does not validate", path.display()))?;
     let xml = sim::scene_xml(name)?;
@@ -169,7 +169,7 @@ pub fn load_topology(root: &Path, name: &str, topology: &str) -> Result<Family, 
     })
 }
 
-fn describe(typed: &runtime::validate::TypedTopology) -> Description {
+fn describe(typed: &semantics::validate::TypedTopology) -> Description {
     let mut kinds = BTreeSet::new();
     let mut forms = BTreeSet::new();
     let used: BTreeSet<RelationType> = typed.relations.iter().map(|r| r.relation).collect();

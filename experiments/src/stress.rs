@@ -11,7 +11,7 @@
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
-use sim::fault::{Fault, FaultError};
+use sim::fault_spec::{Fault, FaultError};
 use sim::report::Report;
 use sim::session::{RunOptions, run};
 
@@ -326,7 +326,7 @@ fn outcome((condition, seed): (usize, u64), report: &Report) -> Outcome {
     let at_rest = report
         .verified
         .iter()
-        .filter(|c| c.at == runtime::verdict::Moment::AtRest);
+        .filter(|c| c.at == runtime::verify::Moment::AtRest);
     let worst = |unit: &str| {
         at_rest
             .clone()

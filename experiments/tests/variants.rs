@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::validate_str;
+use semantics::catalog::Catalog;
+use semantics::validate::validate_str;
 use serde_json::{Value, json};
 use sim::session::{RunOptions, run};
 

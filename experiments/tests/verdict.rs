@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::{TypedTopology, validate, validate_str};
-use runtime::verdict::Moment;
+use semantics::catalog::Catalog;
+use semantics::validate::{TypedTopology, validate, validate_str};
+use runtime::verify::Moment;
 use sim::session::{RunError, RunOptions, run};
 
 fn root() -> std::path::PathBuf {
@@ -103,7 +103,7 @@ fn a_relation_nothing_moves_is_warned_by_validate_and_refused_by_run() {
     let v = validate(&topology, &catalog);
     assert!(v.is_valid(), "a valid description: {:?}", v.diagnostics);
     let warning = &v.diagnostics[0];
-    assert_eq!(warning.code, runtime::carry::NOTHING_MOVES);
+    assert_eq!(warning.code, semantics::carry::NOTHING_MOVES);
     assert_eq!(warning.pointer, "/phases/0/active/0");
     assert!(
         warning.message.contains("nothing moves `nut`") && warning.message.contains("align_key"),

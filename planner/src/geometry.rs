@@ -203,7 +203,7 @@ pub fn vocabulary() -> String {
 /// The JSON Schema of a G topology: the topology schema with an optional `geometry` on every
 /// relation (required by the prompt for all but gripper commands; the scorer checks it).
 pub fn schema() -> Value {
-    let mut topology = serde_json::to_value(schemars::schema_for!(runtime::topology::Topology))
+    let mut topology = serde_json::to_value(schemars::schema_for!(semantics::topology::Topology))
         .expect("a schema serialises");
     let spec =
         serde_json::to_value(schemars::schema_for!(GeometricSpec)).expect("a schema serialises");

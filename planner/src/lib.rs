@@ -1,7 +1,7 @@
 //! The taskmap language interface: an instruction becomes a Semantic Topology written by a
 //! language model, and only a topology the validator accepts goes on.
 //!
-//! In the map (`ARCHITECTURE.md`) it sits above `runtime`, beside `sim`, below the `taskmap`
+//! In the map (`ARCHITECTURE.md`) it sits above `semantics` (it needs the validator, not the controller), beside `sim`, below the `taskmap`
 //! binary; model output reaches nothing but the validator until it validates.
 //!
 //! Prompts for the paper's conditions R and G are assembled from versioned templates, the
@@ -26,7 +26,7 @@
 //! }
 //!
 //! let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sim/scenes");
-//! let catalog = runtime::catalog::Catalog::load(&scenes.join("stacking.catalog.json")).unwrap();
+//! let catalog = semantics::catalog::Catalog::load(&scenes.join("stacking.catalog.json")).unwrap();
 //! let reply = r#"Here it is: {"entities": [{"id": "r", "ref": "red_block"}, {"id": "t", "ref": "table"}],
 //!   "relations": [{"id": "lift", "type": "CLEAR_SUPPORT",
 //!     "subject": {"entity": "r", "feature": "bottom_center"}, "reference": {"entity": "t", "feature": "top"}}],

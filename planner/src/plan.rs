@@ -2,9 +2,9 @@
 //! diagnostics go back to the model for up to N repair rounds. Model output is untrusted: a
 //! [`Plan`] holds a typed topology only when the validator accepted it.
 
-use runtime::catalog::Catalog;
-use runtime::diagnostic::{Diagnostic, Severity};
-use runtime::validate::TypedTopology;
+use semantics::catalog::Catalog;
+use semantics::diagnostic::{Diagnostic, Severity};
+use semantics::validate::TypedTopology;
 use serde_json::Value;
 
 use crate::client::{ChatModel, ChatRequest, Message};
@@ -117,7 +117,7 @@ pub fn check(reply: &str, condition: Condition, catalog: &Catalog) -> Checked {
             }
         });
     }
-    let validation = runtime::validate::validate(&plain, catalog);
+    let validation = semantics::validate::validate(&plain, catalog);
     diagnostics.extend(validation.diagnostics);
     let ok = !diagnostics.iter().any(|d| d.severity == Severity::Error);
     Checked {
@@ -134,7 +134,7 @@ impl Checked {
     pub fn refuse_idle(&mut self) {
         let mut refused = false;
         for d in &mut self.diagnostics {
-            if d.code == runtime::carry::NOTHING_MOVES {
+            if d.code == semantics::carry::NOTHING_MOVES {
                 d.severity = Severity::Error;
                 refused = true;
             }

@@ -2,8 +2,8 @@
 //! (`planner/prompts/v1/`), the semantic world description, the relation vocabulary and the
 //! topology JSON Schema.
 
-use runtime::catalog::Catalog;
-use runtime::diagnostic::Diagnostic;
+use semantics::catalog::Catalog;
+use semantics::diagnostic::Diagnostic;
 use serde::{Deserialize, Serialize};
 
 /// Version of the templates in `planner/prompts/`; recorded with every call.
@@ -48,7 +48,7 @@ impl Condition {
     pub fn schema(self) -> serde_json::Value {
         match self {
             Condition::R => {
-                serde_json::to_value(schemars::schema_for!(runtime::topology::Topology))
+                serde_json::to_value(schemars::schema_for!(semantics::topology::Topology))
                     .expect("a schema serialises")
             }
             Condition::G => crate::geometry::schema(),
@@ -71,7 +71,7 @@ fn fill(template: &str, values: &[(&str, &str)]) -> String {
 
 /// The system prompt of a condition for a scene.
 pub fn system(condition: Condition, catalog: &Catalog) -> String {
-    let world = serde_json::to_string_pretty(&runtime::world::describe(catalog)).expect("JSON");
+    let world = serde_json::to_string_pretty(&semantics::world::describe(catalog)).expect("JSON");
     let schema = serde_json::to_string_pretty(&condition.schema()).expect("JSON");
     match condition {
         Condition::R => fill(SYSTEM_R, &[("schema", &schema), ("world", &world)]),

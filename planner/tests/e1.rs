@@ -5,7 +5,7 @@ use planner::e1::score::{ErrorClass, score_item, score_log, summarize};
 use planner::e1::suite::{Item, Suite};
 use planner::log::CallRecord;
 use planner::prompt::Condition;
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use serde_json::{Value, json};
 
 fn catalog(scene: &str) -> Catalog {
@@ -106,7 +106,7 @@ fn every_oracle_is_a_valid_topology_in_its_scene_under_both_conditions() {
                 checked
                     .diagnostics
                     .iter()
-                    .all(|d| d.code == runtime::carry::NOTHING_MOVES),
+                    .all(|d| d.code == semantics::carry::NOTHING_MOVES),
                 "{}: {:?}",
                 item.id,
                 checked.diagnostics

@@ -8,7 +8,7 @@ use planner::log::CallRecord;
 use planner::plan::check;
 use planner::prompt::Condition;
 use proptest::prelude::*;
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use serde_json::Value;
 
 fn catalog(scene: &str) -> Catalog {
@@ -101,7 +101,7 @@ fn exercise(
     let item = &suite.items[item % suite.items.len()];
     let checked = check(reply, condition, &catalog(&item.scene));
     if let Some(plain) = checked.typed.as_ref().and(checked.plain.as_ref()) {
-        prop_assert!(runtime::validate::validate(plain, &catalog(&item.scene)).is_valid());
+        prop_assert!(semantics::validate::validate(plain, &catalog(&item.scene)).is_valid());
     }
     let score = score_item(
         suite,

@@ -6,7 +6,7 @@ use std::time::Duration;
 use planner::client::{CallError, Endpoint, HttpModel, Structured};
 use planner::plan::{PlanOptions, plan};
 use planner::prompt::Condition;
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use serde_json::{Value, json};
 
 /// One scripted HTTP answer.

@@ -1,8 +1,10 @@
 //! The relation compiler: `.rel` source → checked IR → symbolic CGA G(4,1) → symbolic
 //! Jacobians and curvature → common-subexpression-eliminated straight-line program → Rust.
 //!
-//! In the map (`ARCHITECTURE.md`) this is the bottom layer: it depends on no other workspace
-//! crate, `taskmap-macros` wraps it, and `relations` is what it generates.
+//! In the map (`ARCHITECTURE.md`) it sits on `relations-core` (what generated code and the
+//! runtime share: kinds, the vocabulary, fast trig, sampling), which it re-exports under the
+//! same module names; `taskmap-macros` wraps it, and `relations` is what it generates. Nothing
+//! else needs it but what compiles `.rel` files at run time (`taskmap forms check`).
 //!
 //! This crate is a plain library so every stage is testable without a proc-macro; the
 //! `taskmap-macros` crate is a thin shim over [`expand`].
@@ -43,10 +45,7 @@ pub mod declare;
 pub mod derivative;
 pub mod diagnostic;
 pub mod emit;
-pub mod fastmath;
-pub mod generator;
 pub mod ir;
-pub mod kind;
 pub mod lexer;
 pub mod library;
 pub mod parser;
@@ -54,11 +53,10 @@ pub mod poly;
 pub mod program;
 pub mod proof;
 pub mod reference;
-pub mod sample;
-pub mod spec;
 pub mod symbolic;
 pub mod units;
-pub mod vocabulary;
+
+pub use relations_core::{fastmath, generator, kind, sample, spec, vocabulary};
 
 pub use compiled::{Compiled, Outputs};
 pub use diagnostic::{Diagnostic, Diagnostics, Span};

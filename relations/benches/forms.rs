@@ -7,7 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use relations::configuration::Configuration;
 use relations::registry::{FormVisitor, visit_forms};
 use relations::{RelationForm, Sign, Twist};
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 
 struct Benches<'a>(&'a mut Criterion);
 

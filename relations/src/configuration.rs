@@ -1,6 +1,6 @@
 //! Seeded generic configurations of a form's operands, for benchmarks and tests.
 
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 
 use crate::RelationForm;
 use crate::primitive::{AnyPrimitive, Primitive};

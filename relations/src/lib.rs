@@ -38,9 +38,9 @@ pub mod vocabulary;
 
 pub use form::{Evaluation, FormOps, RelationForm, Sign, Twist};
 pub use nalgebra;
-pub use relations_dsl::fastmath::{atan2, wrap_angle};
-pub use relations_dsl::kind::Kind;
-pub use relations_dsl::spec::{
+pub use relations_core::fastmath::{atan2, wrap_angle};
+pub use relations_core::kind::Kind;
+pub use relations_core::spec::{
     Behaviour, BoundSpec, Capture, ClauseSpec, Cmp, Feature, GeneratorSpec, Motion, OpCounts,
     ParamSpec, PredicateSpec, RegistrationSpec, Sense, Side,
 };

@@ -1,4 +1,4 @@
 //! The typed semantic relations of the paper's Table I (defined beside the relation compiler,
 //! which checks each form's registrations against it).
 
-pub use relations_dsl::vocabulary::{RelationType, TypeSpec};
+pub use relations_core::vocabulary::{RelationType, TypeSpec};

@@ -8,12 +8,12 @@
 use nalgebra::{Isometry3, Point3, SMatrix, Vector3};
 use relations::primitive::AnyPrimitive;
 
-use crate::catalog::{Catalog, EntityKind};
+use semantics::catalog::{Catalog, EntityKind};
 use crate::ground::{GroundError, Holds, Observation};
 use crate::leaf::Carrier;
 use crate::rmp::{Barrier, Root};
 use crate::robot::{BodyId, DOF, Joints, Robot};
-use crate::validate::{TypedAction, TypedRelation};
+use semantics::validate::{TypedAction, TypedRelation};
 
 /// A sphere on a robot body.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,9 +8,9 @@
 
 use serde::Serialize;
 
-use crate::catalog::Catalog;
+use semantics::catalog::Catalog;
 use crate::recovery::Recovery;
-use crate::validate::{TypedAction, TypedTopology};
+use semantics::validate::{TypedAction, TypedTopology};
 
 /// One phase: indices of its continuous relations and of its events.
 #[derive(Clone, Debug, PartialEq)]

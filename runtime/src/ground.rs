@@ -15,8 +15,8 @@ use relations::primitive::{AnyPrimitive, Frame};
 use relations::registry::Registration;
 use relations::{Capture, Sign, Twist};
 
-use crate::catalog::Catalog;
-use crate::validate::{ResolvedBinding, TypedAction, TypedRelation};
+use semantics::catalog::Catalog;
+use semantics::validate::{ResolvedBinding, TypedAction, TypedRelation};
 
 /// Poses of bodies at a moment (world frame).
 pub trait Observation {

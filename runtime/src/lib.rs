@@ -1,41 +1,25 @@
-//! The taskmap runtime, knowing no simulator: Semantic Topology types and JSON Schema
-//! ([`topology`]), scene catalogs ([`catalog`]), the typed validator and C_type ([`validate`]),
-//! C_ground ([`ground`]), the world description ([`world`]); the [`robot::Robot`] trait and a
-//! pure-Rust Panda ([`panda`]); relation and robot RMP leaves ([`leaf`], [`rmp`],
+//! The taskmap controller, knowing no simulator: C_ground ([`ground`]); the [`robot::Robot`]
+//! trait and a pure-Rust Panda ([`panda`]); relation and robot RMP leaves ([`leaf`], [`rmp`],
 //! [`collision`], [`lock`]), RMPflow composition ([`flow`]), the safety layer ([`safety`]),
-//! the phase executor ([`executor`]) and traces ([`trace`]).
+//! the phase executor ([`executor`]) and its recovery plan ([`recovery`]), the verifier of
+//! relations on true poses ([`verify`]), and traces ([`trace`]).
 //!
-//! In the map (`ARCHITECTURE.md`) it sits above `relations` and below `planner` and `sim`; it
-//! knows no simulator, and a control step allocates nothing.
+//! In the map (`ARCHITECTURE.md`) it sits above `semantics` (what it grounds and executes)
+//! and below `sim`; it knows no simulator, and a control step allocates nothing.
 //!
 //! ```
-//! let catalog = runtime::catalog::Catalog::parse("inline", r#"{
-//!   "scene": "demo", "description": "a block on a table",
-//!   "entities": {
-//!     "block": {"kind": "object", "body": "block", "meaning": "a cube",
-//!               "capabilities": ["graspable"],
-//!               "features": {"bottom_center": {"primitive": {"point": [0, 0, -0.025]}, "meaning": "centre of the bottom face"}}},
-//!     "table": {"kind": "fixture", "body": "table", "meaning": "the table", "capabilities": ["support"],
-//!               "features": {"top": {"primitive": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}, "meaning": "its top surface"}}}
-//!   }}"#).unwrap();
-//! let topology = serde_json::json!({
-//!   "entities": [{"id": "b", "ref": "block"}, {"id": "t", "ref": "table"}],
-//!   "relations": [{"id": "lift", "type": "CLEAR_SUPPORT",
-//!                  "subject": {"entity": "b", "feature": "bottom_center"},
-//!                  "reference": {"entity": "t", "feature": "tpo"}}],
-//!   "phases": [{"name": "lift", "active": ["lift"]}]});
-//! let v = runtime::validate::validate(&topology, &catalog);
-//! assert!(!v.is_valid());
-//! assert_eq!(v.diagnostics[0].code, "unknown-feature");
-//! assert_eq!(v.diagnostics[0].pointer, "/relations/0/reference/feature");
-//! assert_eq!(v.diagnostics[0].hint.as_deref(), Some("did you mean `top`?"));
+//! use runtime::robot::Robot;
+//!
+//! // The pure-Rust Panda at its home posture: the hand's pose from forward kinematics,
+//! // without a simulator (the flange is about 0.59 m up at home).
+//! let panda = runtime::panda::Panda::new();
+//! let hand = panda.body("panda_hand").expect("the Panda has a hand");
+//! let z = panda.pose(hand).translation.z;
+//! assert!((0.4..0.6).contains(&z), "{z}");
 //! ```
 
-pub mod carry;
-pub mod catalog;
 pub mod collision;
-pub mod configurations;
-pub mod diagnostic;
+pub mod configuration_log;
 pub mod executor;
 pub mod fixture;
 pub mod flow;
@@ -47,11 +31,8 @@ pub mod recovery;
 pub mod rmp;
 pub mod robot;
 pub mod safety;
-pub mod scene_measure;
-pub mod topology;
 pub mod trace;
-pub mod validate;
-pub mod verdict;
-pub mod world;
+pub mod verify;
 
 pub use relations;
+pub use semantics;

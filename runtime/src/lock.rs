@@ -83,7 +83,7 @@ impl CoordinateLock {
                     .iter()
                     .filter(|p| p.motion == relations::Motion::Translate)
                     .find_map(|p| {
-                        relations_dsl::generator::twists(
+                        relations_core::generator::twists(
                             p.motion,
                             p.feature,
                             p.operand,

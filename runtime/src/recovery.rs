@@ -16,13 +16,13 @@
 //! executor goes back to `approach`: open, reach, grasp again.
 //!
 //! ```
-//! use runtime::catalog::Catalog;
+//! use semantics::catalog::Catalog;
 //! use runtime::recovery::Recovery;
 //!
 //! let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
 //! let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
 //! let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
-//! let typed = runtime::validate::validate_str(&text, &catalog).unwrap().typed.unwrap();
+//! let typed = semantics::validate::validate_str(&text, &catalog).unwrap().typed.unwrap();
 //! let recovery = Recovery::of(&typed, &catalog);
 //! let hold = typed.relations.iter().position(|r| r.id == "hold").unwrap();
 //! // In `carry` (phase 3), losing `hold` sends the executor back to `approach` (phase 0).
@@ -32,8 +32,8 @@
 //! assert_eq!(recovery.target(0, 1), None);
 //! ```
 
-use crate::catalog::{Catalog, EntityKind};
-use crate::validate::{TypedAction, TypedRelation, TypedTopology};
+use semantics::catalog::{Catalog, EntityKind};
+use semantics::validate::{TypedAction, TypedRelation, TypedTopology};
 
 /// Per phase, per relation: the phase to go back to when the relation is lost there.
 #[derive(Clone, Debug, Default, PartialEq)]

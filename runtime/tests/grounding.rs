@@ -7,9 +7,9 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use relations::Sign;
 use relations::primitive::AnyPrimitive;
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use runtime::ground::{GroundError, Holds, ground};
-use runtime::validate::{TypedAction, TypedTopology, validate_str};
+use semantics::validate::{TypedAction, TypedTopology, validate_str};
 
 fn load(scene: &str) -> (Catalog, TypedTopology) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
@@ -36,7 +36,7 @@ fn scene(red: Isometry3<f64>, hand: Isometry3<f64>) -> HashMap<String, Isometry3
     ])
 }
 
-fn relation<'a>(t: &'a TypedTopology, id: &str) -> &'a runtime::validate::TypedRelation {
+fn relation<'a>(t: &'a TypedTopology, id: &str) -> &'a semantics::validate::TypedRelation {
     t.relations.iter().find(|r| r.id == id).unwrap()
 }
 

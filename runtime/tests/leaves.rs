@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, Isometry3, Vector3};
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::vocabulary::RelationType;
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use runtime::leaf::RelationLeaf;
 use runtime::panda::{Panda, TCP_OFFSET};
 use runtime::rmp::Root;
@@ -100,7 +100,7 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
             let a = DMatrix::from_fn(6, DOF, |i, k| robot.jacobian(Panda::HAND, &anchor)[(i, k)]);
             let pinv = a.clone().pseudo_inverse(1e-12).unwrap();
             for g in info.preserved {
-                let twists = relations_dsl::generator::twists(
+                let twists = relations_core::generator::twists(
                     g.motion,
                     g.feature,
                     g.operand,

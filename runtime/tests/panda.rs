@@ -2,7 +2,7 @@
 //! central finite differences of its forward kinematics.
 
 use nalgebra::{Point3, Vector3};
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use runtime::panda::{BODIES, Panda};
 use runtime::robot::{BodyId, DOF, Joints, Robot, Spatial};
 

@@ -4,10 +4,10 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, RelationStatus};
 use runtime::recovery::Recovery;
-use runtime::validate::{TypedTopology, validate_str};
+use semantics::validate::{TypedTopology, validate_str};
 
 fn stacking() -> (TypedTopology, Catalog) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

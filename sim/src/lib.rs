@@ -2,7 +2,7 @@
 //!
 //! In the map (`ARCHITECTURE.md`) this crate sits above `runtime` and below `experiments` and
 //! the `taskmap` binary. It holds the project's Panda MJCF generated from Franka's DH table
-//! ([`mjcf`]) and its [`runtime::robot::Robot`] implementation ([`mujoco_panda`]); the scenes
+//! ([`mjcf`]) and its [`runtime::robot::Robot`] implementation ([`mujoco_world`]); the scenes
 //! ([`scenes_dir`]); the [`session::Session`] that executes a validated topology step by step;
 //! what a run observes, measures and reports ([`observer`], [`measure`], [`settle`],
 //! [`stall`], [`verdict`], [`report`]); and its video and plots ([`video`], [`caption`], [`plot`]).
@@ -11,11 +11,11 @@
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! let catalog = runtime::catalog::Catalog::load(&sim::scenes_dir().join("stacking.catalog.json"))?;
+//! let catalog = semantics::catalog::Catalog::load(&sim::scenes_dir().join("stacking.catalog.json"))?;
 //! let text = std::fs::read_to_string(
 //!     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/stacking.topology.json"),
 //! )?;
-//! let typed = runtime::validate::validate_str(&text, &catalog)?.typed.expect("valid");
+//! let typed = semantics::validate::validate_str(&text, &catalog)?.typed.expect("valid");
 //! let xml = sim::scene_xml(&catalog.scene)?;
 //! let options = sim::session::RunOptions { video: false, ..Default::default() };
 //! let mut session = sim::session::Session::new(&typed, &catalog, &xml, &options, None)?;
@@ -33,10 +33,10 @@
 //! ```
 
 pub mod caption;
-pub mod fault;
+pub mod fault_spec;
 pub mod measure;
 pub mod mjcf;
-pub mod mujoco_panda;
+pub mod mujoco_world;
 pub mod observer;
 pub mod plot;
 pub mod report;

@@ -1,12 +1,12 @@
-//! The measures a scene's catalog declares (`runtime::scene_measure`), evaluated on what the
+//! The measures a scene's catalog declares (`semantics::scene_measure`), evaluated on what the
 //! runner recorded ([`Track`]): contact times, the share of a marked path covered, a line's
 //! pointing. Every entity and feature comes from the catalog's declaration; none is named here.
 
 use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
-use runtime::catalog::Catalog;
-use runtime::scene_measure::{self, Coverage, FeatureRef, Pointing, SceneMeasure};
-use runtime::validate::{ResolvedBinding, TypedAction, TypedTopology};
+use semantics::catalog::Catalog;
+use semantics::scene_measure::{self, Coverage, FeatureRef, Pointing, SceneMeasure};
+use semantics::validate::{ResolvedBinding, TypedAction, TypedTopology};
 
 use crate::observer::{ROBOT, Track};
 use serde::Serialize;
@@ -135,7 +135,7 @@ pub fn seating(
 pub fn feature_at(
     catalog: &Catalog,
     track: &Track,
-    binding: &runtime::validate::ResolvedBinding,
+    binding: &semantics::validate::ResolvedBinding,
     i: usize,
 ) -> Option<AnyPrimitive> {
     entity_feature_at(

@@ -5,10 +5,11 @@
 use std::collections::BTreeMap;
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 
-/// Name of the robot in contact queries: any body whose name starts with `panda_`.
-pub const ROBOT: &str = "robot";
+/// Name of the robot in contact queries (the scene measures' own name for it): any body
+/// whose name starts with `panda_`.
+pub use semantics::scene_measure::ROBOT;
 
 /// What the runner observed over a run.
 #[derive(Clone, Debug, Default)]
@@ -90,7 +91,7 @@ const RESERVED_SAMPLES: usize = 30_000;
 
 impl Observer {
     /// An observer of the catalog's bodies and the robot's in a model.
-    pub fn new(data: &Data, catalog: &Catalog) -> Result<Observer, crate::mujoco_panda::SimError> {
+    pub fn new(data: &Data, catalog: &Catalog) -> Result<Observer, crate::mujoco_world::SimError> {
         use mujoco_rs::prelude::MjtObjBase as MjtObj;
         let model = data.model();
         // Every catalog body's pose is recorded, the robot's links among them, so relations

@@ -31,7 +31,7 @@ pub struct PhaseReport {
 #[derive(Clone, Debug, Serialize)]
 pub struct FaultReport {
     /// The fault, as its spec.
-    pub fault: crate::fault::Fault,
+    pub fault: crate::fault_spec::Fault,
     /// When it acted (s); empty when it never did (its phase was not reached).
     pub times: Vec<f64>,
     /// How: a direction, the values changed.
@@ -77,9 +77,9 @@ impl FaultReport {
             Some(t) => format!("at {t:.3} s"),
             None if matches!(
                 self.fault,
-                crate::fault::Fault::Mass { .. }
-                    | crate::fault::Fault::Friction { .. }
-                    | crate::fault::Fault::Noise { .. }
+                crate::fault_spec::Fault::Mass { .. }
+                    | crate::fault_spec::Fault::Friction { .. }
+                    | crate::fault_spec::Fault::Noise { .. }
             ) =>
             {
                 "throughout".into()
@@ -147,9 +147,9 @@ pub struct Report {
     /// Wall-clock seconds spent in each part of the loop.
     pub timing: Timing,
     /// Relations verified on the simulator's true state, as phases ended and at rest.
-    pub verified: Vec<runtime::verdict::Check>,
+    pub verified: Vec<runtime::verify::Check>,
     /// Lasting relations not verified at rest, and why.
-    pub not_verified_at_rest: Vec<runtime::verdict::NotAtRest>,
+    pub not_verified_at_rest: Vec<runtime::verify::NotAtRest>,
     /// How the scene came to rest after the last phase (absent when the phases did not finish).
     pub rest: Option<Rest>,
     /// The scene's declared measures.

@@ -7,7 +7,7 @@ use mujoco_rs::prelude::*;
 use runtime::robot::DOF;
 use serde::Serialize;
 
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::observer::Observer;
 
 /// Held at least this long (s): a released part takes a few tens of milliseconds to land.
@@ -72,7 +72,7 @@ fn moving<'d>(dofs: &'d [SceneDof], qvel: &[f64]) -> Option<(&'d str, f64, f64)>
 
 /// Holds the arm still and steps until the scene is at rest (or the limit), sampling the
 /// observer at 100 Hz; `t` advances with the simulation.
-pub fn settle(mj: &mut MujocoPanda, motor: &[usize], observer: &mut Observer, t: &mut f64) -> Rest {
+pub fn settle(mj: &mut MujocoWorld, motor: &[usize], observer: &mut Observer, t: &mut f64) -> Rest {
     let model = mj.data.model();
     let dt = model.opt().timestep;
     let dofs = scene_dofs(model);

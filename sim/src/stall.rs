@@ -1,7 +1,7 @@
 //! Why a phase stopped, in the user's terms: each unmet relation by id with its clauses in
 //! mm and degrees, the relations that pull against each other, the events still waited for.
 
-use runtime::verdict::{ClauseCheck, clauses_line};
+use runtime::verify::{ClauseCheck, clauses_line};
 use serde::Serialize;
 
 /// Why a phase stopped, in the user's terms.

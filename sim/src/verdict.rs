@@ -3,7 +3,7 @@
 //! verified on the simulator's true state held — as its phases ended and, for what the task
 //! leaves in place, once the scene came to rest — and every measure the scene declares holds.
 
-use runtime::verdict::Verifier;
+use runtime::verify::Verifier;
 use serde::Serialize;
 
 use crate::measure::Criterion;

@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::{TypedTopology, validate_str};
-use sim::fault::Fault;
+use semantics::catalog::Catalog;
+use semantics::validate::{TypedTopology, validate_str};
+use sim::fault_spec::Fault;
 use sim::report::Report;
 use sim::session::{RunOptions, run};
 

@@ -2,14 +2,14 @@
 //! agree to 1e-9 at random configurations.
 
 use nalgebra::Vector3;
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use runtime::panda::{BODIES, Panda};
 use runtime::robot::{BodyId, Joints, Robot};
-use sim::mujoco_panda::MujocoPanda;
+use sim::mujoco_world::MujocoWorld;
 
 #[test]
 fn mujoco_kinematics_match_the_rust_model() {
-    let mut mj = MujocoPanda::from_xml(&sim::mjcf::model(
+    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
         "",
         sim::mjcf::Look::Primitives,
         sim::mjcf::Collision::Primitives,
@@ -68,8 +68,8 @@ fn the_mesh_panda_has_the_same_dynamics_and_franka_s_masses() {
         sim::mjcf::Collision::Primitives,
     );
     assert!(meshes.contains(r#"type="mesh""#));
-    let mut seen = MujocoPanda::from_xml(&meshes).unwrap();
-    let mut plain = MujocoPanda::from_xml(&sim::mjcf::model(
+    let mut seen = MujocoWorld::from_xml(&meshes).unwrap();
+    let mut plain = MujocoWorld::from_xml(&sim::mjcf::model(
         "",
         sim::mjcf::Look::Primitives,
         sim::mjcf::Collision::Primitives,
@@ -134,7 +134,7 @@ fn resting_objects_sleep_and_wake_when_touched() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/stacking.xml"),
     )
     .unwrap();
-    let mut mj = MujocoPanda::from_xml(&sim::mjcf::model(
+    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
         &scene,
         sim::mjcf::Look::Primitives,
         sim::mjcf::Collision::Primitives,

@@ -6,8 +6,8 @@
 use std::alloc::System;
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::validate_str;
+use semantics::catalog::Catalog;
+use semantics::validate::validate_str;
 use sim::session::{RunOptions, Session};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 

@@ -6,9 +6,9 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::TypedTopology;
-use runtime::validate::validate_str;
+use semantics::catalog::Catalog;
+use semantics::validate::TypedTopology;
+use semantics::validate::validate_str;
 use sim::session::{RunOptions, run};
 
 /// The stacking scene's catalog and bodies, and its example topology validated against them.

@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use runtime::catalog::Catalog;
-use runtime::validate::validate_str;
+use semantics::catalog::Catalog;
+use semantics::validate::validate_str;
 use sim::session::{RunOptions, run};
 
 #[test]

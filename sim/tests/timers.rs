@@ -1,18 +1,18 @@
 //! MuJoCo times its stages only while a [`sim::timers::Profiling`] lives. Alone in its test
 //! binary: the time callback is process-wide, and no other test may step while it changes.
 
-use sim::mujoco_panda::MujocoPanda;
+use sim::mujoco_world::MujocoWorld;
 
 #[test]
 fn mujoco_times_its_steps_only_while_profiling() {
-    let mut mj = MujocoPanda::from_xml(&sim::mjcf::model(
+    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
         "",
         sim::mjcf::Look::Primitives,
         sim::mjcf::Collision::Primitives,
     ))
     .unwrap();
     // MuJoCo counts its steps either way; it has durations only from the callback.
-    let step_seconds = |mj: &MujocoPanda| mj.data.timer()[0].duration;
+    let step_seconds = |mj: &MujocoWorld| mj.data.timer()[0].duration;
     mj.data.step();
     assert_eq!(step_seconds(&mj), 0.0, "no timing before profiling starts");
     let profiled = {

@@ -69,7 +69,7 @@ pub struct TopologyArg {
 /// that convert command-line arguments (the MCP Inspector's CLI) look at `type` beside the
 /// reference, and send a string for an argument without one.
 fn topology_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-    let mut schema = generator.subschema_for::<runtime::topology::Topology>();
+    let mut schema = generator.subschema_for::<semantics::topology::Topology>();
     schema.insert("type".into(), "object".into());
     schema
 }
@@ -127,7 +127,7 @@ fn refused(message: impl Into<String>) -> Result<CallToolResult, ErrorData> {
 }
 
 /// A catalog by name only: no separators, no dots, a known scene.
-fn catalog(scene: &str) -> Result<runtime::catalog::Catalog, String> {
+fn catalog(scene: &str) -> Result<semantics::catalog::Catalog, String> {
     let names = sim::scene_names();
     if !names.iter().any(|n| n == scene) {
         return Err(format!(
@@ -136,7 +136,7 @@ fn catalog(scene: &str) -> Result<runtime::catalog::Catalog, String> {
             names.join(", ")
         ));
     }
-    runtime::catalog::Catalog::load(&sim::scenes_dir().join(format!("{scene}.catalog.json")))
+    semantics::catalog::Catalog::load(&sim::scenes_dir().join(format!("{scene}.catalog.json")))
         .map_err(|e| e.to_string())
 }
 
@@ -157,7 +157,7 @@ impl Server {
         scene: &str,
         topology: &Value,
     ) -> Result<
-        (runtime::catalog::Catalog, runtime::validate::Validation),
+        (semantics::catalog::Catalog, semantics::validate::Validation),
         Result<CallToolResult, ErrorData>,
     > {
         let size = topology.to_string().len();
@@ -168,22 +168,22 @@ impl Server {
             )));
         }
         let c = catalog(scene).map_err(refused)?;
-        let v = runtime::validate::validate(topology, &c);
+        let v = semantics::validate::validate(topology, &c);
         Ok((c, v))
     }
 }
 
-fn typed_summary(typed: &runtime::validate::TypedTopology) -> Value {
+fn typed_summary(typed: &semantics::validate::TypedTopology) -> Value {
     let relations: Vec<Value> = typed
         .relations
         .iter()
         .map(|r| {
             let action = match &r.action {
-                runtime::validate::TypedAction::Continuous { registration, params } => json!({
+                semantics::validate::TypedAction::Continuous { registration, params } => json!({
                     "form": registration.form.info().name, "sense": registration.sense.name(), "params": params,
                 }),
-                runtime::validate::TypedAction::AvoidCollision => json!("collision leaves"),
-                runtime::validate::TypedAction::Gripper(c) => json!(format!("gripper {c:?}").to_lowercase()),
+                semantics::validate::TypedAction::AvoidCollision => json!("collision leaves"),
+                semantics::validate::TypedAction::Gripper(c) => json!(format!("gripper {c:?}").to_lowercase()),
             };
             json!({"id": r.id, "type": r.relation.name(), "compiled": action})
         })
@@ -202,7 +202,7 @@ impl Server {
         Parameters(arg): Parameters<SceneArg>,
     ) -> Result<CallToolResult, ErrorData> {
         match catalog(&arg.scene) {
-            Ok(c) => Ok(CallToolResult::structured(runtime::world::describe(&c))),
+            Ok(c) => Ok(CallToolResult::structured(semantics::world::describe(&c))),
             Err(e) => refused(e),
         }
     }
@@ -215,7 +215,7 @@ impl Server {
         Parameters(_): Parameters<NoArg>,
     ) -> Result<CallToolResult, ErrorData> {
         Ok(CallToolResult::structured(
-            json!({"relations": runtime::world::vocabulary(), "scenes": sim::scene_names()}),
+            json!({"relations": semantics::world::vocabulary(), "scenes": sim::scene_names()}),
         ))
     }
 
@@ -369,8 +369,8 @@ fn progress_channel(
 
 /// Runs a session to its end, reporting when it begins and each phase it completes.
 fn execute(
-    typed: &runtime::validate::TypedTopology,
-    catalog: &runtime::catalog::Catalog,
+    typed: &semantics::validate::TypedTopology,
+    catalog: &semantics::catalog::Catalog,
     xml: &str,
     options: &sim::session::RunOptions,
     out: &std::path::Path,

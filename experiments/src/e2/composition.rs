@@ -6,7 +6,7 @@ use nalgebra::{DMatrix, Matrix6, UnitQuaternion, Vector3};
 use relations::Twist;
 use relations::dynamic::{DynEvaluation, DynForm};
 use relations::primitive::{AnyPrimitive, Direction, Line, Plane, Point};
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use serde::Serialize;
 
 use crate::e2::invariance::ground_branch;

@@ -5,7 +5,7 @@ use relations::dynamic::{DynEvaluation, DynForm};
 use relations::motion::local_motion;
 use relations::primitive::AnyPrimitive;
 use relations::{Sign, Twist};
-use relations_dsl::sample::Sampler;
+use relations_core::sample::Sampler;
 use serde::Serialize;
 
 use crate::geometry::{null_twists, probe_motions};
@@ -248,7 +248,7 @@ pub fn run(forms: &[&'static dyn DynForm], seed: u64, configurations: usize) -> 
         .collect()
 }
 
-pub use runtime::configurations::Recorded;
+pub use runtime::configuration_log::Recorded;
 
 /// Every `configurations.json` below `dir`, in path order.
 pub fn recorded_in(dir: &std::path::Path) -> Result<Vec<Recorded>, String> {

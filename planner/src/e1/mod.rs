@@ -10,7 +10,7 @@ mod summary;
 use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 
 use crate::client::ChatModel;
 use crate::log::{CallLog, CallRecord, call};

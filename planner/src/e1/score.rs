@@ -4,7 +4,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use runtime::topology::{Binding, Relation, Topology};
+use semantics::topology::{Binding, Relation, Topology};
 use serde::Serialize;
 
 use super::suite::{Item, OracleBinding, OracleRelation, Profile, Suite};
@@ -96,7 +96,7 @@ impl ItemScore {
 /// A response's relation reduced to its content: catalog names instead of ids, SI values.
 #[derive(Clone, Debug, PartialEq)]
 struct Content {
-    kind: runtime::topology::RelationTypeName,
+    kind: semantics::topology::RelationTypeName,
     subject: Option<(String, Option<String>)>,
     reference: Option<(String, Option<String>)>,
     mode: BTreeMap<String, String>,

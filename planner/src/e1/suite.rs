@@ -3,7 +3,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use runtime::topology::RelationTypeName;
+use semantics::topology::RelationTypeName;
 use serde::Deserialize;
 use serde_json::{Value, json};
 
@@ -95,7 +95,7 @@ pub struct OracleRelation {
     pub mode: BTreeMap<String, String>,
     /// User constraints as stated.
     #[serde(default)]
-    pub constraints: BTreeMap<String, runtime::topology::Quantity>,
+    pub constraints: BTreeMap<String, semantics::topology::Quantity>,
     /// Name of its profile under G.
     pub geometry: String,
 }

@@ -6,7 +6,7 @@
 use mujoco_rs::prelude::*;
 use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
-use runtime::catalog::{Catalog, Play};
+use semantics::catalog::{Catalog, Play};
 use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::executor::PhaseSpec;
 use runtime::flow::Controller;
@@ -16,12 +16,12 @@ use runtime::lock::CoordinateLock;
 use runtime::panda::{HOME, Panda};
 use runtime::rmp::Attractor;
 use runtime::robot::{Joints, Robot, Spatial, linear_row};
-use runtime::validate::{TypedAction, TypedTopology};
+use semantics::validate::{TypedAction, TypedTopology};
 
 use super::RunError;
 use super::estimate::{Estimate, Perceived};
 use super::options::RunOptions;
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::observer::pose;
 
 /// The anchor's distance from its body's origin (zero for primitives without an anchor).
@@ -74,7 +74,7 @@ struct HeldLoad {
 pub(super) struct Grounding<'s> {
     pub typed: &'s TypedTopology,
     pub catalog: &'s Catalog,
-    pub mj: &'s MujocoPanda,
+    pub mj: &'s MujocoWorld,
     pub spheres: &'s [CollisionSphere],
     pub options: &'s RunOptions,
     /// What the controller perceives of the objects.
@@ -297,7 +297,7 @@ impl Grounding<'_> {
 impl Activation {
     /// Objects move on their own: their poses and twists, and held features as they sit in
     /// the hand, observed every step.
-    pub fn observe(&self, controller: &mut Controller, mj: &MujocoPanda, estimate: &Estimate) {
+    pub fn observe(&self, controller: &mut Controller, mj: &MujocoWorld, estimate: &Estimate) {
         let data = &mj.data;
         for m in &self.moving {
             let at = estimate.body(mj, m.body);
@@ -332,7 +332,7 @@ impl Activation {
     /// A held object's weight, carried by the hand at the object's centre of mass, fed
     /// forward so equality residuals do not sag. It is the model's weight, not a measured
     /// load, so pressing a held object onto a support is not amplified into a push.
-    pub fn load(&self, mj: &MujocoPanda) -> Joints {
+    pub fn load(&self, mj: &MujocoWorld) -> Joints {
         // The weight acts along z at the centre of mass: Aᵀ (0, 0, 0, 0, 0, w).
         let up = linear_row(&Vector3::z());
         let mut load = Joints::zeros();

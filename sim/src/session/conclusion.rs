@@ -95,7 +95,7 @@ impl Session<'_> {
         self.catalog
             .entities
             .values()
-            .filter(|e| e.kind == runtime::catalog::EntityKind::Object)
+            .filter(|e| e.kind == semantics::catalog::EntityKind::Object)
             .filter_map(|e| {
                 let b = e.body.as_ref()?;
                 let p = obs.pose(b)?;

@@ -6,10 +6,10 @@
 use runtime::executor::FailureReport;
 use runtime::flow::Controller;
 use runtime::robot::Joints;
-use runtime::validate::TypedTopology;
+use semantics::validate::TypedTopology;
 
 use super::activation::Activation;
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::stall::{Opposition, Stall, Unmet};
 
 /// Forces this far from parallel, or further, oppose each other.
@@ -20,7 +20,7 @@ pub(super) fn diagnose(
     failure: &FailureReport,
     typed: &TypedTopology,
     (controller, activation): (&Controller, &Activation),
-    mj: &MujocoPanda,
+    mj: &MujocoWorld,
     qd: &Joints,
 ) -> Stall {
     let leaf_of = |relation: usize| {
@@ -36,10 +36,10 @@ pub(super) fn diagnose(
         .filter_map(|&(i, _)| leaf_of(i))
         .map(|leaf| Unmet {
             relation: leaf.grounded().id.clone(),
-            clauses: runtime::verdict::clauses(
+            clauses: runtime::verify::clauses(
                 leaf.grounded(),
                 &leaf.state.x[..leaf.state.dim],
-                runtime::catalog::Play::default(),
+                semantics::catalog::Play::default(),
             )
             .unwrap_or_default(),
         })
@@ -59,7 +59,7 @@ pub(super) fn diagnose(
 }
 
 /// Pairs of driving relations whose configuration-space natural-form forces oppose.
-fn opposed(controller: &Controller, mj: &MujocoPanda, qd: &Joints) -> Vec<Opposition> {
+fn opposed(controller: &Controller, mj: &MujocoWorld, qd: &Joints) -> Vec<Opposition> {
     let forces: Vec<(&str, Joints)> = controller
         .relations
         .iter()

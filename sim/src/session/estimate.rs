@@ -13,13 +13,13 @@
 //! carry no error; verification and the scene's measures read the true state.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use relations_dsl::sample::Sampler;
-use runtime::catalog::Play;
+use relations_core::sample::Sampler;
+use semantics::catalog::Play;
 use runtime::ground::Observation;
 use runtime::panda::Panda;
 use runtime::robot::Robot;
 
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::observer::pose;
 
 /// Pose measurements per second.
@@ -80,7 +80,7 @@ impl Estimate {
     }
 
     /// At time `t`: a new frame of measurements when one is due, folded into the estimates.
-    pub fn update(&mut self, t: f64, mj: &MujocoPanda) {
+    pub fn update(&mut self, t: f64, mj: &MujocoWorld) {
         let Some(((position, rotation), rng)) = &mut self.noise else {
             return;
         };
@@ -121,7 +121,7 @@ impl Estimate {
     }
 
     /// The estimate of body `body` now.
-    pub fn body(&self, mj: &MujocoPanda, body: usize) -> Isometry3<f64> {
+    pub fn body(&self, mj: &MujocoWorld, body: usize) -> Isometry3<f64> {
         self.of(body, pose(mj.data.xpos()[body], mj.data.xquat()[body]))
     }
 
@@ -157,7 +157,7 @@ fn gaussian(rng: &mut Sampler) -> f64 {
 
 /// Poses by name as the controller perceives them: robot links exact, objects estimated.
 pub(super) struct Perceived<'a> {
-    pub mj: &'a MujocoPanda,
+    pub mj: &'a MujocoWorld,
     pub estimate: &'a Estimate,
 }
 

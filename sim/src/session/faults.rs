@@ -1,17 +1,17 @@
-//! Faults as the session applies them ([`crate::fault`] declares and parses them): model
+//! Faults as the session applies them ([`crate::fault_spec`] declares and parses them): model
 //! mismatch written into the simulator's model before the run, and timed disturbances applied
 //! between control steps. Each fault draws its direction from its own seeded source, and what
 //! it did is reported.
 
 use mujoco_rs::prelude::*;
-use relations_dsl::sample::Sampler;
-use runtime::catalog::Catalog;
+use relations_core::sample::Sampler;
+use semantics::catalog::Catalog;
 use runtime::panda::Panda;
-use runtime::validate::TypedTopology;
+use semantics::validate::TypedTopology;
 
 use super::scene::{Actuators, OPEN};
-use crate::fault::{DROP_AFTER, DROP_OPEN_FOR, Fault, FaultError, PUSH_FOR};
-use crate::mujoco_panda::MujocoPanda;
+use crate::fault_spec::{DROP_AFTER, DROP_OPEN_FOR, Fault, FaultError, PUSH_FOR};
+use crate::mujoco_world::MujocoWorld;
 use crate::report::FaultReport;
 
 /// A timed disturbance, resolved against the model.
@@ -169,7 +169,7 @@ impl Faults {
     pub fn new(
         faults: &[Fault],
         (typed, catalog): (&TypedTopology, &Catalog),
-        mj: &MujocoPanda,
+        mj: &MujocoWorld,
         (seed, details): (u64, Vec<String>),
     ) -> Result<Faults, FaultError> {
         let model = mj.data.model();
@@ -269,7 +269,7 @@ impl Faults {
     pub fn apply(
         &mut self,
         t: f64,
-        mj: &mut MujocoPanda,
+        mj: &mut MujocoWorld,
         actuators: &Actuators,
         commanded: f64,
     ) -> bool {

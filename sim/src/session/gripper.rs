@@ -1,10 +1,10 @@
 //! Gripper events: a command is issued when its phase begins and acknowledged when the
 //! fingers reach the commanded width or stop on an object.
 
-use runtime::topology::GripperCommand;
+use semantics::topology::GripperCommand;
 
 use super::scene::{Actuators, OPEN};
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::report::EventReport;
 
 /// Fingers within this of the target width have reached it (m).
@@ -54,7 +54,7 @@ impl Gripper {
     /// Issues the event of relation `relation` (id `id`) at time `t`.
     pub fn issue(
         &mut self,
-        mj: &mut MujocoPanda,
+        mj: &mut MujocoWorld,
         actuators: &Actuators,
         (relation, id): (usize, &str),
         command: GripperCommand,

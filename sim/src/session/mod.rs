@@ -24,16 +24,16 @@ mod scene;
 use std::path::Path;
 use std::time::Instant;
 
-use runtime::catalog::{Catalog, Play};
+use semantics::catalog::{Catalog, Play};
 use runtime::collision::CollisionSphere;
 use runtime::executor::{ExecutorConfig, FailureReport, PhaseExecutor, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::Holds;
 use runtime::robot::{Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
-use runtime::topology::GripperCommand;
-use runtime::validate::{TypedAction, TypedTopology};
-use runtime::verdict::{Verifier, holds_with_margin};
+use semantics::topology::GripperCommand;
+use semantics::validate::{TypedAction, TypedTopology};
+use runtime::verify::{Verifier, holds_with_margin};
 
 use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
@@ -42,8 +42,8 @@ use self::gripper::Gripper;
 pub use self::options::{RunOptions, Timestep, TimestepError};
 use self::recorder::{Moment, Recorder};
 use self::scene::Actuators;
-use crate::fault::FaultError;
-use crate::mujoco_panda::{MujocoPanda, SimError};
+use crate::fault_spec::FaultError;
+use crate::mujoco_world::{MujocoWorld, SimError};
 use crate::observer::{Observer, Track};
 use crate::report::{PhaseReport, Regression, Report, Timing};
 
@@ -89,7 +89,7 @@ pub struct Session<'a> {
     typed: &'a TypedTopology,
     catalog: &'a Catalog,
     options: RunOptions,
-    mj: MujocoPanda,
+    mj: MujocoWorld,
     actuators: Actuators,
     spheres: Vec<CollisionSphere>,
     executor: PhaseExecutor,
@@ -135,7 +135,7 @@ pub enum RunError {
     },
     /// A continuous relation has no operand the robot moves in its phase: it would only wait.
     #[error("the robot cannot act on {} relation{}:\n{}", .0.len(), if .0.len() == 1 { "" } else { "s" }, .0.iter().map(|d| format!("  {d}")).collect::<Vec<_>>().join("\n"))]
-    CannotAct(Vec<runtime::diagnostic::Diagnostic>),
+    CannotAct(Vec<semantics::diagnostic::Diagnostic>),
     /// A fault cannot be applied in this scene.
     #[error(transparent)]
     Fault(#[from] FaultError),
@@ -155,7 +155,7 @@ impl<'a> Session<'a> {
         options: &RunOptions,
         out: Option<&Path>,
     ) -> Result<Session<'a>, RunError> {
-        let idle = runtime::carry::Carry::of(typed, catalog).idle(typed);
+        let idle = semantics::carry::Carry::of(typed, catalog).idle(typed);
         if !idle.is_empty() {
             return Err(RunError::CannotAct(
                 idle.iter().map(|i| i.diagnostic(typed, catalog)).collect(),

@@ -30,8 +30,8 @@ pub struct RunOptions {
     /// With a lock: the relation whose progress it obstructs. The cosine similarity of their
     /// configuration-space natural-form forces is recorded at 100 Hz while both are active.
     pub probe: Option<String>,
-    /// Faults applied to the world ([`crate::fault`]).
-    pub faults: Vec<crate::fault::Fault>,
+    /// Faults applied to the world ([`crate::fault_spec`]).
+    pub faults: Vec<crate::fault_spec::Fault>,
     /// Regressions the executor may make when a relation an earlier phase established is
     /// lost ([`runtime::recovery`]); 0 runs the phases strictly in order.
     pub regressions: u32,

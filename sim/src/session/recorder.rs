@@ -6,17 +6,17 @@
 use std::path::{Path, PathBuf};
 
 use relations::primitive::AnyPrimitive;
-use runtime::configurations::ConfigurationLog;
+use runtime::configuration_log::ConfigurationLog;
 use runtime::flow::Controller;
 use runtime::robot::Joints;
 use runtime::safety::Interventions;
 use runtime::trace::Trace;
-use runtime::validate::{TypedAction, TypedTopology};
+use semantics::validate::{TypedAction, TypedTopology};
 
 use super::RunError;
 use super::activation::Activation;
 use super::scene::SimObservation;
-use crate::mujoco_panda::MujocoPanda;
+use crate::mujoco_world::MujocoWorld;
 use crate::report::{Report, VideoReport};
 use crate::video::{FPS, Markers, Video};
 
@@ -84,7 +84,7 @@ impl Recorder {
     /// asked for.
     pub fn new(
         typed: &TypedTopology,
-        mj: &MujocoPanda,
+        mj: &MujocoWorld,
         (steps, dt): (u64, f64),
         video: Option<(u32, u32)>,
         out: Option<&Path>,
@@ -156,7 +156,7 @@ impl Recorder {
     /// After a physics step.
     pub fn after_step(
         &mut self,
-        mj: &mut MujocoPanda,
+        mj: &mut MujocoWorld,
         controller: &Controller,
         activation: &Activation,
         at: Moment,
@@ -244,7 +244,7 @@ impl Recorder {
     }
 
     /// Moves the marker bodies onto the active relations' primitives.
-    pub fn place_markers(&mut self, mj: &mut MujocoPanda, controller: &Controller) {
+    pub fn place_markers(&mut self, mj: &mut MujocoWorld, controller: &Controller) {
         if let Some(m) = &self.markers {
             let obs = SimObservation(mj);
             self.primitives.clear();
@@ -265,7 +265,7 @@ impl Recorder {
         }
     }
 
-    fn frame(&mut self, mj: &mut MujocoPanda, controller: &Controller, at: Moment) {
+    fn frame(&mut self, mj: &mut MujocoWorld, controller: &Controller, at: Moment) {
         if self.video.is_none() {
             return;
         }
@@ -314,7 +314,7 @@ impl Recorder {
         let names = |i: usize| {
             let r = &typed.relations[i];
             let form = match &r.action {
-                runtime::validate::TypedAction::Continuous { registration, .. } => {
+                semantics::validate::TypedAction::Continuous { registration, .. } => {
                     registration.form.info().name
                 }
                 _ => "",

@@ -4,13 +4,13 @@
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use runtime::collision::CollisionSphere;
 use runtime::ground::Observation;
 use runtime::panda::{HOME, Panda};
 use runtime::robot::{DOF, Joints};
 
-use crate::mujoco_panda::{MujocoPanda, SimError};
+use crate::mujoco_world::{MujocoWorld, SimError};
 
 /// Finger opening per finger when open (m).
 pub(super) const OPEN: f64 = 0.04;
@@ -50,7 +50,7 @@ impl Actuators {
     }
 
     /// Writes the arm's torques.
-    pub fn drive(&self, mj: &mut MujocoPanda, tau: &Joints) {
+    pub fn drive(&self, mj: &mut MujocoWorld, tau: &Joints) {
         let ctrl = mj.data.ctrl_mut();
         for i in 0..DOF {
             ctrl[self.motor[i]] = tau[i];
@@ -58,7 +58,7 @@ impl Actuators {
     }
 
     /// Both fingers' opening (m).
-    pub fn width(&self, mj: &MujocoPanda) -> f64 {
+    pub fn width(&self, mj: &MujocoWorld) -> f64 {
         2.0 * mj.data.qpos()[self.finger_qpos]
     }
 }
@@ -71,13 +71,13 @@ pub(super) fn start(
     seed: u64,
     (look, collision): (crate::mjcf::Look, crate::mjcf::Collision),
     mismatch: impl FnOnce(&mut MjModel),
-) -> Result<(MujocoPanda, Actuators), SimError> {
+) -> Result<(MujocoWorld, Actuators), SimError> {
     let placement = catalog
         .placement
         .as_ref()
         .ok_or_else(|| SimError::NoPlacement(catalog.scene.clone()))?;
     let xml = crate::mjcf::model(scene_xml, look, collision);
-    let mut mj = MujocoPanda::from_xml_with(&xml, |model| {
+    let mut mj = MujocoWorld::from_xml_with(&xml, |model| {
         if let Some(range) = &placement.fixtures {
             place_articulated(model, catalog, seed, range.si());
         }
@@ -108,7 +108,7 @@ pub(super) fn hand_spheres() -> Vec<CollisionSphere> {
 }
 
 /// Poses of the simulator's bodies by name, as grounding and verification read them.
-pub(crate) struct SimObservation<'a>(pub &'a MujocoPanda);
+pub(crate) struct SimObservation<'a>(pub &'a MujocoWorld);
 
 impl Observation for SimObservation<'_> {
     fn pose(&self, body: &str) -> Option<Isometry3<f64>> {
@@ -126,12 +126,12 @@ const PLACEMENT_DRAWS: usize = 1000;
 /// Seeded perturbation of free bodies: ± `position` (m) in x and y, ± `yaw` (rad), uniformly,
 /// each body drawn again while it lies within `clearance` (m) of one placed before it.
 fn perturb(
-    mj: &mut MujocoPanda,
+    mj: &mut MujocoWorld,
     seed: u64,
     (position, yaw): (f64, f64),
     clearance: f64,
 ) -> Result<(), ()> {
-    let mut rng = relations_dsl::sample::Sampler::new(seed);
+    let mut rng = relations_core::sample::Sampler::new(seed);
     let model = mj.data.model();
     let free: Vec<usize> = (0..model.ffi().njnt as usize)
         .filter(|&j| model.jnt_type()[j] == MjtJoint::mjJNT_FREE)
@@ -176,7 +176,7 @@ fn place_articulated(
     seed: u64,
     (position, yaw): (f64, f64),
 ) {
-    let mut rng = relations_dsl::sample::Sampler::new(seed ^ 0xa27c_u64);
+    let mut rng = relations_core::sample::Sampler::new(seed ^ 0xa27c_u64);
     for entity in catalog
         .entities
         .values()

@@ -13,7 +13,9 @@ use relations_dsl::library::Library;
 use relations_dsl::sample::Sampler;
 use serde::Serialize;
 
-use super::{Format, UsageError, print_json};
+use relations::interpreted::Interpreted;
+
+use super::{Format, UsageError, print_json, usage};
 use experiments::e2::invariance::{self, InvarianceRow};
 
 /// One registration and how it stands against the other forms.
@@ -58,7 +60,7 @@ pub(crate) fn check(
     configurations: usize,
     format: Format,
 ) -> Result<ExitCode, UsageError> {
-    let form = match super::forms::load(path)? {
+    let form = match load(path)? {
         Ok(f) => f,
         Err(rendered) => {
             eprintln!("{rendered}");
@@ -279,4 +281,26 @@ fn print_text(r: &Report) {
         );
     }
     out!("{}", if r.ok { "check passed" } else { "check FAILED" });
+}
+
+/// Compiles a `.rel` file now: `Ok(Err(rendered diagnostics))` when it does not compile.
+/// A derived form's base is the file `BASE.rel` beside it, or else the built form.
+pub(crate) fn load(path: &std::path::Path) -> Result<Result<Interpreted, String>, UsageError> {
+    let source = std::fs::read_to_string(path)
+        .or_else(|e| usage(format!("cannot read `{}`: {e}", path.display())))?;
+    let dir = path.parent();
+    let bases = |base: &str| {
+        let beside = dir.map(|d| d.join(format!("{base}.rel")));
+        if beside.as_ref().is_some_and(|p| p.exists()) {
+            return relations_dsl::library::sibling(dir, base);
+        }
+        let built = registry::form(base).ok_or_else(|| {
+            format!("there is no `{base}.rel` beside the file and no built form `{base}`")
+        })?;
+        registry::compile_source(built.info().source).map_err(|e| e.to_string())
+    };
+    Ok(match relations_dsl::compile_with(&source, &bases) {
+        Ok(compiled) => Interpreted::new(compiled, &source),
+        Err(d) => Err(d.render(&path.display().to_string(), &source)),
+    })
 }

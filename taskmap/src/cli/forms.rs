@@ -184,7 +184,7 @@ pub(crate) fn forms(command: FormsCommand) -> Result<ExitCode, UsageError> {
             let interpreted;
             let form: &dyn DynForm = match (&name, &file) {
                 (_, Some(path)) => {
-                    interpreted = match load(path)? {
+                    interpreted = match super::check::load(path)? {
                         Ok(f) => f,
                         Err(rendered) => return usage(rendered),
                     };
@@ -262,27 +262,6 @@ fn registered(name: &str) -> Result<&'static dyn DynForm, UsageError> {
     )
 }
 
-/// Compiles a `.rel` file now: `Ok(Err(rendered diagnostics))` when it does not compile.
-/// A derived form's base is the file `BASE.rel` beside it, or else the built form.
-pub(crate) fn load(path: &std::path::Path) -> Result<Result<Interpreted, String>, UsageError> {
-    let source = std::fs::read_to_string(path)
-        .or_else(|e| usage(format!("cannot read `{}`: {e}", path.display())))?;
-    let dir = path.parent();
-    let bases = |base: &str| {
-        let beside = dir.map(|d| d.join(format!("{base}.rel")));
-        if beside.as_ref().is_some_and(|p| p.exists()) {
-            return relations_dsl::library::sibling(dir, base);
-        }
-        let built = registry::form(base).ok_or_else(|| {
-            format!("there is no `{base}.rel` beside the file and no built form `{base}`")
-        })?;
-        registry::compile_source(built.info().source).map_err(|e| e.to_string())
-    };
-    Ok(match relations_dsl::compile_with(&source, &bases) {
-        Ok(compiled) => Interpreted::new(compiled, &source),
-        Err(d) => Err(d.render(&path.display().to_string(), &source)),
-    })
-}
 
 /// An operand from JSON, refused when it leaves out a feature the form reads.
 fn operand(form: &dyn DynForm, side: usize, text: &str) -> Result<AnyPrimitive, UsageError> {

@@ -34,8 +34,8 @@ pub(super) fn schema(which: SchemaKind) -> Result<ExitCode, UsageError> {
     out!(
         "{}",
         match which {
-            SchemaKind::Topology => runtime::topology::schema(),
-            SchemaKind::Catalog => runtime::catalog::schema(),
+            SchemaKind::Topology => semantics::topology::schema(),
+            SchemaKind::Catalog => semantics::catalog::schema(),
         }
     );
     Ok(ExitCode::SUCCESS)
@@ -45,9 +45,9 @@ pub(super) fn schema(which: SchemaKind) -> Result<ExitCode, UsageError> {
 pub(super) fn world(scene: &str, format: Format) -> Result<ExitCode, UsageError> {
     let catalog = load_scene(scene)?;
     if format == Format::Json {
-        print_json(&runtime::world::describe(&catalog));
+        print_json(&semantics::world::describe(&catalog));
     } else {
-        out_raw!("{}", runtime::world::describe_text(&catalog));
+        out_raw!("{}", semantics::world::describe_text(&catalog));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -76,7 +76,7 @@ pub(super) fn validate(a: ValidateArgs) -> Result<ExitCode, UsageError> {
     let Ok(text) = String::from_utf8(bytes) else {
         return usage(format!("{} is not UTF-8 text", file.display()));
     };
-    let validation = runtime::validate::validate_str(&text, &catalog)
+    let validation = semantics::validate::validate_str(&text, &catalog)
         .or_else(|e| usage(format!("{}: {e}", file.display())))?;
     if format == Format::Json {
         print_json(&json!({"valid": validation.is_valid(), "diagnostics": validation.diagnostics}));
@@ -94,15 +94,15 @@ pub(super) fn validate(a: ValidateArgs) -> Result<ExitCode, UsageError> {
             );
             for r in &typed.relations {
                 let what = match &r.action {
-                    runtime::validate::TypedAction::Continuous { registration, .. } => {
+                    semantics::validate::TypedAction::Continuous { registration, .. } => {
                         format!(
                             "{} [{}]",
                             registration.form.info().name,
                             registration.sense.name()
                         )
                     }
-                    runtime::validate::TypedAction::AvoidCollision => "collision leaves".into(),
-                    runtime::validate::TypedAction::Gripper(c) => format!("gripper {c:?}"),
+                    semantics::validate::TypedAction::AvoidCollision => "collision leaves".into(),
+                    semantics::validate::TypedAction::Gripper(c) => format!("gripper {c:?}"),
                 };
                 out!("  {:<12} {:<28} → {what}", r.id, r.relation.name());
             }

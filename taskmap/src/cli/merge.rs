@@ -40,7 +40,7 @@ pub(super) fn command(a: MergeArgs) -> Result<ExitCode, UsageError> {
     }
     let lines = experiments::shard::lines::read(&files).or_else(usage)?;
     match lines.sweep().or_else(usage)? {
-        s if s == experiments::reuse::SWEEP => super::reuse::merged(&lines, a.plot, a.format),
+        s if s == experiments::reuse::SWEEP => super::table::merged(&lines, a.plot, a.format),
         s if s == experiments::ablation::SWEEP => super::ablation::merged(&lines, a.plot, a.format),
         s if s == experiments::stress::SWEEP => super::stress::merged(&lines, a.plot, a.format),
         other => usage(format!(

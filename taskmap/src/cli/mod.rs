@@ -35,7 +35,7 @@ enum Command {
     /// The paper's tables from executions.
     Table {
         #[command(subcommand)]
-        command: reuse::TableCommand,
+        command: table::TableCommand,
     },
     /// Prints a JSON Schema: `topology` or `catalog`.
     Schema {
@@ -53,7 +53,7 @@ enum Command {
     Plan(language::PlanArgs),
     /// The paper's E3: N0 and N1 nut-insertion topologies in one scene, compared by relation
     /// sets, phase boundaries and release times.
-    E3(ablation::E3Args),
+    E3(e3::E3Args),
     /// The paper's closed-loop ablations.
     Ablate {
         #[command(subcommand)]
@@ -133,14 +133,15 @@ mod ablation;
 mod bench;
 mod check;
 mod e2;
+mod e3;
 mod forms;
 mod inspect;
 mod language;
 mod merge;
-mod reuse;
 mod run;
 mod shard;
 mod stress;
+mod table;
 
 /// A refusal of user input: one line on stderr, exit code 2.
 pub struct UsageError(pub String);
@@ -177,7 +178,7 @@ pub(crate) fn print_json(v: &impl serde::Serialize) {
 }
 
 /// Resolves a scene name to its catalog (`sim/scenes/NAME.catalog.json`) or reads a path.
-pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> {
+pub fn load_scene(scene: &str) -> Result<semantics::catalog::Catalog, UsageError> {
     let path = if scene.ends_with(".json") || scene.contains('/') {
         std::path::PathBuf::from(scene)
     } else {
@@ -187,11 +188,11 @@ pub fn load_scene(scene: &str) -> Result<runtime::catalog::Catalog, UsageError> 
         let known = sim::scene_names();
         return usage(format!("no scene `{scene}` (scenes: {})", known.join(", ")));
     }
-    runtime::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
+    semantics::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
 }
 
 /// The MuJoCo bodies of a scene (`sim/scenes/NAME.xml`).
-pub fn scene_xml(catalog: &runtime::catalog::Catalog) -> Result<String, UsageError> {
+pub fn scene_xml(catalog: &semantics::catalog::Catalog) -> Result<String, UsageError> {
     sim::scene_xml(&catalog.scene).or_else(usage)
 }
 
@@ -234,11 +235,11 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::E2 { command } => e2::command(command),
         Command::Bench { command } => bench::command(command),
         Command::Run(args) => run::command(args),
-        Command::Table { command } => reuse::command(command),
+        Command::Table { command } => table::command(command),
         Command::Schema { which } => inspect::schema(which),
         Command::World { scene, format } => inspect::world(&scene, format),
         Command::Plan(args) => language::plan_command(args),
-        Command::E3(args) => ablation::e3_command(args),
+        Command::E3(args) => e3::e3_command(args),
         Command::Ablate { command } => ablation::lock_command(command),
         Command::Prompt { scene, condition } => inspect::prompt(&scene, condition),
         Command::E1 { command } => language::e1_command(command),

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use runtime::catalog::Catalog;
+use semantics::catalog::Catalog;
 use runtime::lock::LockCoordinate;
-use runtime::validate::TypedTopology;
+use semantics::validate::TypedTopology;
 use sim::report::Report;
 use sim::session::{RunError, RunOptions, Session};
 
@@ -63,13 +63,13 @@ pub(super) fn faults(
     specs: &[String],
     typed: &TypedTopology,
     catalog: &Catalog,
-) -> Result<Vec<sim::fault::Fault>, UsageError> {
+) -> Result<Vec<sim::fault_spec::Fault>, UsageError> {
     specs
         .iter()
         .map(|spec| {
-            let fault: sim::fault::Fault = spec
+            let fault: sim::fault_spec::Fault = spec
                 .parse()
-                .or_else(|e: sim::fault::FaultError| usage(format!("--fault: {e}")))?;
+                .or_else(|e: sim::fault_spec::FaultError| usage(format!("--fault: {e}")))?;
             fault
                 .check(typed, catalog)
                 .or_else(|e| usage(format!("--fault: {e}")))?;
@@ -112,7 +112,7 @@ fn video_size(text: &str) -> Result<(u32, u32), String> {
 pub(super) fn typed_topology(path: &Path, catalog: &Catalog) -> Result<TypedTopology, UsageError> {
     let text = std::fs::read_to_string(path)
         .or_else(|e| usage(format!("cannot read {}: {e}", path.display())))?;
-    let validation = runtime::validate::validate_str(&text, catalog)
+    let validation = semantics::validate::validate_str(&text, catalog)
         .or_else(|e| usage(format!("{}: {e}", path.display())))?;
     let Some(typed) = validation.typed else {
         for d in &validation.diagnostics {

@@ -67,7 +67,7 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
         .faults
         .iter()
         .map(|s| {
-            s.parse::<sim::fault::Fault>()
+            s.parse::<sim::fault_spec::Fault>()
                 .or_else(|e| usage(format!("--fault: {e}")))
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -1,23 +1,6 @@
 //! Plain descriptions of a compiled form that generated code exposes as constants.
 
-/// How a relation's output is used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Sense {
-    /// Drive the output to zero.
-    Equality,
-    /// Keep the output non-negative (a margin).
-    Inequality,
-}
-
-impl Sense {
-    /// The keyword in `.rel` files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Sense::Equality => "equality",
-            Sense::Inequality => "inequality",
-        }
-    }
-}
+pub use crate::sense::Sense;
 
 /// A motion of a preserved freedom.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

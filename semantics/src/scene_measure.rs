@@ -8,7 +8,6 @@ use relations::Kind;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::catalog::Catalog;
 use crate::diagnostic::Diagnostic;
 use crate::topology::Quantity;
 
@@ -78,29 +77,39 @@ pub struct Near {
     pub within: Quantity,
 }
 
-/// Checks a catalog's measures: entities and features exist with the kinds each role needs,
+/// What checking measures needs to know of the scene they measure: which entities it has,
+/// which features each has, and their kinds. The catalog provides it; this module needs no
+/// catalog type of its own.
+pub trait Scene {
+    /// Every entity's name.
+    fn entity_names(&self) -> Vec<&str>;
+    /// An entity's feature names, or `None` when there is no such entity.
+    fn feature_names(&self, entity: &str) -> Option<Vec<&str>>;
+    /// The kind of an entity's feature (`None` when its primitive does not build).
+    fn feature_kind(&self, entity: &str, feature: &str) -> Option<Kind>;
+}
+
+/// Checks a scene's measures: entities and features exist with the kinds each role needs,
 /// and quantities have the right dimension.
-pub fn check(catalog: &Catalog) -> Vec<Diagnostic> {
+pub fn check(measures: &[SceneMeasure], scene: &dyn Scene) -> Vec<Diagnostic> {
     let mut c = Checker {
-        catalog,
+        scene,
         out: Vec::new(),
     };
-    for (i, m) in catalog.measures.iter().enumerate() {
+    let entities = scene.entity_names();
+    for (i, m) in measures.iter().enumerate() {
         let at = format!("/measures/{i}");
         match m {
             SceneMeasure::NoContact(pair) => {
                 for (j, name) in pair.iter().enumerate() {
-                    if name != ROBOT && !catalog.entities.contains_key(name) {
+                    if name != ROBOT && !entities.contains(&name.as_str()) {
                         c.out.push(
                             Diagnostic::error(
                                 "unknown-entity",
                                 format!("{at}/no_contact/{j}"),
                                 format!("`{name}` is neither a catalog entity nor `{ROBOT}`"),
                             )
-                            .suggest(
-                                name,
-                                catalog.entities.keys().map(String::as_str).chain([ROBOT]),
-                            ),
+                            .suggest(name, entities.iter().copied().chain([ROBOT])),
                         );
                     }
                 }
@@ -150,7 +159,7 @@ pub fn check(catalog: &Catalog) -> Vec<Diagnostic> {
 }
 
 struct Checker<'a> {
-    catalog: &'a Catalog,
+    scene: &'a dyn Scene,
     out: Vec<Diagnostic>,
 }
 
@@ -158,31 +167,27 @@ impl Checker<'_> {
     /// The feature's kind when it exists and has one of `kinds`.
     fn feature(&mut self, f: &FeatureRef, at: &str, kinds: &[Kind]) -> Option<Kind> {
         let [entity, feature] = f;
-        let Some(e) = self.catalog.entities.get(entity) else {
+        let Some(features) = self.scene.feature_names(entity) else {
             let d = Diagnostic::error(
                 "unknown-entity",
                 format!("{at}/0"),
                 format!("`{entity}` is not a catalog entity"),
             )
-            .suggest(entity, self.catalog.entities.keys().map(String::as_str));
+            .suggest(entity, self.scene.entity_names());
             self.out.push(d);
             return None;
         };
-        let Some(kind) = e
-            .features
-            .get(feature)
-            .map(|_| e.feature_kind(Some(feature)))
-        else {
+        if !features.contains(&feature.as_str()) {
             let d = Diagnostic::error(
                 "unknown-feature",
                 format!("{at}/1"),
                 format!("`{entity}` has no feature `{feature}`"),
             )
-            .suggest(feature, e.features.keys().map(String::as_str));
+            .suggest(feature, features);
             self.out.push(d);
             return None;
-        };
-        let kind = kind?;
+        }
+        let kind = self.scene.feature_kind(entity, feature)?;
         if !kinds.contains(&kind) {
             let wanted: Vec<String> = kinds.iter().map(|k| k.to_string()).collect();
             self.out.push(Diagnostic::error(
@@ -212,48 +217,5 @@ impl Checker<'_> {
                 format!("{} is not a positive {quantity}", q.value),
             ));
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::catalog::{Catalog, CatalogError};
-
-    #[test]
-    fn measures_are_checked_with_pointers() {
-        let text = r#"{
-          "scene": "demo", "description": "a block on a table",
-          "entities": {
-            "block": {"kind": "object", "body": "block", "meaning": "a cube",
-              "features": {"bottom_center": {"primitive": {"point": [0, 0, -0.025]}, "meaning": "centre"}}},
-            "table": {"kind": "fixture", "body": "table", "meaning": "the table",
-              "features": {"top": {"primitive": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}, "meaning": "top"}}}
-          },
-          "measures": [
-            {"no_contact": ["block", "robo"]},
-            {"coverage": {"point": ["block", "bottom_center"], "path": ["table", "top"],
-                          "extent": {"value": 20, "unit": "deg"}, "within": {"value": 2, "unit": "mm"},
-                          "at_least_percent": 120}}
-          ]}"#;
-        let Err(CatalogError::Invalid { diagnostics, .. }) = Catalog::parse("demo", text) else {
-            panic!("refused");
-        };
-        let at: Vec<(&str, &str)> = diagnostics
-            .iter()
-            .map(|d| (d.code, d.pointer.as_str()))
-            .collect();
-        assert_eq!(
-            at,
-            [
-                ("unknown-entity", "/measures/0/no_contact/1"),
-                ("feature-kind", "/measures/1/coverage/path"),
-                ("wrong-unit", "/measures/1/coverage/extent/unit"),
-                ("out-of-range", "/measures/1/coverage/at_least_percent"),
-            ]
-        );
-        assert_eq!(
-            diagnostics[0].hint.as_deref(),
-            Some("did you mean `robot`?")
-        );
     }
 }

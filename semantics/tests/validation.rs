@@ -3,8 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
-use runtime::catalog::Catalog;
-use runtime::validate::validate;
+use semantics::catalog::Catalog;
+use semantics::validate::validate;
 use serde_json::Value;
 
 fn repo() -> PathBuf {
@@ -16,7 +16,7 @@ fn catalog(scene: &str) -> Catalog {
     let path = if in_scenes.exists() {
         in_scenes
     } else {
-        repo().join(format!("runtime/tests/corpus/{scene}.catalog.json"))
+        repo().join(format!("semantics/tests/corpus/{scene}.catalog.json"))
     };
     Catalog::load(&path).unwrap_or_else(|e| panic!("{e}"))
 }
@@ -36,7 +36,7 @@ fn task_family_topologies_validate() {
     for scene in FAMILIES {
         let text = std::fs::read_to_string(repo().join(format!("examples/{scene}.topology.json")))
             .unwrap();
-        let v = runtime::validate::validate_str(&text, &catalog(scene)).unwrap();
+        let v = semantics::validate::validate_str(&text, &catalog(scene)).unwrap();
         assert!(
             v.is_valid() && v.diagnostics.is_empty(),
             "{scene}: {:#?}",
@@ -50,7 +50,7 @@ fn task_family_topologies_validate() {
     ] {
         let text =
             std::fs::read_to_string(repo().join(format!("examples/{file}.topology.json"))).unwrap();
-        let v = runtime::validate::validate_str(&text, &catalog(scene)).unwrap();
+        let v = semantics::validate::validate_str(&text, &catalog(scene)).unwrap();
         assert!(
             v.is_valid() && v.diagnostics.is_empty(),
             "{file}: {:#?}",
@@ -88,7 +88,7 @@ fn the_issue_example_validates() {
 
 #[test]
 fn every_invalid_case_has_its_code_and_pointer() {
-    let text = std::fs::read_to_string(repo().join("runtime/tests/corpus/invalid.json")).unwrap();
+    let text = std::fs::read_to_string(repo().join("semantics/tests/corpus/invalid.json")).unwrap();
     let cases: Vec<Value> = serde_json::from_str(&text).unwrap();
     assert!(cases.len() >= 40, "the corpus has {} cases", cases.len());
     let mut failures = Vec::new();

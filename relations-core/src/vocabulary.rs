@@ -2,7 +2,7 @@
 //! whether it has a geometric form, how a form is selected for it, its sense, and whether its
 //! path is directed. The relation compiler checks registrations against this table.
 
-use crate::spec::Sense;
+use crate::sense::Sense;
 
 /// A typed semantic relation τ (named `REACH_AFFORDANCE` etc. in topologies).
 #[derive(

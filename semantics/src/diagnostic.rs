@@ -99,7 +99,7 @@ impl std::fmt::Display for Diagnostic {
     }
 }
 
-pub use relations_dsl::diagnostic::closest;
+pub use relations_core::suggest::closest;
 
 /// Escapes one JSON pointer segment (RFC 6901).
 pub fn segment(s: &str) -> String {

@@ -1,7 +1,7 @@
 //! A catalog's `placement` block: its clearance is read with its unit, and one without a
 //! length unit, or negative, is refused at `/placement/clearance`.
 
-use runtime::catalog::{Catalog, CatalogError};
+use semantics::catalog::{Catalog, CatalogError};
 
 fn stacking_with(clearance: &str) -> Result<Catalog, CatalogError> {
     let path = concat!(

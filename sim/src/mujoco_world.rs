@@ -29,7 +29,7 @@ pub enum SimError {
 }
 
 /// A MuJoCo model and data with the Panda's indices resolved.
-pub struct MujocoPanda {
+pub struct MujocoWorld {
     /// Simulation data (owns the model).
     pub data: MjData<Box<MjModel>>,
     bodies: [usize; 9],
@@ -63,7 +63,7 @@ fn arm_mass_entries(model: &MjModel, qvel: &[usize; DOF]) -> Vec<(usize, usize, 
     entries
 }
 
-impl MujocoPanda {
+impl MujocoWorld {
     /// Loads an MJCF string containing the Panda built by [`crate::mjcf`].
     pub fn from_xml(xml: &str) -> Result<Self, SimError> {
         Self::from_xml_with(xml, |_| {})
@@ -99,7 +99,7 @@ impl MujocoPanda {
             .collect();
         let arm_mass = arm_mass_entries(&model, &qvel);
         let data = MjData::new(Box::new(model));
-        Ok(MujocoPanda {
+        Ok(MujocoWorld {
             data,
             bodies,
             qpos,
@@ -192,7 +192,7 @@ impl MujocoPanda {
     }
 }
 
-impl Robot for MujocoPanda {
+impl Robot for MujocoWorld {
     fn limits(&self) -> &JointLimits {
         self.kinematics.limits()
     }

@@ -13,7 +13,7 @@ use relations::Capture;
 use crate::catalog::{Capability, Catalog, EntityKind};
 use crate::diagnostic::Diagnostic;
 use crate::topology::GripperCommand;
-use crate::validate::{TypedAction, TypedTopology};
+use crate::typed::{TypedAction, TypedTopology};
 
 /// The diagnostic code of a relation nothing moves: a warning for a description, a refusal
 /// for a topology about to run.
@@ -136,7 +136,7 @@ impl Idle {
     pub fn diagnostic(&self, typed: &TypedTopology, catalog: &Catalog) -> Diagnostic {
         let r = &typed.relations[self.relation];
         let phase = &typed.phases[self.phase].0;
-        let operands: Vec<&crate::validate::ResolvedBinding> =
+        let operands: Vec<&crate::typed::ResolvedBinding> =
             [&r.subject, &r.reference].into_iter().flatten().collect();
         let names: Vec<String> = operands.iter().map(|b| format!("`{}`", b.entity)).collect();
         let graspable = operands.iter().find(|b| {

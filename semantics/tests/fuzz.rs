@@ -3,8 +3,8 @@
 //! `PROPTEST_CASES=100000 cargo test -p runtime --test fuzz --release` runs it longer.
 
 use proptest::prelude::*;
-use runtime::catalog::Catalog;
-use runtime::validate::{validate, validate_str};
+use semantics::catalog::Catalog;
+use semantics::validate::{validate, validate_str};
 use serde_json::Value;
 
 fn catalog() -> Catalog {
@@ -130,7 +130,7 @@ proptest! {
         if r.is_valid() {
             prop_assert!(r.typed.is_some());
         } else {
-            prop_assert!(r.diagnostics.iter().any(|d| d.severity == runtime::diagnostic::Severity::Error));
+            prop_assert!(r.diagnostics.iter().any(|d| d.severity == semantics::diagnostic::Severity::Error));
         }
     }
 }

@@ -429,7 +429,7 @@ impl Catalog {
                 }
             }
         }
-        out.extend(crate::scene_measure::check(self));
+        out.extend(crate::scene_measure::check(&self.measures, self));
         out
     }
 
@@ -442,4 +442,62 @@ impl Catalog {
 /// The JSON Schema of a catalog.
 pub fn schema() -> String {
     serde_json::to_string_pretty(&schemars::schema_for!(Catalog)).expect("a schema serialises")
+}
+
+impl crate::scene_measure::Scene for Catalog {
+    fn entity_names(&self) -> Vec<&str> {
+        self.entities.keys().map(String::as_str).collect()
+    }
+
+    fn feature_names(&self, entity: &str) -> Option<Vec<&str>> {
+        let e = self.entities.get(entity)?;
+        Some(e.features.keys().map(String::as_str).collect())
+    }
+
+    fn feature_kind(&self, entity: &str, feature: &str) -> Option<Kind> {
+        self.entities.get(entity)?.feature_kind(Some(feature))
+    }
+}
+
+#[cfg(test)]
+mod measure_tests {
+    use super::{Catalog, CatalogError};
+
+    #[test]
+    fn measures_are_checked_with_pointers() {
+        let text = r#"{
+          "scene": "demo", "description": "a block on a table",
+          "entities": {
+            "block": {"kind": "object", "body": "block", "meaning": "a cube",
+              "features": {"bottom_center": {"primitive": {"point": [0, 0, -0.025]}, "meaning": "centre"}}},
+            "table": {"kind": "fixture", "body": "table", "meaning": "the table",
+              "features": {"top": {"primitive": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}, "meaning": "top"}}}
+          },
+          "measures": [
+            {"no_contact": ["block", "robo"]},
+            {"coverage": {"point": ["block", "bottom_center"], "path": ["table", "top"],
+                          "extent": {"value": 20, "unit": "deg"}, "within": {"value": 2, "unit": "mm"},
+                          "at_least_percent": 120}}
+          ]}"#;
+        let Err(CatalogError::Invalid { diagnostics, .. }) = Catalog::parse("demo", text) else {
+            panic!("refused");
+        };
+        let at: Vec<(&str, &str)> = diagnostics
+            .iter()
+            .map(|d| (d.code, d.pointer.as_str()))
+            .collect();
+        assert_eq!(
+            at,
+            [
+                ("unknown-entity", "/measures/0/no_contact/1"),
+                ("feature-kind", "/measures/1/coverage/path"),
+                ("wrong-unit", "/measures/1/coverage/extent/unit"),
+                ("out-of-range", "/measures/1/coverage/at_least_percent"),
+            ]
+        );
+        assert_eq!(
+            diagnostics[0].hint.as_deref(),
+            Some("did you mean `robot`?")
+        );
+    }
 }

@@ -17,10 +17,10 @@ use nalgebra::Isometry3;
 use relations::{Capture, Cmp, Sense};
 use serde::Serialize;
 
-use crate::carry::Carry;
-use crate::catalog::{Catalog, Play};
+use semantics::carry::Carry;
+use semantics::catalog::{Catalog, Play};
 use crate::ground::{Carried, GroundError, GroundedRelation, Observation, place};
-use crate::validate::{TypedAction, TypedTopology};
+use semantics::validate::{TypedAction, TypedTopology};
 
 /// When a relation was verified.
 #[derive(Clone, Debug, PartialEq, Serialize)]

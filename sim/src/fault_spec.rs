@@ -12,7 +12,7 @@
 //! | `friction:FACTOR` | every simulated contact's sliding friction is scaled |
 //!
 //! ```
-//! use sim::fault::Fault;
+//! use sim::fault_spec::Fault;
 //!
 //! let f: Fault = "nudge:red_block:0.05@2.0".parse().unwrap();
 //! assert_eq!(f.to_string(), "nudge:red_block:0.05@2");
@@ -23,8 +23,8 @@
 use std::fmt;
 use std::str::FromStr;
 
-use runtime::catalog::{Catalog, EntityKind};
-use runtime::validate::TypedTopology;
+use semantics::catalog::{Catalog, EntityKind};
+use semantics::validate::TypedTopology;
 use serde::{Serialize, Serializer};
 
 /// How long `drop` holds the fingers open (s).
