@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
+use runtime::verify::Moment;
 use semantics::catalog::Catalog;
 use semantics::validate::validate_str;
-use runtime::verify::Moment;
 use sim::session::{RunOptions, run};
 
 fn family(scene: &str) -> Vec<sim::report::Report> {

@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
+use runtime::verify::Moment;
 use semantics::catalog::Catalog;
 use semantics::validate::{TypedTopology, validate, validate_str};
-use runtime::verify::Moment;
 use sim::session::{RunError, RunOptions, run};
 
 fn root() -> std::path::PathBuf {

@@ -20,6 +20,16 @@ fn float(v: f64) -> TokenStream {
             quote!(f64::NEG_INFINITY)
         };
     }
+    // A parameter's bound or default that is a whole or half turn reads as one (and clippy
+    // would flag its digits as an approximate constant in every generated impl).
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    for (value, name) in [(TAU, "TAU"), (PI, "PI"), (FRAC_PI_2, "FRAC_PI_2")] {
+        if v.abs() == value {
+            let name = Ident::new(name, Span::call_site());
+            let c = quote!(::core::f64::consts::#name);
+            return if v < 0.0 { quote!((-#c)) } else { c };
+        }
+    }
     let lit = Literal::f64_suffixed(v.abs());
     if v < 0.0 {
         quote!((-#lit))

@@ -8,11 +8,11 @@
 use nalgebra::{Isometry3, Point3, SMatrix, Vector3};
 use relations::primitive::AnyPrimitive;
 
-use semantics::catalog::{Catalog, EntityKind};
 use crate::ground::{GroundError, Holds, Observation};
 use crate::leaf::Carrier;
 use crate::rmp::{Barrier, Root};
 use crate::robot::{BodyId, DOF, Joints, Robot};
+use semantics::catalog::{Catalog, EntityKind};
 use semantics::validate::{TypedAction, TypedRelation};
 
 /// A sphere on a robot body.

@@ -8,8 +8,8 @@
 
 use serde::Serialize;
 
-use semantics::catalog::Catalog;
 use crate::recovery::Recovery;
+use semantics::catalog::Catalog;
 use semantics::validate::{TypedAction, TypedTopology};
 
 /// One phase: indices of its continuous relations and of its events.

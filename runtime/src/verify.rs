@@ -17,9 +17,9 @@ use nalgebra::Isometry3;
 use relations::{Capture, Cmp, Sense};
 use serde::Serialize;
 
+use crate::ground::{Carried, GroundError, GroundedRelation, Observation, place};
 use semantics::carry::Carry;
 use semantics::catalog::{Catalog, Play};
-use crate::ground::{Carried, GroundError, GroundedRelation, Observation, place};
 use semantics::validate::{TypedAction, TypedTopology};
 
 /// When a relation was verified.

@@ -11,13 +11,13 @@ use relations::primitive::{AnyPrimitive, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 use relations_core::sample::Sampler;
-use semantics::catalog::Catalog;
 use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation, Holds, ground};
 use runtime::leaf::RelationLeaf;
 use runtime::panda::{HOME, Panda, TCP_OFFSET};
 use runtime::robot::{Joints, Robot};
+use semantics::catalog::Catalog;
 use semantics::validate::validate_str;
 
 fn obstacles() -> Vec<Obstacle> {

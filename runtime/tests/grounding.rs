@@ -7,8 +7,8 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use relations::Sign;
 use relations::primitive::AnyPrimitive;
-use semantics::catalog::Catalog;
 use runtime::ground::{GroundError, Holds, ground};
+use semantics::catalog::Catalog;
 use semantics::validate::{TypedAction, TypedTopology, validate_str};
 
 fn load(scene: &str) -> (Catalog, TypedTopology) {

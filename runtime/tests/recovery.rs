@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use semantics::catalog::Catalog;
 use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, RelationStatus};
 use runtime::recovery::Recovery;
+use semantics::catalog::Catalog;
 use semantics::validate::{TypedTopology, validate_str};
 
 fn stacking() -> (TypedTopology, Catalog) {

@@ -11,17 +11,13 @@ mod relation;
 mod shape;
 mod signatures;
 
-use relations::Kind;
-use relations::registry::Registration;
-use relations::vocabulary::RelationType;
 use serde_json::Value;
 
 pub use crate::typed::{ResolvedBinding, TypedAction, TypedRelation, TypedTopology};
 
 use crate::catalog::Catalog;
 use crate::diagnostic::{Diagnostic, Severity};
-use crate::topology::{GripperCommand, Topology};
-
+use crate::topology::Topology;
 
 /// The result of validation.
 #[derive(Clone, Debug)]

@@ -6,7 +6,6 @@
 use mujoco_rs::prelude::*;
 use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
-use semantics::catalog::{Catalog, Play};
 use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::executor::PhaseSpec;
 use runtime::flow::Controller;
@@ -16,6 +15,7 @@ use runtime::lock::CoordinateLock;
 use runtime::panda::{HOME, Panda};
 use runtime::rmp::Attractor;
 use runtime::robot::{Joints, Robot, Spatial, linear_row};
+use semantics::catalog::{Catalog, Play};
 use semantics::validate::{TypedAction, TypedTopology};
 
 use super::RunError;

@@ -14,10 +14,10 @@
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use relations_core::sample::Sampler;
-use semantics::catalog::Play;
 use runtime::ground::Observation;
 use runtime::panda::Panda;
 use runtime::robot::Robot;
+use semantics::catalog::Play;
 
 use crate::mujoco_world::MujocoWorld;
 use crate::observer::pose;

@@ -5,8 +5,8 @@
 
 use mujoco_rs::prelude::*;
 use relations_core::sample::Sampler;
-use semantics::catalog::Catalog;
 use runtime::panda::Panda;
+use semantics::catalog::Catalog;
 use semantics::validate::TypedTopology;
 
 use super::scene::{Actuators, OPEN};

@@ -24,16 +24,16 @@ mod scene;
 use std::path::Path;
 use std::time::Instant;
 
-use semantics::catalog::{Catalog, Play};
 use runtime::collision::CollisionSphere;
 use runtime::executor::{ExecutorConfig, FailureReport, PhaseExecutor, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::Holds;
 use runtime::robot::{Joints, Robot};
 use runtime::safety::{Interventions, clamp_torque};
+use runtime::verify::{Verifier, holds_with_margin};
+use semantics::catalog::{Catalog, Play};
 use semantics::topology::GripperCommand;
 use semantics::validate::{TypedAction, TypedTopology};
-use runtime::verify::{Verifier, holds_with_margin};
 
 use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;

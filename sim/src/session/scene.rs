@@ -4,11 +4,11 @@
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
-use semantics::catalog::Catalog;
 use runtime::collision::CollisionSphere;
 use runtime::ground::Observation;
 use runtime::panda::{HOME, Panda};
 use runtime::robot::{DOF, Joints};
+use semantics::catalog::Catalog;
 
 use crate::mujoco_world::{MujocoWorld, SimError};
 

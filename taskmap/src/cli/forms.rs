@@ -6,7 +6,6 @@ use std::process::ExitCode;
 
 use clap::Subcommand;
 use relations::dynamic::DynForm;
-use relations::interpreted::Interpreted;
 use relations::primitive::{AnyPrimitive, PrimitiveJson};
 use relations::registry;
 use relations::{Sign, Twist};
@@ -261,7 +260,6 @@ fn registered(name: &str) -> Result<&'static dyn DynForm, UsageError> {
         Ok,
     )
 }
-
 
 /// An operand from JSON, refused when it leaves out a feature the form reads.
 fn operand(form: &dyn DynForm, side: usize, text: &str) -> Result<AnyPrimitive, UsageError> {

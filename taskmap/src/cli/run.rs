@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
-use semantics::catalog::Catalog;
 use runtime::lock::LockCoordinate;
+use semantics::catalog::Catalog;
 use semantics::validate::TypedTopology;
 use sim::report::Report;
 use sim::session::{RunError, RunOptions, Session};
