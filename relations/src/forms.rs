@@ -2,6 +2,6 @@
 //! file (`line_coincidence.rel` → [`LineCoincidence`], its dynamic handle
 //! [`LINE_COINCIDENCE`]), with [`forms`], [`visit_forms`] and the registry [`REGISTRY`]
 //! generated from the files' `register` items. Nothing here is written by hand: adding a file
-//! adds a form (see `relations-dsl/README.md`, "Adding a relation form").
+//! adds a form (see `docs/relation-forms.md`, "Adding a relation form").
 
 crate::relation_forms!("forms");

@@ -3,7 +3,7 @@
 //! the hand that the controller assumes carries it — at the end of the phase that last asks for
 //! it, and the relations the task leaves in place evaluated again once the scene is at rest.
 //!
-//! Which relations are verified again at rest (the rule the README states):
+//! Which relations are verified again at rest (the rule `docs/verdict.md` states):
 //! - its type lasts (the vocabulary's `lasting`: alignments, directions, contacts and states;
 //!   not approaches, paths, clearances or kept relative poses), and its form captures nothing
 //!   (a grasp ends with its release);
