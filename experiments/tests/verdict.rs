@@ -137,9 +137,9 @@ fn no_code_that_decides_success_names_a_scene_an_entity_or_a_feature() {
         }
     }
     let deciding = [
-        "runtime/src/verdict.rs",
-        "runtime/src/carry.rs",
-        "runtime/src/scene_measure.rs",
+        "runtime/src/verify.rs",
+        "semantics/src/carry.rs",
+        "semantics/src/scene_measure.rs",
         "sim/src/verdict.rs",
         "sim/src/settle.rs",
         "sim/src/measure.rs",

@@ -1,8 +1,9 @@
 //! The E1 suite against the scenes, and the scorer on hand-built responses of every class.
 
 use planner::client::CallError;
-use planner::e1::score::{ErrorClass, score_item, score_log, summarize};
+use planner::e1::score::{ErrorClass, score_item, score_log};
 use planner::e1::suite::{Item, Suite};
+use planner::e1::summary::summarize;
 use planner::log::CallRecord;
 use planner::prompt::Condition;
 use semantics::catalog::Catalog;

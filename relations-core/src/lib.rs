@@ -15,7 +15,7 @@
 //! // Generated code's atan2 agrees with the C library's to a few ulps, and wrapping keeps an
 //! // angle within half a turn.
 //! assert!((fastmath::atan2(1.0, -1.0) - 1f64.atan2(-1.0)).abs() < 1e-15);
-//! assert!((fastmath::wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
+//! assert!((fastmath::wrap_angle(2.5 * std::f64::consts::PI) - 0.5 * std::f64::consts::PI).abs() < 1e-12);
 //! // The same seed draws the same numbers on every machine.
 //! let (mut a, mut b) = (Sampler::new(7), Sampler::new(7));
 //! assert_eq!(a.uniform(-1.0, 1.0), b.uniform(-1.0, 1.0));

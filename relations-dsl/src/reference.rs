@@ -283,7 +283,24 @@ struct Interpreter<'a, T> {
     memo: Vec<Option<Dense<T>>>,
 }
 
-impl<T: Scalar> Interpreter<'_, T> {
+impl<'a, T: Scalar> Interpreter<'a, T> {
+    fn new(
+        ir: &'a Ir,
+        subject: &'a [T],
+        reference: &'a [T],
+        params: &'a [f64],
+        branch: f64,
+    ) -> Self {
+        Interpreter {
+            ir,
+            subject,
+            reference,
+            params,
+            branch,
+            memo: vec![None; ir.nodes.len()],
+        }
+    }
+
     fn coefficients(&self, side: Side) -> (Kind, &[T]) {
         match side {
             Side::Subject => (self.ir.subject.1, self.subject),
@@ -447,14 +464,7 @@ pub fn evaluate<T: Scalar>(
     params: &[f64],
     branch: f64,
 ) -> Vec<T> {
-    let mut it = Interpreter {
-        ir,
-        subject,
-        reference,
-        params,
-        branch,
-        memo: vec![None; ir.nodes.len()],
-    };
+    let mut it = Interpreter::new(ir, subject, reference, params, branch);
     ir.output.iter().map(|c| it.eval(c.node).0[0]).collect()
 }
 
@@ -466,14 +476,7 @@ pub fn windings(
     params: &[f64],
     branch: f64,
 ) -> Vec<f64> {
-    let mut it = Interpreter {
-        ir,
-        subject,
-        reference,
-        params,
-        branch,
-        memo: vec![None; ir.nodes.len()],
-    };
+    let mut it = Interpreter::new(ir, subject, reference, params, branch);
     let mut out = vec![0.0; ir.windings()];
     for (id, n) in ir.nodes.iter().enumerate() {
         if let Node::Call(Builtin::Unwrap(k), _) = n.node {

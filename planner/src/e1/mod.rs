@@ -5,7 +5,7 @@
 
 pub mod score;
 pub mod suite;
-mod summary;
+pub mod summary;
 
 use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -12,8 +12,6 @@ use crate::geometry::{Constrained, Freedom, GeometricSpec};
 use crate::log::CallRecord;
 use crate::prompt::Condition;
 
-pub use super::summary::{Summary, summarize};
-
 /// Error classes, in the order that picks an item's primary error.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]

@@ -6,8 +6,9 @@ use std::time::Duration;
 
 use clap::{Args, Subcommand};
 use planner::client::{ChatModel, Endpoint, HttpModel};
-use planner::e1::score::{ErrorClass, score_log, summarize};
+use planner::e1::score::{ErrorClass, score_log};
 use planner::e1::suite::Suite;
+use planner::e1::summary::summarize;
 use planner::log::{CallLog, Replay};
 use planner::plan::{PlanOptions, plan};
 use planner::prompt::Condition;
