@@ -47,6 +47,20 @@ fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
         .collect()
 }
 
+/// The workspace's crates in the map's order, bottom first: (package, folder).
+const MAP: [(&str, &str); 10] = [
+    ("relations-core", "relations-core"),
+    ("relations-dsl", "relations-dsl"),
+    ("taskmap-macros", "macros"),
+    ("relations", "relations"),
+    ("semantics", "semantics"),
+    ("runtime", "runtime"),
+    ("planner", "planner"),
+    ("sim", "sim"),
+    ("experiments", "experiments"),
+    ("taskmap", "taskmap"),
+];
+
 fn closure(deps: &BTreeMap<String, BTreeSet<String>>, from: &str) -> BTreeSet<String> {
     let mut seen = BTreeSet::new();
     let mut stack = vec![from.to_string()];
@@ -63,19 +77,8 @@ fn closure(deps: &BTreeMap<String, BTreeSet<String>>, from: &str) -> BTreeSet<St
 #[test]
 fn crates_depend_one_way_as_the_map_draws() {
     let deps = workspace_dependencies();
-    // The order of the map, bottom first: a crate may depend only on crates before it.
-    let order = [
-        "relations-core",
-        "relations-dsl",
-        "taskmap-macros",
-        "relations",
-        "semantics",
-        "runtime",
-        "planner",
-        "sim",
-        "experiments",
-        "taskmap",
-    ];
+    // A crate may depend only on crates before it in the map.
+    let order: Vec<&str> = MAP.iter().map(|(package, _)| *package).collect();
     for (i, name) in order.iter().enumerate() {
         let below: BTreeSet<&str> = order[..i].iter().copied().collect();
         for d in &deps[*name] {
@@ -182,18 +185,7 @@ fn imports(text: &str, me: &[String], modules: &BTreeSet<Vec<String>>) -> BTreeS
 #[test]
 fn no_two_source_files_of_a_crate_import_each_other() {
     let mut pairs = Vec::new();
-    for krate in [
-        "relations-core",
-        "relations-dsl",
-        "macros",
-        "relations",
-        "semantics",
-        "runtime",
-        "planner",
-        "sim",
-        "experiments",
-        "taskmap",
-    ] {
+    for (_, krate) in MAP {
         let src = root().join(krate).join("src");
         let mut files = Vec::new();
         rust_files(&src, &mut files);
