@@ -126,6 +126,25 @@ pub enum FormError {
     },
 }
 
+impl FormError {
+    /// `Ok` when a state to wind holds all `expected` values (the parameters, then every
+    /// winding): unlike an evaluation, winding has no grounding state to fill in.
+    pub(crate) fn check_state(
+        form: &'static str,
+        expected: usize,
+        found: usize,
+    ) -> Result<(), FormError> {
+        if expected == found {
+            return Ok(());
+        }
+        Err(FormError::Params {
+            form,
+            expected,
+            found,
+        })
+    }
+}
+
 /// A relation form behind a vtable.
 pub trait DynForm: Send + Sync {
     /// Static description.
@@ -322,13 +341,7 @@ impl<F: RelationForm<M>, const M: usize> DynForm for Registered<F, M> {
         }
         let s = Self::operand::<F::Subject>(s, "subject")?;
         let r = Self::operand::<F::Reference>(r, "reference")?;
-        if params.len() != F::PARAMS.len() + F::WINDINGS {
-            return Err(FormError::Params {
-                form: F::NAME,
-                expected: F::PARAMS.len() + F::WINDINGS,
-                found: params.len(),
-            });
-        }
+        FormError::check_state(F::NAME, F::PARAMS.len() + F::WINDINGS, params.len())?;
         let mut p = Self::params(params)?;
         F::wind(s, r, z, &mut p);
         params.copy_from_slice(p.as_ref());

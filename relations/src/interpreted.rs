@@ -237,13 +237,7 @@ impl DynForm for Interpreted {
             return Ok(());
         }
         self.check_kinds(s, r)?;
-        if params.len() != self.info.state_len() {
-            return Err(FormError::Params {
-                form: self.info.name,
-                expected: self.info.state_len(),
-                found: params.len(),
-            });
-        }
+        FormError::check_state(self.info.name, self.info.state_len(), params.len())?;
         let next = relations_dsl::reference::windings(
             &self.compiled.ir,
             s.coefficients(),

@@ -77,7 +77,8 @@ pub struct RelationLeaf {
     pub policy: Policy,
     /// What it did at the last step.
     pub state: LeafState,
-    /// Whether the form keeps windings to continue before each step.
+    /// Whether the form keeps windings to continue before each step (read once: asking the
+    /// form builds its whole description).
     winds: bool,
 }
 
@@ -336,8 +337,19 @@ impl RelationLeaf {
 
     /// Fills `t` (from its default) for the robot's current state.
     fn map(&self, robot: &impl Robot, t: &mut TaskMap) -> Result<(), LeafError> {
-        let g = &self.grounded;
         let (s, r) = self.operands(robot);
+        self.map_at(&s, &r, robot, t)
+    }
+
+    /// [`Self::map`] for operands already placed at the robot's current state.
+    fn map_at(
+        &self,
+        s: &Operand,
+        r: &Operand,
+        robot: &impl Robot,
+        t: &mut TaskMap,
+    ) -> Result<(), LeafError> {
+        let g = &self.grounded;
         g.registration
             .form
             .evaluate_into(
@@ -346,7 +358,7 @@ impl RelationLeaf {
             .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
         let e = &t.e;
         t.b = TaskVector::from(e.curvature);
-        for (op, rows) in [(&s, &e.jac_subject), (&r, &e.jac_reference)] {
+        for (op, rows) in [(s, &e.jac_subject), (r, &e.jac_reference)] {
             // Operands that do not move contribute nothing; skip their products.
             if !op.moves() {
                 continue;
@@ -371,7 +383,20 @@ impl RelationLeaf {
 
     /// Fills `t` (from its default) with the leaf's policy at the robot's current state.
     fn terms(&self, robot: &impl Robot, qd: &Joints, t: &mut Terms) -> Result<(), LeafError> {
-        self.map(robot, &mut t.map)?;
+        let (s, r) = self.operands(robot);
+        self.terms_at(&s, &r, robot, qd, t)
+    }
+
+    /// [`Self::terms`] for operands already placed at the robot's current state.
+    fn terms_at(
+        &self,
+        s: &Operand,
+        r: &Operand,
+        robot: &impl Robot,
+        qd: &Joints,
+        t: &mut Terms,
+    ) -> Result<(), LeafError> {
+        self.map_at(s, r, robot, &mut t.map)?;
         let m = t.map.e.dim;
         let x = TaskVector::from(t.map.e.value);
         let xd = t.map.rate(qd);
@@ -400,30 +425,26 @@ impl RelationLeaf {
     }
 
     /// Continues the form's windings (its unwrapped angles) to the operands as they are now,
-    /// so the progress it measures stays continuous across the cut of `atan2`.
-    pub fn wind(&mut self, robot: &impl Robot) -> Result<(), LeafError> {
-        if !self.winds {
-            return Ok(());
-        }
-        let g = &mut self.grounded;
-        let s = operand(&g.subject.local, &self.subject, robot);
-        let r = operand(&g.reference.local, &self.reference, robot);
-        g.registration
-            .form
-            .wind(&s.world, &r.world, g.branch, &mut g.params)
-            .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))
-    }
-
-    /// Continues the windings, evaluates the leaf and adds its pullback to the root.
+    /// so the progress it measures stays continuous across the cut of `atan2`, then
+    /// evaluates the leaf and adds its pullback to the root. The operands are placed once for
+    /// both.
     pub fn pull(
         &mut self,
         robot: &impl Robot,
         qd: &Joints,
         root: &mut Root,
     ) -> Result<(), LeafError> {
-        self.wind(robot)?;
+        let g = &mut self.grounded;
+        let s = operand(&g.subject.local, &self.subject, robot);
+        let r = operand(&g.reference.local, &self.reference, robot);
+        if self.winds {
+            g.registration
+                .form
+                .wind(&s.world, &r.world, g.branch, &mut g.params)
+                .map_err(|err| LeafError::Form(g.id.clone(), err.to_string()))?;
+        }
         let mut t = Terms::default();
-        self.terms(robot, qd, &mut t)?;
+        self.terms_at(&s, &r, robot, qd, &mut t)?;
         let e = &t.map.e;
         let m = e.dim;
         let g = t.pulled();
