@@ -379,6 +379,10 @@ pub struct Params {
     /// The physics step; shards written before it existed ran at the default.
     #[serde(default)]
     pub timestep: sim::session::Timestep,
+    /// The robot (a shipped robot's name or a description's path); shards written before it
+    /// existed ran the Panda.
+    #[serde(default = "sim::session::default_robot")]
+    pub robot: String,
 }
 
 const CONDITIONS: [Condition; 2] = [Condition::Relation, Condition::Lock];
@@ -471,6 +475,7 @@ pub fn run_item(
         lock_phase: locked.then(|| c.phase.to_string()),
         probe: locked.then(|| c.progress.to_string()),
         timestep: params.timestep,
+        robot: params.robot.clone(),
         ..Default::default()
     };
     let dir = out.map(|o| {

@@ -212,12 +212,12 @@ pub fn per_leaf(rows: &[StepRow]) -> Option<f64> {
 }
 
 /// Times control steps for 1, 5, 10 and 20 relation leaves, and one leaf in joint space.
-pub fn run_step(quick: bool) -> Vec<StepRow> {
+pub fn run_step(quick: bool, arm: &runtime::fixture::Arm) -> Vec<StepRow> {
     use runtime::robot::Robot;
     let (batches, batch_ns) = if quick { (7, 2e5) } else { (31, 2e6) };
     let mut rows = Vec::new();
     for n in [1, 5, 10, 20] {
-        let (mut robot, mut ctl, q, qd) = runtime::fixture::controller(n);
+        let (mut robot, mut ctl, q, qd) = runtime::fixture::controller_on(arm, n);
         let ns = median_ns(
             || {
                 black_box(
@@ -232,14 +232,16 @@ pub fn run_step(quick: bool) -> Vec<StepRow> {
             case: format!("control step, {n} relation leaves + 20 spheres"),
             leaves: n,
             median_ns: ns,
+            // Issue 31's targets on this machine: one leaf within 400 ns, 20 within 7 µs.
             target_ns: match n {
+                1 => Some(400.0),
                 5 => Some(5000.0),
-                20 => Some(10_000.0),
+                20 => Some(7000.0),
                 _ => None,
             },
         });
     }
-    let (mut robot, ctl, q, qd) = runtime::fixture::controller(2);
+    let (mut robot, ctl, q, qd) = runtime::fixture::controller_on(arm, 2);
     let leaf = &ctl.relations[1];
     let mut map = runtime::leaf::TaskMap::default();
     let ns = median_ns(

@@ -70,7 +70,7 @@ const TIMED_RUNS: usize = 5;
 /// once warm.
 pub fn stacking(
     root: &std::path::Path,
-    timestep: sim::session::Timestep,
+    (timestep, robot): (sim::session::Timestep, &str),
 ) -> Result<Vec<SimBench>, String> {
     let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
     let mut geometries = vec![Collision::Primitives];
@@ -79,18 +79,18 @@ pub fn stacking(
     }
     geometries
         .into_iter()
-        .map(|collision| median_run(&family, collision, timestep))
+        .map(|collision| median_run(&family, collision, (timestep, robot)))
         .collect()
 }
 
 fn median_run(
     family: &crate::reuse::Family,
     collision: Collision,
-    timestep: sim::session::Timestep,
+    machine: (sim::session::Timestep, &str),
 ) -> Result<SimBench, String> {
-    run(family, collision, timestep)?;
+    run(family, collision, machine)?;
     let mut runs = (0..TIMED_RUNS)
-        .map(|_| run(family, collision, timestep))
+        .map(|_| run(family, collision, machine))
         .collect::<Result<Vec<_>, _>>()?;
     let mut overheads: Vec<f64> = runs.iter().map(|r| r.overhead).collect();
     overheads.sort_by(f64::total_cmp);
@@ -104,12 +104,13 @@ fn median_run(
 fn run(
     family: &crate::reuse::Family,
     collision: Collision,
-    timestep: sim::session::Timestep,
+    (timestep, robot): (sim::session::Timestep, &str),
 ) -> Result<SimBench, String> {
     let options = sim::session::RunOptions {
         video: false,
         collision,
         timestep,
+        robot: robot.to_string(),
         ..Default::default()
     };
     let session = || {

@@ -115,7 +115,7 @@ fn execute(
     root: &Path,
     v: &Variant,
     seed: u64,
-    timestep: Timestep,
+    (timestep, robot): (Timestep, &str),
     out: Option<&Path>,
 ) -> Result<Execution, String> {
     let family = load_topology(root, SCENE, v.topology)?;
@@ -123,6 +123,7 @@ fn execute(
         seed,
         video: out.is_some(),
         timestep,
+        robot: robot.to_string(),
         ..Default::default()
     };
     let dir = out.map(|o| o.join(v.name));
@@ -206,14 +207,19 @@ fn execute(
     })
 }
 
-/// Runs N0 and N1 for one seed at one physics step (in parallel on the rayon pool); `out` gets
-/// each run's report and video under `out/N0`, `out/N1`.
-pub fn compare(root: &Path, seed: u64, timestep: Timestep, out: Option<&Path>) -> Comparison {
+/// Runs N0 and N1 for one seed at one physics step on one robot (in parallel on the rayon
+/// pool); `out` gets each run's report and video under `out/N0`, `out/N1`.
+pub fn compare(
+    root: &Path,
+    seed: u64,
+    (timestep, robot): (Timestep, &str),
+    out: Option<&Path>,
+) -> Comparison {
     use rayon::prelude::*;
     let executions: Vec<Execution> = VARIANTS
         .par_iter()
         .map(|v| {
-            execute(root, v, seed, timestep, out).unwrap_or_else(|error| Execution {
+            execute(root, v, seed, (timestep, robot), out).unwrap_or_else(|error| Execution {
                 name: v.name.into(),
                 prompt: v.prompt.into(),
                 topology: v.topology.into(),

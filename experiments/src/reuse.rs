@@ -43,6 +43,10 @@ pub struct Params {
     /// The physics step; shards written before it existed ran at the default.
     #[serde(default)]
     pub timestep: sim::session::Timestep,
+    /// The robot (a shipped robot's name or a description's path); shards written before it
+    /// existed ran the Panda.
+    #[serde(default = "sim::session::default_robot")]
+    pub robot: String,
 }
 
 /// [`Collision`] in a line, by name.
@@ -231,6 +235,7 @@ pub fn run_item(
         video,
         collision: params.collision,
         timestep: params.timestep,
+        robot: params.robot.clone(),
         ..Default::default()
     };
     let outcome = match run(&f.typed, &f.catalog, &f.xml, &options, dir.as_deref()) {

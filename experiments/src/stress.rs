@@ -45,6 +45,10 @@ pub struct Params {
     /// The physics step; shards written before it existed ran at the default.
     #[serde(default)]
     pub timestep: sim::session::Timestep,
+    /// The robot (a shipped robot's name or a description's path); shards written before it
+    /// existed ran the Panda.
+    #[serde(default = "sim::session::default_robot")]
+    pub robot: String,
 }
 
 impl Params {
@@ -65,6 +69,7 @@ impl Params {
             magnitudes: magnitudes.map(<[f64]>::to_vec),
             seeds,
             timestep: Default::default(),
+            robot: sim::session::default_robot(),
         };
         params.conditions()?;
         Ok(params)
@@ -171,6 +176,7 @@ pub struct Stress {
     faults: Vec<(usize, Fault)>,
     seeds: u64,
     timestep: sim::session::Timestep,
+    robot: String,
 }
 
 /// z for a two-sided 95 % interval.
@@ -255,6 +261,7 @@ impl Stress {
             faults,
             seeds: params.seeds,
             timestep: params.timestep,
+            robot: params.robot.clone(),
         })
     }
 
@@ -269,6 +276,7 @@ impl Stress {
             faults: vec![fault.clone()],
             video: false,
             timestep: self.timestep,
+            robot: self.robot.clone(),
             ..Default::default()
         };
         match run(&f.typed, &f.catalog, &f.xml, &options, None) {

@@ -11,7 +11,7 @@ use nalgebra::Vector3;
 use relations::Twist;
 use runtime::fixture::controller;
 use runtime::flow::cholesky_solve;
-use runtime::panda::{Panda, TCP_OFFSET};
+use runtime::panda::{self, TCP_OFFSET};
 use runtime::rmp::{JointMetric, Root, TaskMetric, TaskVector};
 use runtime::robot::{DOF, Joints, Robot};
 
@@ -22,14 +22,14 @@ fn kinematics(c: &mut Criterion) {
     });
     robot.update(&q, &qd);
     let tcp = robot
-        .pose(Panda::HAND)
+        .pose(panda::HAND)
         .transform_point(&Vector3::new(0.0, 0.0, TCP_OFFSET).into())
         .coords;
     c.bench_function("operand A_s (jacobian at the anchor)", |b| {
-        b.iter(|| robot.jacobian(black_box(Panda::HAND), black_box(&tcp)))
+        b.iter(|| robot.jacobian(black_box(panda::HAND), black_box(&tcp)))
     });
     c.bench_function("operand bias at the anchor", |b| {
-        b.iter(|| robot.bias(black_box(Panda::HAND), black_box(&tcp)))
+        b.iter(|| robot.bias(black_box(panda::HAND), black_box(&tcp)))
     });
     // A leaf's six task rows on one operand, pulled back to joint space: in one pass through
     // the joint axes (what a leaf does), and a call per row.
@@ -39,7 +39,7 @@ fn kinematics(c: &mut Criterion) {
     c.bench_function("operand pullback A_sᵀ, 6 rows in one pass", |b| {
         b.iter(|| {
             robot.add_jacobian_transpose_mul(
-                black_box(Panda::HAND),
+                black_box(panda::HAND),
                 black_box(&tcp),
                 black_box(&rows),
                 &mut columns,
@@ -51,7 +51,7 @@ fn kinematics(c: &mut Criterion) {
         b.iter(|| {
             for (row, column) in black_box(&rows).iter().zip(&mut columns) {
                 let pulled = robot.jacobian_transpose_mul(
-                    black_box(Panda::HAND),
+                    black_box(panda::HAND),
                     black_box(&tcp),
                     &(*row).into(),
                 );
@@ -66,7 +66,7 @@ fn kinematics(c: &mut Criterion) {
 
 fn forms(c: &mut Criterion) {
     let (robot, ctl, _, _) = controller(5);
-    let pose = robot.pose(Panda::HAND);
+    let pose = robot.pose(panda::HAND);
     let (vs, vr) = (Twist::from_element(0.1), Twist::zeros());
     for leaf in &ctl.relations {
         let g = leaf.grounded();

@@ -12,12 +12,13 @@
 //!
 //! // The pure-Rust Panda at its home posture: the hand's pose from forward kinematics,
 //! // without a simulator (the flange is about 0.59 m up at home).
-//! let panda = runtime::panda::Panda::new();
+//! let panda = runtime::panda::robot();
 //! let hand = panda.body("panda_hand").expect("the Panda has a hand");
 //! let z = panda.pose(hand).translation.z;
 //! assert!((0.4..0.6).contains(&z), "{z}");
 //! ```
 
+pub mod chain;
 pub mod collision;
 pub mod configuration_log;
 pub mod executor;

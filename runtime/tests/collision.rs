@@ -11,11 +11,12 @@ use relations::primitive::{AnyPrimitive, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
 use relations_core::sample::Sampler;
+use runtime::chain::Chain;
 use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation, Holds, ground};
 use runtime::leaf::RelationLeaf;
-use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::panda::{self, HOME, TCP_OFFSET};
 use runtime::robot::{Joints, Robot};
 use semantics::catalog::Catalog;
 use semantics::validate::validate_str;
@@ -90,9 +91,9 @@ fn distances_normals_and_curvature_match_finite_differences() {
 #[test]
 fn task_family_avoidance_relations_ground() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let robot = Panda::new();
+    let robot = panda::robot();
     let spheres = [CollisionSphere {
-        body: Panda::HAND,
+        body: panda::HAND,
         center: Vector3::new(0.0, 0.0, 0.05),
         radius: 0.06,
     }];
@@ -124,7 +125,7 @@ fn task_family_avoidance_relations_ground() {
             .unwrap();
         let leaf = ground_avoidance(avoid, &catalog, &obs, &holds, &robot, &spheres).unwrap();
         assert_eq!(leaf.spheres.len(), 1, "{scene}");
-        assert_eq!(leaf.spheres[0].body, Panda::HAND);
+        assert_eq!(leaf.spheres[0].body, panda::HAND);
         // Without the hold the transfer's cup is not moved by the robot: a diagnostic.
         if held {
             assert!(
@@ -135,7 +136,7 @@ fn task_family_avoidance_relations_ground() {
     }
 }
 
-fn reach_controller(robot: &Panda, goal: Vector3<f64>) -> Controller {
+fn reach_controller(robot: &Chain, goal: Vector3<f64>) -> Controller {
     let registration = lookup(
         RelationType::ReachAffordance,
         relations::Kind::Point,
@@ -162,7 +163,7 @@ fn reach_controller(robot: &Panda, goal: Vector3<f64>) -> Controller {
     c.relations
         .push(RelationLeaf::new(g, robot, &|_: &str| None).unwrap());
     c.spheres.push(CollisionSphere {
-        body: Panda::HAND,
+        body: panda::HAND,
         center: Vector3::new(0.0, 0.0, TCP_OFFSET),
         radius: 0.02,
     });
@@ -170,13 +171,13 @@ fn reach_controller(robot: &Panda, goal: Vector3<f64>) -> Controller {
 }
 
 /// Runs 8 s; returns the TCP path and the smallest clearance.
-fn run(c: &mut Controller, robot: &mut Panda) -> (Vec<Vector3<f64>>, f64) {
+fn run(c: &mut Controller, robot: &mut Chain) -> (Vec<Vector3<f64>>, f64) {
     let (mut q, mut qd) = (Joints::from(HOME), Joints::zeros());
     let mut path = Vec::new();
     let mut worst = f64::INFINITY;
     for _ in 0..8000 {
         let s = c.step(robot, &q, &qd).unwrap();
-        path.push(robot.tcp());
+        path.push(panda::tcp(robot));
         worst = worst.min(s.clearance);
         qd += s.command * c.dt;
         q += qd * c.dt;
@@ -187,8 +188,8 @@ fn run(c: &mut Controller, robot: &mut Panda) -> (Vec<Vector3<f64>>, f64) {
 
 #[test]
 fn the_tool_is_kept_out_of_a_ball_on_its_path() {
-    let mut robot = Panda::new();
-    let goal = robot.tcp() + Vector3::new(0.25, 0.0, -0.15);
+    let mut robot = panda::robot();
+    let goal = panda::tcp(&robot) + Vector3::new(0.25, 0.0, -0.15);
     // Unobstructed, the tool passes through the point halfway along its own path.
     let (free_path, _) = run(&mut reach_controller(&robot, goal), &mut robot);
     let start = free_path[0];
@@ -214,9 +215,9 @@ fn the_tool_is_kept_out_of_a_ball_on_its_path() {
     );
     let mut c = reach_controller(&robot, goal);
     c.obstacles.push(ball);
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let (_, worst) = run(&mut c, &mut robot);
-    let error = (robot.tcp() - goal).norm();
+    let error = (panda::tcp(&robot) - goal).norm();
     eprintln!(
         "free path margin {:.1} mm; with avoidance closest approach {:.1} mm; final error {:.1} mm",
         free_margin * 1e3,

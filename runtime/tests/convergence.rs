@@ -7,12 +7,13 @@ use relations::Sign;
 use relations::primitive::{AnyPrimitive, Plane, Point};
 use relations::registry::lookup;
 use relations::vocabulary::RelationType;
+use runtime::chain::Chain;
 use runtime::collision::{CollisionSphere, Obstacle};
 use runtime::executor::{ExecutorConfig, Outcome, PhaseExecutor, PhaseSpec, RelationStatus};
 use runtime::flow::Controller;
 use runtime::ground::{Carried, GroundedRelation};
 use runtime::leaf::RelationLeaf;
-use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::panda::{self, HOME, TCP_OFFSET};
 use runtime::robot::{Joints, Robot};
 
 fn hand(local: AnyPrimitive) -> Carried {
@@ -33,7 +34,7 @@ fn grounded(
     mode: Option<&str>,
     subject: Carried,
     reference: Carried,
-    robot: &Panda,
+    robot: &Chain,
 ) -> GroundedRelation {
     let registration = lookup(t, subject.local.kind(), reference.local.kind(), mode).unwrap();
     let params: Vec<f64> = registration
@@ -51,7 +52,7 @@ fn grounded(
         branch: Sign::Plus,
         params,
     };
-    let s = g.subject.local.transformed(&robot.pose(Panda::HAND));
+    let s = g.subject.local.transformed(&robot.pose(panda::HAND));
     g.branch =
         runtime::ground::smaller_branch(g.registration.form, &s, &g.reference.local, &g.params)
             .unwrap();
@@ -60,7 +61,7 @@ fn grounded(
 
 #[test]
 fn reach_then_align_while_keeping_the_point() {
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).unwrap());
     let palm =
         AnyPrimitive::Plane(Plane::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
@@ -115,7 +116,7 @@ fn reach_then_align_while_keeping_the_point() {
         normal: Vector3::z(),
     });
     controller.spheres.push(CollisionSphere {
-        body: Panda::HAND,
+        body: panda::HAND,
         center: Vector3::new(0.0, 0.0, 0.05),
         radius: 0.06,
     });
@@ -158,11 +159,11 @@ fn reach_then_align_while_keeping_the_point() {
     assert!(finished, "did not finish; reach at {advanced_at:?}");
     robot.update(&q, &Joints::zeros());
     assert!(
-        (robot.tcp() - target).norm() < 1e-3,
+        (panda::tcp(&robot) - target).norm() < 1e-3,
         "tcp {} vs {target}",
-        robot.tcp()
+        panda::tcp(&robot)
     );
-    let normal = robot.pose(Panda::HAND).rotation * Vector3::z();
+    let normal = robot.pose(panda::HAND).rotation * Vector3::z();
     let angle = normal
         .angle(&(tilt * -Vector3::z()))
         .min(normal.angle(&(tilt * Vector3::z())));

@@ -7,8 +7,9 @@ use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::vocabulary::RelationType;
 use relations_core::sample::Sampler;
+use runtime::chain::Chain;
 use runtime::leaf::RelationLeaf;
-use runtime::panda::{Panda, TCP_OFFSET};
+use runtime::panda::{self, TCP_OFFSET};
 use runtime::rmp::Root;
 use runtime::robot::{DOF, Joints, Robot};
 
@@ -17,13 +18,13 @@ fn leaf(
     mode: Option<&str>,
     subject: AnyPrimitive,
     reference: AnyPrimitive,
-    robot: &Panda,
+    robot: &Chain,
     branch: Sign,
 ) -> RelationLeaf {
     runtime::fixture::leaf_on_hand(t, mode, subject, reference, None, branch, robot)
 }
 
-fn leaves(robot: &Panda) -> Vec<RelationLeaf> {
+fn leaves(robot: &Chain) -> Vec<RelationLeaf> {
     let axis =
         AnyPrimitive::Line(Line::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
     let palm =
@@ -75,7 +76,7 @@ fn leaves(robot: &Panda) -> Vec<RelationLeaf> {
     ]
 }
 
-fn random_state(rng: &mut Sampler, robot: &Panda) -> (Joints, Joints) {
+fn random_state(rng: &mut Sampler, robot: &Chain) -> (Joints, Joints) {
     let l = robot.limits();
     let q = Joints::from_fn(|i, _| rng.uniform(l.position_min[i] + 0.3, l.position_max[i] - 0.3));
     (q, Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0)))
@@ -84,7 +85,7 @@ fn random_state(rng: &mut Sampler, robot: &Panda) -> (Joints, Joints) {
 #[test]
 fn preserved_freedoms_get_no_metric_weight_after_pullback() {
     let mut rng = Sampler::new(5);
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     for _ in 0..10 {
         let (q, qd) = random_state(&mut rng, &robot);
         robot.update(&q, &qd);
@@ -92,12 +93,12 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
             let mut root = Root::default();
             l.pull(&robot, &qd, &mut root).unwrap();
             let info = l.grounded().registration.form.info();
-            let pose = robot.pose(Panda::HAND);
+            let pose = robot.pose(panda::HAND);
             let s = l.grounded().subject.local.transformed(&pose);
             let r = l.grounded().reference.local.clone();
             let anchor = s.anchor().unwrap();
             // Joint motions that move the subject along a preserved freedom: A_s u = v.
-            let a = DMatrix::from_fn(6, DOF, |i, k| robot.jacobian(Panda::HAND, &anchor)[(i, k)]);
+            let a = DMatrix::from_fn(6, DOF, |i, k| robot.jacobian(panda::HAND, &anchor)[(i, k)]);
             let pinv = a.clone().pseudo_inverse(1e-12).unwrap();
             for g in info.preserved {
                 let twists = relations_core::generator::twists(
@@ -126,7 +127,7 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
 #[test]
 fn joint_space_jacobian_and_bias_match_finite_differences() {
     let mut rng = Sampler::new(9);
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let h = 1e-6;
     for _ in 0..10 {
         let (q, qd) = random_state(&mut rng, &robot);
@@ -135,7 +136,7 @@ fn joint_space_jacobian_and_bias_match_finite_differences() {
             robot.update(&q, &qd);
             let (e, jq, b) = l.task_map(&robot).unwrap();
             let m = e.dim;
-            let x_at = |robot: &mut Panda, q: &Joints| {
+            let x_at = |robot: &mut Chain, q: &Joints| {
                 robot.update(q, &qd);
                 l.task_map(robot).unwrap().0.value
             };
@@ -152,7 +153,7 @@ fn joint_space_jacobian_and_bias_match_finite_differences() {
                     );
                 }
             }
-            let rate = |robot: &mut Panda, t: f64| {
+            let rate = |robot: &mut Chain, t: f64| {
                 robot.update(&(q + qd * t), &qd);
                 let (_, j, _) = l.task_map(robot).unwrap();
                 j * qd
@@ -172,7 +173,7 @@ fn joint_space_jacobian_and_bias_match_finite_differences() {
 
 #[test]
 fn stacked_leaves_keep_their_rank_in_joint_space() {
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let (q, qd) = (Joints::from(runtime::panda::HOME), Joints::zeros());
     robot.update(&q, &qd);
     let all = leaves(&robot);
@@ -201,7 +202,7 @@ fn a_moving_reference_enters_the_rate_and_the_curvature() {
     use nalgebra::{Translation3, UnitQuaternion};
     use runtime::robot::Spatial;
     let mut rng = Sampler::new(21);
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let (q, qd) = random_state(&mut rng, &robot);
     robot.update(&q, &qd);
     let mut l = leaves(&robot).swap_remove(0);
@@ -217,7 +218,7 @@ fn a_moving_reference_enters_the_rate_and_the_curvature() {
         let r = UnitQuaternion::from_scaled_axis(w * t) * base.rotation;
         Isometry3::from_parts(Translation3::from(base.translation.vector + v * t), r)
     };
-    let state = |l: &mut RelationLeaf, robot: &mut Panda, t: f64| {
+    let state = |l: &mut RelationLeaf, robot: &mut Chain, t: f64| {
         robot.update(&(q + qd * t), &qd);
         l.set_moving(false, pose_at(t), twist);
         l.task_map_with_drift(robot).unwrap()
@@ -247,7 +248,7 @@ fn a_moving_reference_enters_the_rate_and_the_curvature() {
 #[test]
 fn task_map_into_a_reused_buffer_matches_a_fresh_task_map() {
     let mut rng = Sampler::new(21);
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let mut reused = runtime::leaf::TaskMap::default();
     for _ in 0..5 {
         let (q, qd) = random_state(&mut rng, &robot);

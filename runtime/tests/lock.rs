@@ -8,10 +8,11 @@ use nalgebra::Vector3;
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::vocabulary::RelationType;
+use runtime::chain::Chain;
 use runtime::flow::Controller;
 use runtime::leaf::RelationLeaf;
 use runtime::lock::{CoordinateLock, LockCoordinate};
-use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::panda::{self, HOME, TCP_OFFSET};
 use runtime::rmp::Root;
 use runtime::robot::{Joints, Robot};
 use runtime::trace::Trace;
@@ -22,15 +23,15 @@ fn leaf(
     subject: AnyPrimitive,
     reference: AnyPrimitive,
     branch: Sign,
-    robot: &Panda,
+    robot: &Chain,
 ) -> RelationLeaf {
     runtime::fixture::leaf_on_hand(t, mode, subject, reference, None, branch, robot)
 }
 
 /// Runs 6 s; returns the final seating gap and the worst cosine between lock and seat forces.
 fn run(lock: bool, trace: Option<&mut Trace>) -> (f64, f64) {
-    let mut robot = Panda::new();
-    let home_tcp = robot.tcp();
+    let mut robot = panda::robot();
+    let home_tcp = panda::tcp(&robot);
     let axis =
         AnyPrimitive::Line(Line::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());
     let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).unwrap());

@@ -7,10 +7,11 @@ use nalgebra::Vector3;
 use relations::Sign;
 use relations::primitive::{AnyPrimitive, Line, Plane, Point};
 use relations::vocabulary::RelationType;
+use runtime::chain::Chain;
 use runtime::collision::{CollisionSphere, Obstacle};
 use runtime::flow::Controller;
 use runtime::leaf::RelationLeaf;
-use runtime::panda::{HOME, Panda, TCP_OFFSET};
+use runtime::panda::{self, HOME, TCP_OFFSET};
 use runtime::robot::{BodyId, Joints};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
@@ -22,7 +23,7 @@ fn leaf(
     mode: Option<&str>,
     subject: AnyPrimitive,
     reference: AnyPrimitive,
-    robot: &Panda,
+    robot: &Chain,
 ) -> RelationLeaf {
     runtime::fixture::leaf_on_hand(
         t,
@@ -37,7 +38,7 @@ fn leaf(
 
 #[test]
 fn a_control_step_does_not_allocate() {
-    let mut robot = Panda::new();
+    let mut robot = panda::robot();
     let tcp = AnyPrimitive::Point(Point::new(Vector3::new(0.0, 0.0, TCP_OFFSET)).unwrap());
     let axis =
         AnyPrimitive::Line(Line::new(Vector3::new(0.0, 0.0, TCP_OFFSET), Vector3::z()).unwrap());

@@ -3,19 +3,20 @@
 
 use nalgebra::{Point3, Vector3};
 use relations_core::sample::Sampler;
-use runtime::panda::{BODIES, Panda};
+use runtime::chain::Chain;
+use runtime::panda::{self, BODIES};
 use runtime::robot::{BodyId, DOF, Joints, Robot, Spatial};
 
 #[test]
 fn home_flange_matches_the_published_pose() {
-    let panda = Panda::new();
-    let f = panda.flange().translation.vector;
+    let panda = panda::robot();
+    let f = panda::flange(&panda).translation.vector;
     assert!((f - Vector3::new(0.3069, 0.0, 0.5903)).norm() < 5e-4, "{f}");
     // The flange points down at home.
-    assert!((panda.flange().rotation * Vector3::z() + Vector3::z()).norm() < 2e-3);
+    assert!((panda::flange(&panda).rotation * Vector3::z() + Vector3::z()).norm() < 2e-3);
 }
 
-fn random_q(rng: &mut Sampler, panda: &Panda) -> Joints {
+fn random_q(rng: &mut Sampler, panda: &Chain) -> Joints {
     let l = panda.limits();
     Joints::from_fn(|i, _| rng.uniform(l.position_min[i] + 0.1, l.position_max[i] - 0.1))
 }
@@ -23,7 +24,7 @@ fn random_q(rng: &mut Sampler, panda: &Panda) -> Joints {
 #[test]
 fn jacobian_and_bias_match_finite_differences() {
     let mut rng = Sampler::new(3);
-    let mut panda = Panda::new();
+    let mut panda = panda::robot();
     let h = 1e-6;
     for _ in 0..20 {
         let q = random_q(&mut rng, &panda);
@@ -35,7 +36,7 @@ fn jacobian_and_bias_match_finite_differences() {
                 rng.uniform(-0.1, 0.1),
                 rng.uniform(-0.1, 0.1),
             );
-            let at = |panda: &mut Panda, q: &Joints| {
+            let at = |panda: &mut Chain, q: &Joints| {
                 panda.update(q, &qd);
                 (
                     panda.pose(body),
@@ -64,7 +65,7 @@ fn jacobian_and_bias_match_finite_differences() {
                 );
             }
             // Ȧq̇ = d/dt (J q̇) along q(t) = q + t q̇ with the point riding on the body.
-            let rate = |panda: &mut Panda, t: f64| {
+            let rate = |panda: &mut Chain, t: f64| {
                 let (_, p) = at(panda, &(q + qd * t));
                 panda.jacobian(body, &p) * qd
             };
@@ -83,7 +84,7 @@ fn jacobian_and_bias_match_finite_differences() {
 #[test]
 fn pullback_rows_and_twists_match_the_twist_jacobian() {
     let mut rng = Sampler::new(11);
-    let mut panda = Panda::new();
+    let mut panda = panda::robot();
     for _ in 0..20 {
         let q = random_q(&mut rng, &panda);
         let qd = Joints::from_fn(|_, _| rng.uniform(-1.0, 1.0));

@@ -32,7 +32,9 @@
 //! # }
 //! ```
 
+pub mod arm;
 pub mod caption;
+pub mod error;
 pub mod fault_spec;
 pub mod measure;
 pub mod mjcf;
@@ -40,6 +42,7 @@ pub mod mujoco_world;
 pub mod observer;
 pub mod plot;
 pub mod report;
+pub mod robot;
 pub mod session;
 pub mod settle;
 pub mod stall;

@@ -467,3 +467,14 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
         }
     )
 }
+
+/// The model a description's `{"generated": WRITER}` names, with the scene's bodies in it;
+/// `None` for a writer taskmap does not have. The Panda's is [`model`].
+pub fn generated(
+    writer: &str,
+    extra_bodies: &str,
+    look: Look,
+    collision: Collision,
+) -> Option<String> {
+    (writer == "panda").then(|| model(extra_bodies, look, collision))
+}

@@ -1,41 +1,27 @@
-//! The Panda in MuJoCo as a runtime [`Robot`]: body poses from `xpos`/`xquat`, and twist
-//! Jacobians and Ȧq̇ from the Rust model of the same kinematics kept in step with the
-//! simulator's joints (it agrees with MuJoCo's `mj_jac` to 1e-9; `tests/mujoco.rs` checks it).
+//! A robot in MuJoCo as a runtime [`Robot`]: body poses from `xpos`/`xquat`, and twist
+//! Jacobians and Ȧq̇ from the arm's chain read from the compiled model ([`crate::arm`]) and
+//! kept in step with the simulator's joints (it agrees with MuJoCo's `mj_jac` to 1e-9;
+//! `tests/mujoco.rs` checks it for each shipped arm).
+
+use std::sync::Arc;
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
-use runtime::panda::{BODIES, Panda};
+use robots::Description;
+use runtime::chain::Chain;
 use runtime::robot::{BodyId, DOF, JointLimits, Joints, Robot, Spatial, TwistJacobian};
 
-/// Why the simulator could not be set up.
-#[derive(Debug, thiserror::Error)]
-pub enum SimError {
-    /// MuJoCo refused the model.
-    #[error("MuJoCo could not load the model: {0}")]
-    Model(String),
-    /// A named element is missing from the model.
-    #[error("the model has no {0} `{1}`")]
-    Missing(&'static str, String),
-    /// The scene's catalog does not say how a seed places its objects.
-    #[error(
-        "catalog `{0}` has no `placement`: a simulated scene gives the ranges its seeds draw initial poses from"
-    )]
-    NoPlacement(String),
-    /// The ranges cannot keep the free objects apart by the clearance.
-    #[error(
-        "catalog `{0}`: 1000 draws within its `placement` ranges found no start keeping the free objects {1} m apart; widen the ranges or lower `clearance`"
-    )]
-    Crowded(String, f64),
-}
+use crate::arm::Arm;
 
-/// A MuJoCo model and data with the Panda's indices resolved.
+pub use crate::error::SimError;
+
+/// A MuJoCo model and data with a robot's indices resolved.
 pub struct MujocoWorld {
     /// Simulation data (owns the model).
     pub data: MjData<Box<MjModel>>,
-    bodies: [usize; 9],
-    qpos: [usize; DOF],
-    qvel: [usize; DOF],
-    kinematics: Panda,
+    /// The robot, resolved in the model.
+    pub arm: Arm,
+    kinematics: Chain,
     /// The arm's 7×7 block of the mass matrix in MuJoCo's sparse lower triangle
     /// (`mjData.M`): (index into M, row joint, column joint) for each of its 28 entries. The
     /// sparsity is the compiled model's, so it is found once instead of every step.
@@ -64,47 +50,31 @@ fn arm_mass_entries(model: &MjModel, qvel: &[usize; DOF]) -> Vec<(usize, usize, 
 }
 
 impl MujocoWorld {
-    /// Loads an MJCF string containing the Panda built by [`crate::mjcf`].
-    pub fn from_xml(xml: &str) -> Result<Self, SimError> {
-        Self::from_xml_with(xml, |_| {})
+    /// Loads an MJCF string containing the robot `description` describes.
+    pub fn from_xml(xml: &str, description: Arc<Description>) -> Result<Self, SimError> {
+        Self::from_xml_with(xml, description, |_| {})
     }
 
     /// Like [`Self::from_xml`], letting `adjust` change the model (e.g. place fixtures)
     /// before the simulation state is made.
-    pub fn from_xml_with(xml: &str, adjust: impl FnOnce(&mut MjModel)) -> Result<Self, SimError> {
+    pub fn from_xml_with(
+        xml: &str,
+        description: Arc<Description>,
+        adjust: impl FnOnce(&mut MjModel),
+    ) -> Result<Self, SimError> {
         let mut model =
             MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
         adjust(&mut model);
-        let body = |name: &str| {
-            model
-                .name_to_id(MjtObjBase::mjOBJ_BODY, name)
-                .ok_or_else(|| SimError::Missing("body", name.into()))
-        };
-        let mut bodies = [0; 9];
-        for (i, name) in BODIES.iter().enumerate() {
-            bodies[i] = body(name)?;
-        }
-        let mut qpos = [0; DOF];
-        let mut qvel = [0; DOF];
-        for i in 0..DOF {
-            let name = format!("panda_joint{}", i + 1);
-            let j = model
-                .name_to_id(MjtObjBase::mjOBJ_JOINT, &name)
-                .ok_or_else(|| SimError::Missing("joint", name.clone()))?;
-            qpos[i] = model.jnt_qposadr()[j] as usize;
-            qvel[i] = model.jnt_dofadr()[j] as usize;
-        }
+        let arm = Arm::resolve(&model, description)?;
         let body_ids = (0..model.ffi().nbody as usize)
             .filter_map(|b| Some((model.id_to_name(MjtObjBase::mjOBJ_BODY, b)?.to_string(), b)))
             .collect();
-        let arm_mass = arm_mass_entries(&model, &qvel);
+        let arm_mass = arm_mass_entries(&model, &arm.qvel);
         let data = MjData::new(Box::new(model));
         Ok(MujocoWorld {
             data,
-            bodies,
-            qpos,
-            qvel,
-            kinematics: Panda::new(),
+            kinematics: Chain::new(arm.chain.clone()),
+            arm,
             arm_mass,
             body_ids,
         })
@@ -113,13 +83,13 @@ impl MujocoWorld {
     /// Arm joint positions.
     pub fn q(&self) -> Joints {
         let qpos = self.data.qpos();
-        Joints::from_fn(|i, _| qpos[self.qpos[i]])
+        Joints::from_fn(|i, _| qpos[self.arm.qpos[i]])
     }
 
     /// Arm joint velocities.
     pub fn qd(&self) -> Joints {
         let qvel = self.data.qvel();
-        Joints::from_fn(|i, _| qvel[self.qvel[i]])
+        Joints::from_fn(|i, _| qvel[self.arm.qvel[i]])
     }
 
     /// τ = M(q) q̈ + c(q, q̇) − τ_passive on the arm's joints, from MuJoCo's mass matrix, bias
@@ -139,12 +109,13 @@ impl MujocoWorld {
         // The joints' own damping is a force the motors must also overcome: leaving it out
         // made the hand lag a moving reference by up to 2 mm.
         let passive = self.data.qfrc_passive();
-        Joints::from_fn(|i, _| m_qdd[i] + bias[self.qvel[i]] - passive[self.qvel[i]])
+        let qvel = &self.arm.qvel;
+        Joints::from_fn(|i, _| m_qdd[i] + bias[qvel[i]] - passive[qvel[i]])
     }
 
     /// Sets the arm's joint positions and velocities and recomputes kinematics.
     pub fn set_state(&mut self, q: &Joints, qd: &Joints) {
-        let (pa, va) = (self.qpos, self.qvel);
+        let (pa, va) = (self.arm.qpos, self.arm.qvel);
         {
             let qpos = self.data.qpos_mut();
             for i in 0..DOF {
@@ -169,10 +140,10 @@ impl MujocoWorld {
             true,
             true,
             &[point.x, point.y, point.z],
-            self.bodies[body.0],
+            self.arm.links[body.0],
         );
         TwistJacobian::from_fn(|r, c| {
-            let col = self.qvel[c];
+            let col = self.arm.qvel[c];
             if r < 3 {
                 jacr[r * nv + col]
             } else {
@@ -188,7 +159,37 @@ impl MujocoWorld {
 
     /// The MuJoCo body id of a runtime body.
     pub fn mj_body(&self, body: BodyId) -> usize {
-        self.bodies[body.0]
+        self.arm.links[body.0]
+    }
+
+    /// Whether MuJoCo body `b` is the robot's.
+    pub fn is_robot(&self, b: usize) -> bool {
+        self.arm.owns(self.data.model(), b)
+    }
+
+    /// The robot's hand.
+    pub fn hand(&self) -> BodyId {
+        self.arm.hand
+    }
+
+    /// Writes the arm's torques to its motors.
+    pub fn drive(&mut self, tau: &Joints) {
+        let ctrl = self.data.ctrl_mut();
+        for (motor, t) in self.arm.motor.iter().zip(tau.iter()) {
+            ctrl[*motor] = *t;
+        }
+    }
+
+    /// The gripper's opening (m).
+    pub fn gripper_width(&self) -> f64 {
+        let qpos = self.data.qpos();
+        self.arm.fingers.iter().map(|&a| qpos[a]).sum()
+    }
+
+    /// Commands the gripper's actuator.
+    pub fn command_gripper(&mut self, command: f64) {
+        let gripper = self.arm.gripper;
+        self.data.ctrl_mut()[gripper] = command;
     }
 }
 
@@ -198,7 +199,7 @@ impl Robot for MujocoWorld {
     }
 
     fn body(&self, name: &str) -> Option<BodyId> {
-        BODIES.iter().position(|b| *b == name).map(BodyId)
+        self.kinematics.body(name)
     }
 
     fn update(&mut self, q: &Joints, qd: &Joints) {
@@ -207,7 +208,7 @@ impl Robot for MujocoWorld {
     }
 
     fn pose(&self, body: BodyId) -> Isometry3<f64> {
-        let b = self.bodies[body.0];
+        let b = self.arm.links[body.0];
         let p = self.data.xpos()[b];
         let q = self.data.xquat()[b];
         Isometry3::from_parts(

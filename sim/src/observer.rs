@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use semantics::catalog::Catalog;
 
-/// Name of the robot in contact queries (the scene measures' own name for it): any body
-/// whose name starts with `panda_`.
+/// Name of the robot in contact queries (the scene measures' own name for it): any body of
+/// the robot's tree.
 pub use semantics::scene_measure::ROBOT;
 
 /// What the runner observed over a run.
@@ -20,6 +20,8 @@ pub struct Track {
     pub bodies: BTreeMap<String, Vec<Isometry3<f64>>>,
     /// Seconds of contact between two bodies (names sorted).
     pub contact: BTreeMap<(String, String), f64>,
+    /// The names of the robot's bodies.
+    pub robot: std::collections::BTreeSet<String>,
     /// Each catalog articulation's joint value at each sample (rad or m).
     pub joints: BTreeMap<String, Vec<f64>>,
 }
@@ -46,7 +48,7 @@ impl Track {
     /// so it can exceed the run's duration when several links touch at once).
     pub fn contact_time(&self, a: &str, b: &str) -> f64 {
         let is = |name: &str, query: &str| {
-            name == query || (query == ROBOT && name.starts_with("panda_"))
+            name == query || (query == ROBOT && self.robot.contains(name))
         };
         self.contact
             .iter()
@@ -91,9 +93,12 @@ const RESERVED_SAMPLES: usize = 30_000;
 
 impl Observer {
     /// An observer of the catalog's bodies and the robot's in a model.
-    pub fn new(data: &Data, catalog: &Catalog) -> Result<Observer, crate::mujoco_world::SimError> {
+    pub fn new(
+        mj: &crate::mujoco_world::MujocoWorld,
+        catalog: &Catalog,
+    ) -> Result<Observer, crate::mujoco_world::SimError> {
         use mujoco_rs::prelude::MjtObjBase as MjtObj;
-        let model = data.model();
+        let model = mj.data.model();
         // Every catalog body's pose is recorded, the robot's links among them, so relations
         // can be evaluated on the simulator's state afterwards.
         let mut bodies: Vec<(String, usize)> = catalog
@@ -109,7 +114,7 @@ impl Observer {
         let robot: Vec<(String, usize)> = (0..model.ffi().nbody as usize)
             .filter_map(|b| {
                 let name = model.id_to_name(MjtObj::mjOBJ_BODY, b)?;
-                let new = name.starts_with("panda_") && !bodies.iter().any(|(n, _)| n == name);
+                let new = mj.is_robot(b) && !bodies.iter().any(|(n, _)| n == name);
                 new.then(|| (name.to_string(), b))
             })
             .collect();
@@ -132,6 +137,10 @@ impl Observer {
         let n = bodies.len();
         let mut track = Track {
             time: Vec::with_capacity(RESERVED_SAMPLES),
+            robot: (0..model.ffi().nbody as usize)
+                .filter(|&b| mj.is_robot(b))
+                .filter_map(|b| Some(model.id_to_name(MjtObj::mjOBJ_BODY, b)?.to_string()))
+                .collect(),
             ..Track::default()
         };
         for (name, _) in &bodies[..catalog_bodies] {

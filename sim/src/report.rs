@@ -110,6 +110,8 @@ pub struct EventReport {
 pub struct Report {
     /// Scene name.
     pub scene: String,
+    /// The robot's description name.
+    pub robot: String,
     /// Seed.
     pub seed: u64,
     /// The physics step and control period it ran at (s).

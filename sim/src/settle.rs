@@ -4,7 +4,6 @@
 //! let go.
 
 use mujoco_rs::prelude::*;
-use runtime::robot::DOF;
 use serde::Serialize;
 
 use crate::mujoco_world::MujocoWorld;
@@ -42,12 +41,13 @@ struct SceneDof {
     joint: MjtJoint,
 }
 
-fn scene_dofs(model: &MjModel) -> Vec<SceneDof> {
+fn scene_dofs(mj: &MujocoWorld) -> Vec<SceneDof> {
+    let model = mj.data.model();
     (0..model.ffi().njnt as usize)
         .filter_map(|j| {
             let b = model.jnt_bodyid()[j] as usize;
             let body = model.id_to_name(MjtObjBase::mjOBJ_BODY, b)?.to_string();
-            (!body.starts_with("panda_")).then(|| SceneDof {
+            (!mj.is_robot(b)).then(|| SceneDof {
                 body,
                 dof: model.jnt_dofadr()[j] as usize,
                 joint: model.jnt_type()[j],
@@ -72,19 +72,16 @@ fn moving<'d>(dofs: &'d [SceneDof], qvel: &[f64]) -> Option<(&'d str, f64, f64)>
 
 /// Holds the arm still and steps until the scene is at rest (or the limit), sampling the
 /// observer at 100 Hz; `t` advances with the simulation.
-pub fn settle(mj: &mut MujocoWorld, motor: &[usize], observer: &mut Observer, t: &mut f64) -> Rest {
-    let model = mj.data.model();
-    let dt = model.opt().timestep;
-    let dofs = scene_dofs(model);
+pub fn settle(mj: &mut MujocoWorld, observer: &mut Observer, t: &mut f64) -> Rest {
+    let dt = mj.data.model().opt().timestep;
+    let dofs = scene_dofs(mj);
     let hold = mj.q();
     let (start, mut still_since) = (*t, None::<f64>);
     let mut steps = 0u64;
     while *t - start < MAX_HOLD {
         let qdd = (hold - mj.q()) * KP - mj.qd() * KD;
         let tau = mj.inverse_dynamics(&qdd);
-        for i in 0..DOF {
-            mj.data.ctrl_mut()[motor[i]] = tau[i];
-        }
+        mj.drive(&tau);
         mj.data.step();
         *t += dt;
         steps += 1;

@@ -3,19 +3,22 @@
 
 use nalgebra::Vector3;
 use relations_core::sample::Sampler;
-use runtime::panda::{BODIES, Panda};
+use runtime::panda::BODIES;
 use runtime::robot::{BodyId, Joints, Robot};
 use sim::mujoco_world::MujocoWorld;
 
 #[test]
 fn mujoco_kinematics_match_the_rust_model() {
-    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
-        "",
-        sim::mjcf::Look::Primitives,
-        sim::mjcf::Collision::Primitives,
-    ))
+    let mut mj = MujocoWorld::from_xml(
+        &sim::mjcf::model(
+            "",
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::Collision::Primitives,
+        ),
+        panda(),
+    )
     .unwrap();
-    let mut rust = Panda::new();
+    let mut rust = runtime::panda::robot();
     let mut rng = Sampler::new(31);
     let limits = rust.limits().clone();
     for _ in 0..25 {
@@ -43,6 +46,13 @@ fn mujoco_kinematics_match_the_rust_model() {
                     rng.uniform(-0.1, 0.1),
                 );
             let (jm, jr) = (mj.mj_jacobian(body, &point), rust.jacobian(body, &point));
+            // The chain the controller reads from the compiled model, against MuJoCo's own.
+            let jc = mj.jacobian(body, &point);
+            assert!(
+                (jm - jc).amax() < 1e-9,
+                "{name}: the model's chain differs from mj_jac by {:e}",
+                (jm - jc).amax()
+            );
             assert!(
                 (jm - jr).amax() < 1e-9,
                 "{name} Jacobian differs by {:e}",
@@ -68,17 +78,20 @@ fn the_mesh_panda_has_the_same_dynamics_and_franka_s_masses() {
         sim::mjcf::Collision::Primitives,
     );
     assert!(meshes.contains(r#"type="mesh""#));
-    let mut seen = MujocoWorld::from_xml(&meshes).unwrap();
-    let mut plain = MujocoWorld::from_xml(&sim::mjcf::model(
-        "",
-        sim::mjcf::Look::Primitives,
-        sim::mjcf::Collision::Primitives,
-    ))
+    let mut seen = MujocoWorld::from_xml(&meshes, panda()).unwrap();
+    let mut plain = MujocoWorld::from_xml(
+        &sim::mjcf::model(
+            "",
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::Collision::Primitives,
+        ),
+        panda(),
+    )
     .unwrap();
     let nv = seen.data.model().ffi().nv as usize;
     assert_eq!(nv, plain.data.model().ffi().nv as usize);
     let mut rng = Sampler::new(7);
-    let limits = Panda::new().limits().clone();
+    let limits = runtime::panda::robot().limits().clone();
     for _ in 0..10 {
         let q = Joints::from_fn(|i, _| {
             rng.uniform(limits.position_min[i] + 0.05, limits.position_max[i] - 0.05)
@@ -134,11 +147,14 @@ fn resting_objects_sleep_and_wake_when_touched() {
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/stacking.xml"),
     )
     .unwrap();
-    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
-        &scene,
-        sim::mjcf::Look::Primitives,
-        sim::mjcf::Collision::Primitives,
-    ))
+    let mut mj = MujocoWorld::from_xml(
+        &sim::mjcf::model(
+            &scene,
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::Collision::Primitives,
+        ),
+        panda(),
+    )
     .unwrap();
     let (red, yellow) = (
         mj.body_id("red_block").unwrap(),
@@ -173,4 +189,8 @@ fn resting_objects_sleep_and_wake_when_touched() {
         r[2],
         y[2]
     );
+}
+
+fn panda() -> std::sync::Arc<robots::Description> {
+    sim::robot::description("panda").expect("the shipped Panda's description reads")
 }

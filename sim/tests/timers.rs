@@ -5,11 +5,14 @@ use sim::mujoco_world::MujocoWorld;
 
 #[test]
 fn mujoco_times_its_steps_only_while_profiling() {
-    let mut mj = MujocoWorld::from_xml(&sim::mjcf::model(
-        "",
-        sim::mjcf::Look::Primitives,
-        sim::mjcf::Collision::Primitives,
-    ))
+    let mut mj = MujocoWorld::from_xml(
+        &sim::mjcf::model(
+            "",
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::Collision::Primitives,
+        ),
+        panda(),
+    )
     .unwrap();
     // MuJoCo counts its steps either way; it has durations only from the callback.
     let step_seconds = |mj: &MujocoWorld| mj.data.timer()[0].duration;
@@ -26,4 +29,8 @@ fn mujoco_times_its_steps_only_while_profiling() {
     mj.data.step();
     assert_eq!(step_seconds(&mj), profiled, "no timing after it is dropped");
     assert_eq!(mj.data.timer()[0].number, 5);
+}
+
+fn panda() -> std::sync::Arc<robots::Description> {
+    sim::robot::description("panda").expect("the shipped Panda's description reads")
 }

@@ -104,6 +104,9 @@ pub struct ExecuteArg {
     /// longer step simulates faster and less faithfully.
     #[serde(default)]
     pub timestep: Option<f64>,
+    /// The robot: a shipped robot's name (default `panda`; `taskmap robots list` names them).
+    #[serde(default)]
+    pub robot: Option<String>,
 }
 
 /// Which schema.
@@ -255,7 +258,7 @@ impl Server {
     }
 
     #[tool(
-        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated Panda. Refuses a topology with a relation the robot cannot act on. Returns the report summary (success and the verdict's reasons, phases with times and completion, failure) and where the report, residual plot and video were written."
+        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated robot (`robot`, default the Panda). Refuses a topology with a relation the robot cannot act on. Returns the report summary (success and the verdict's reasons, phases with times and completion, failure) and where the report, residual plot and video were written."
     )]
     async fn execute_topology(
         &self,
@@ -267,6 +270,17 @@ impl Server {
             Some(Ok(t)) => t,
             Some(Err(e)) => return refused(e.to_string()),
         };
+        let robot = arg.robot.unwrap_or_else(sim::session::default_robot);
+        // A shipped robot only: a client names robots, it does not read the server's files.
+        if robot.ends_with(".json") || robot.contains('/') {
+            return refused(format!(
+                "robot `{robot}`: name a shipped robot ({})",
+                robots::Registry::shipped().names().join(", ")
+            ));
+        }
+        if let Err(e) = robots::Registry::shipped().find(&robot) {
+            return refused(e.to_string());
+        }
         let (c, v) = match self.validated(&arg.scene, &arg.topology) {
             Ok(checked) => checked,
             Err(refusal) => return refusal,
@@ -293,6 +307,7 @@ impl Server {
             video: !self.args.no_video,
             wall_limit: Some(limit),
             timestep,
+            robot,
             ..Default::default()
         };
         let simulator = self.simulator.clone();

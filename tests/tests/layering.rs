@@ -48,7 +48,8 @@ fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
 }
 
 /// The workspace's crates in the map's order, bottom first: (package, folder).
-const MAP: [(&str, &str); 10] = [
+const MAP: [(&str, &str); 11] = [
+    ("robots", "robots"),
     ("relations-core", "relations-core"),
     ("relations-dsl", "relations-dsl"),
     ("taskmap-macros", "macros"),

@@ -12,7 +12,6 @@ use runtime::flow::Controller;
 use runtime::ground::{Holds, Observation, ground};
 use runtime::leaf::{Policy, RelationLeaf};
 use runtime::lock::CoordinateLock;
-use runtime::panda::{HOME, Panda};
 use runtime::rmp::Attractor;
 use runtime::robot::{Joints, Robot, Spatial, linear_row};
 use semantics::catalog::{Catalog, Play};
@@ -163,7 +162,7 @@ impl Grounding<'_> {
             })
             .filter(|_| !controller.locks.is_empty());
         activation.loads = self.loads(holds);
-        controller.robot_leaves.posture = Some(Joints::from(HOME));
+        controller.robot_leaves.posture = Some(self.mj.arm.home());
         controller.spheres = self.spheres.to_vec();
         controller.obstacles.push(Obstacle::Plane {
             point: Vector3::zeros(),
@@ -338,7 +337,7 @@ impl Activation {
         let mut load = Joints::zeros();
         for l in &self.loads {
             let c = mj.data.xipos()[l.body];
-            load += mj.jacobian_transpose_mul(Panda::HAND, &Vector3::new(c[0], c[1], c[2]), &up)
+            load += mj.jacobian_transpose_mul(mj.hand(), &Vector3::new(c[0], c[1], c[2]), &up)
                 * l.weight;
         }
         load

@@ -23,12 +23,7 @@ impl Session<'_> {
         let finished = self.ended == Some(Ending::Finished);
         // Let what was released come to rest before verifying what the task leaves in place.
         let rest = finished.then(|| {
-            let rest = crate::settle::settle(
-                &mut self.mj,
-                &self.actuators.motor,
-                &mut self.observer,
-                &mut self.time,
-            );
+            let rest = crate::settle::settle(&mut self.mj, &mut self.observer, &mut self.time);
             if rest.at_rest {
                 self.verifier.at_rest(self.time, &SimObservation(&self.mj));
             }
@@ -59,6 +54,7 @@ impl Session<'_> {
         );
         let mut report = Report {
             scene: self.catalog.scene.clone(),
+            robot: self.mj.arm.description.name.clone(),
             seed: self.options.seed,
             timestep: self.controller.dt,
             success: verdict.success,

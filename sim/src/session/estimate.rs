@@ -15,7 +15,6 @@
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use relations_core::sample::Sampler;
 use runtime::ground::Observation;
-use runtime::panda::Panda;
 use runtime::robot::Robot;
 use semantics::catalog::Play;
 
@@ -88,7 +87,7 @@ impl Estimate {
             return;
         }
         self.next_frame += 1.0 / FRAME_RATE;
-        let hand = mj.pose(Panda::HAND);
+        let hand = mj.pose(mj.hand());
         let (xpos, xquat) = (mj.data.xpos(), mj.data.xquat());
         for (body, track) in self.tracks.iter_mut().enumerate() {
             let world = pose(xpos[body], xquat[body]);

@@ -5,11 +5,9 @@
 
 use mujoco_rs::prelude::*;
 use relations_core::sample::Sampler;
-use runtime::panda::Panda;
 use semantics::catalog::Catalog;
 use semantics::validate::TypedTopology;
 
-use super::scene::{Actuators, OPEN};
 use crate::fault_spec::{DROP_AFTER, DROP_OPEN_FOR, Fault, FaultError, PUSH_FOR};
 use crate::mujoco_world::MujocoWorld;
 use crate::report::FaultReport;
@@ -245,7 +243,7 @@ impl Faults {
             timed,
             noise,
             reports,
-            hand: mj.mj_body(Panda::HAND),
+            hand: mj.mj_body(mj.hand()),
             forcing: false,
             announced: vec![false; faults.len()],
         })
@@ -264,15 +262,9 @@ impl Faults {
     }
 
     /// Applies what is due at time `t`, before the control step reads the state; `commanded`
-    /// is the gripper's commanded per-finger opening. Gives whether the state was moved (a
+    /// is the gripper's last command. Gives whether the state was moved (a
     /// nudge), so the caller recomputes the derived quantities.
-    pub fn apply(
-        &mut self,
-        t: f64,
-        mj: &mut MujocoWorld,
-        actuators: &Actuators,
-        commanded: f64,
-    ) -> bool {
+    pub fn apply(&mut self, t: f64, mj: &mut MujocoWorld, commanded: f64) -> bool {
         let mut moved = false;
         let mut forcing = false;
         let mut push = [0.0; 2];
@@ -324,7 +316,8 @@ impl Faults {
             }
         }
         if forcing || self.forcing {
-            mj.data.ctrl_mut()[actuators.gripper] = if forcing { OPEN } else { commanded };
+            let open = mj.arm.description.gripper.open.command;
+            mj.command_gripper(if forcing { open } else { commanded });
             self.forcing = forcing;
         }
         if self

@@ -1,9 +1,9 @@
 //! Gripper events: a command is issued when its phase begins and acknowledged when the
 //! fingers reach the commanded width or stop on an object.
 
+use robots::GripperState;
 use semantics::topology::GripperCommand;
 
-use super::scene::{Actuators, OPEN};
 use crate::mujoco_world::MujocoWorld;
 use crate::report::EventReport;
 
@@ -20,7 +20,7 @@ const STILL_FOR: f64 = 0.2;
 struct Pending {
     relation: usize,
     issued: f64,
-    /// Per-finger opening commanded (m).
+    /// The opening commanded (m).
     target: f64,
     /// When the width last changed (s).
     changed: f64,
@@ -33,20 +33,24 @@ pub(super) struct Gripper {
     last_width: f64,
     /// The width change in one control period below which the fingers are still (m).
     still_step: f64,
-    /// The per-finger opening last commanded (m).
+    /// The actuator command last given.
     pub commanded: f64,
+    open: GripperState,
+    closed: GripperState,
     /// Every event issued, in order.
     pub events: Vec<EventReport>,
 }
 
 impl Gripper {
-    /// A gripper stepped every `dt` seconds.
-    pub fn new(dt: f64) -> Gripper {
+    /// A gripper stepped every `dt` seconds, open at the start.
+    pub fn new(gripper: &robots::Gripper, dt: f64) -> Gripper {
         Gripper {
             pending: None,
-            last_width: 2.0 * OPEN,
+            last_width: gripper.open.width,
             still_step: STILL_SPEED * dt,
-            commanded: OPEN,
+            commanded: gripper.open.command,
+            open: gripper.open,
+            closed: gripper.closed,
             events: Vec::new(),
         }
     }
@@ -55,22 +59,21 @@ impl Gripper {
     pub fn issue(
         &mut self,
         mj: &mut MujocoWorld,
-        actuators: &Actuators,
         (relation, id): (usize, &str),
         command: GripperCommand,
         t: f64,
     ) {
-        let target = if command == GripperCommand::Open {
-            OPEN
+        let state = if command == GripperCommand::Open {
+            self.open
         } else {
-            0.0
+            self.closed
         };
-        mj.data.ctrl_mut()[actuators.gripper] = target;
-        self.commanded = target;
+        mj.command_gripper(state.command);
+        self.commanded = state.command;
         self.pending = Some(Pending {
             relation,
             issued: t,
-            target,
+            target: state.width,
             changed: t,
         });
         self.events.push(EventReport {
@@ -90,7 +93,7 @@ impl Gripper {
         if moved {
             p.changed = t;
         }
-        let reached = (width - 2.0 * p.target).abs() < REACHED;
+        let reached = (width - p.target).abs() < REACHED;
         let blocked = t - p.issued > BLOCKED_AFTER && t - p.changed > STILL_FOR;
         if !(reached || blocked) {
             return None;

@@ -39,9 +39,8 @@ use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
 use self::faults::Faults;
 use self::gripper::Gripper;
-pub use self::options::{RunOptions, Timestep, TimestepError};
+pub use self::options::{RunOptions, Timestep, TimestepError, default_robot};
 use self::recorder::{Moment, Recorder};
-use self::scene::Actuators;
 use crate::fault_spec::FaultError;
 use crate::mujoco_world::{MujocoWorld, SimError};
 use crate::observer::{Observer, Track};
@@ -90,7 +89,6 @@ pub struct Session<'a> {
     catalog: &'a Catalog,
     options: RunOptions,
     mj: MujocoWorld,
-    actuators: Actuators,
     spheres: Vec<CollisionSphere>,
     executor: PhaseExecutor,
     controller: Controller,
@@ -174,10 +172,11 @@ impl<'a> Session<'a> {
         }
         let mut assumed_mass = Vec::new();
         let mut mismatch = Ok(Vec::new());
-        let (mj, actuators) = scene::start(
+        let robot = crate::robot::description(&options.robot)?;
+        let mj = scene::start(
             scene_xml,
             catalog,
-            options.seed,
+            (&robot, options.seed),
             (look, options.collision),
             |model| {
                 model.opt_mut().timestep = options.timestep.seconds();
@@ -213,18 +212,17 @@ impl<'a> Session<'a> {
                     ..ExecutorConfig::default()
                 },
             ),
-            observer: Observer::new(&mj.data, catalog)?,
+            observer: Observer::new(&mj, catalog)?,
             verifier: Verifier::new(typed, catalog),
             status: vec![RelationStatus::default(); typed.relations.len()],
             typed,
             catalog,
             options: options.clone(),
-            actuators,
-            spheres: scene::hand_spheres(),
+            spheres: mj.arm.spheres(),
             controller,
             activation: Activation::default(),
             holds: Holds::default(),
-            gripper: Gripper::new(dt),
+            gripper: Gripper::new(&robot.gripper, dt),
             recorder,
             phases: Vec::with_capacity(typed.phases.len()),
             regressions: Vec::new(),
@@ -264,12 +262,8 @@ impl<'a> Session<'a> {
             }
             stepped.entered = Some(self.executor.current());
         }
-        self.faults.apply(
-            self.time,
-            &mut self.mj,
-            &self.actuators,
-            self.gripper.commanded,
-        );
+        self.faults
+            .apply(self.time, &mut self.mj, self.gripper.commanded);
         while let Some(i) = self.faults.newly_acted() {
             let text = format!("fault {}", self.faults.reports[i].fault);
             self.recorder.mark(self.time, self.executor.current(), text);
@@ -345,7 +339,7 @@ impl<'a> Session<'a> {
                 }
                 let id = self.typed.relations[e].id.as_str();
                 self.gripper
-                    .issue(&mut self.mj, &self.actuators, (e, id), command, self.time);
+                    .issue(&mut self.mj, (e, id), command, self.time);
             }
         }
         self.status.fill(RelationStatus::default());
@@ -373,7 +367,7 @@ impl<'a> Session<'a> {
         self.probe(&qd);
         let mut tau = self.mj.inverse_dynamics(&step.command) + self.activation.load(&self.mj);
         self.interventions.torque += clamp_torque(self.mj.limits(), &mut tau);
-        self.actuators.drive(&mut self.mj, &tau);
+        self.mj.drive(&tau);
         Ok(Commanded {
             q,
             qd,
@@ -436,9 +430,7 @@ impl<'a> Session<'a> {
                 acknowledged: false,
             };
         }
-        let acknowledged = self
-            .gripper
-            .update(self.actuators.width(&self.mj), self.time);
+        let acknowledged = self.gripper.update(self.mj.gripper_width(), self.time);
         if let Some(e) = acknowledged {
             self.status[e].acknowledged = true;
         }

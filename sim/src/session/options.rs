@@ -4,6 +4,8 @@
 /// Run options.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
+    /// The robot: a shipped robot's name or a description file's path.
+    pub robot: String,
     /// Seed of the objects' initial positions and yaw.
     pub seed: u64,
     /// Longest a phase may take (s).
@@ -37,9 +39,15 @@ pub struct RunOptions {
     pub regressions: u32,
 }
 
+/// The robot a run drives when none is named: the Panda.
+pub fn default_robot() -> String {
+    robots::DEFAULT.into()
+}
+
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
+            robot: default_robot(),
             seed: 0,
             phase_timeout: 20.0,
             stall_time: 4.0,

@@ -1,110 +1,50 @@
-//! The simulated scene a session starts from: the model with the Panda at home, the gripper
-//! open, every free body and articulated fixture placed by the seed; and the actuators the
-//! session drives.
+//! The simulated scene a session starts from: the model with the robot at home, the gripper
+//! open, every free body and articulated fixture placed by the seed.
+
+use std::sync::Arc;
 
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Quaternion, UnitQuaternion, Vector3};
-use runtime::collision::CollisionSphere;
+use robots::Description;
 use runtime::ground::Observation;
-use runtime::panda::{HOME, Panda};
-use runtime::robot::{DOF, Joints};
+use runtime::robot::Joints;
 use semantics::catalog::Catalog;
 
 use crate::mujoco_world::{MujocoWorld, SimError};
 
-/// Finger opening per finger when open (m).
-pub(super) const OPEN: f64 = 0.04;
-
-/// The actuators and the finger joint the session reads and writes.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Actuators {
-    /// The arm's torque motors, joint order.
-    pub motor: [usize; DOF],
-    /// The gripper's position actuator (per-finger opening).
-    pub gripper: usize,
-    /// `qpos` address of the first finger joint.
-    pub finger_qpos: usize,
-}
-
-impl Actuators {
-    fn of(model: &MjModel) -> Result<Actuators, SimError> {
-        let id = |kind, name: &str, what| {
-            model
-                .name_to_id(kind, name)
-                .ok_or_else(|| SimError::Missing(what, name.into()))
-        };
-        let mut motor = [0; DOF];
-        for (n, m) in motor.iter_mut().enumerate() {
-            *m = id(
-                MjtObjBase::mjOBJ_ACTUATOR,
-                &format!("panda_motor{}", n + 1),
-                "actuator",
-            )?;
-        }
-        let finger = id(MjtObjBase::mjOBJ_JOINT, "panda_finger_joint1", "joint")?;
-        Ok(Actuators {
-            motor,
-            gripper: id(MjtObjBase::mjOBJ_ACTUATOR, "panda_gripper", "actuator")?,
-            finger_qpos: model.jnt_qposadr()[finger] as usize,
-        })
-    }
-
-    /// Writes the arm's torques.
-    pub fn drive(&self, mj: &mut MujocoWorld, tau: &Joints) {
-        let ctrl = mj.data.ctrl_mut();
-        for i in 0..DOF {
-            ctrl[self.motor[i]] = tau[i];
-        }
-    }
-
-    /// Both fingers' opening (m).
-    pub fn width(&self, mj: &MujocoWorld) -> f64 {
-        2.0 * mj.data.qpos()[self.finger_qpos]
-    }
-}
-
-/// The scene at time 0 for `seed`: the Panda at home with the gripper open, fixtures and free
+/// The scene at time 0 for `seed`: the robot at home with the gripper open, fixtures and free
 /// bodies placed; `mismatch` changes the simulated model (a fault) before it is used.
 pub(super) fn start(
     scene_xml: &str,
     catalog: &Catalog,
-    seed: u64,
+    (robot, seed): (&Arc<Description>, u64),
     (look, collision): (crate::mjcf::Look, crate::mjcf::Collision),
     mismatch: impl FnOnce(&mut MjModel),
-) -> Result<(MujocoWorld, Actuators), SimError> {
+) -> Result<MujocoWorld, SimError> {
     let placement = catalog
         .placement
         .as_ref()
         .ok_or_else(|| SimError::NoPlacement(catalog.scene.clone()))?;
-    let xml = crate::mjcf::model(scene_xml, look, collision);
-    let mut mj = MujocoWorld::from_xml_with(&xml, |model| {
+    let xml = crate::robot::model_xml(robot, scene_xml, look, collision)?;
+    let mut mj = MujocoWorld::from_xml_with(&xml, robot.clone(), |model| {
         if let Some(range) = &placement.fixtures {
             place_articulated(model, catalog, seed, range.si());
         }
         mismatch(model);
     })?;
-    let actuators = Actuators::of(mj.data.model())?;
-    mj.set_state(&Joints::from(HOME), &Joints::zeros());
-    mj.data.ctrl_mut()[actuators.gripper] = OPEN;
-    mj.data.qpos_mut()[actuators.finger_qpos] = OPEN;
+    let home = mj.arm.home();
+    mj.set_state(&home, &Joints::zeros());
+    let open = robot.gripper.open;
+    mj.command_gripper(open.command);
+    let fingers = mj.arm.fingers.clone();
+    for a in &fingers {
+        mj.data.qpos_mut()[*a] = open.width / fingers.len() as f64;
+    }
     let clearance = placement.clearance_si();
     perturb(&mut mj, seed, placement.objects.si(), clearance)
         .map_err(|()| SimError::Crowded(catalog.scene.clone(), clearance))?;
     mj.data.forward();
-    Ok((mj, actuators))
-}
-
-/// The hand: its palm and the two ends of its 20 cm wide housing, kept clear of the table
-/// and of obstacles; small enough to stay inactive at grasp height.
-pub(super) fn hand_spheres() -> Vec<CollisionSphere> {
-    [(0.0, 0.04), (0.065, 0.035), (-0.065, 0.035)]
-        .into_iter()
-        .map(|(y, radius)| CollisionSphere {
-            body: Panda::HAND,
-            center: Vector3::new(0.0, y, 0.02),
-            radius,
-        })
-        .collect()
+    Ok(mj)
 }
 
 /// Poses of the simulator's bodies by name, as grounding and verification read them.

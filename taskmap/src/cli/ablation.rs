@@ -42,6 +42,8 @@ pub struct LockArgs {
     #[command(flatten)]
     timestep: super::TimestepArg,
     #[command(flatten)]
+    robot: super::RobotArg,
+    #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -65,6 +67,7 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     let params = Params {
         seeds: a.seeds,
         timestep: a.timestep.step,
+        robot: a.robot.name,
     };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();

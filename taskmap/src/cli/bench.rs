@@ -16,14 +16,19 @@ pub enum BenchCommand {
     Sim {
         #[command(flatten)]
         timestep: super::TimestepArg,
+        #[command(flatten)]
+        robot: super::RobotArg,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
-    /// One control step on the Rust Panda for 1, 5, 10 and 20 relation leaves.
+    /// One control step for 1, 5, 10 and 20 relation leaves, on the robot's chain as read
+    /// from its compiled model.
     Step {
         /// Fewer, shorter batches.
         #[arg(long)]
         quick: bool,
+        #[command(flatten)]
+        robot: super::RobotArg,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -40,14 +45,22 @@ pub enum BenchCommand {
 /// `taskmap bench …`.
 pub(super) fn command(command: BenchCommand) -> Result<ExitCode, UsageError> {
     match command {
-        BenchCommand::Sim { timestep, format } => sim(timestep.step, format),
-        BenchCommand::Step { quick, format } => step(quick, format),
+        BenchCommand::Sim {
+            timestep,
+            robot,
+            format,
+        } => sim((timestep.step, &robot.name), format),
+        BenchCommand::Step {
+            quick,
+            robot,
+            format,
+        } => step(quick, &robot.name, format),
         BenchCommand::Forms { quick, format } => forms(quick, format),
     }
 }
 
-fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, UsageError> {
-    let runs = experiments::bench_sim::stacking(&super::repository(), timestep).or_else(usage)?;
+fn sim(machine: (sim::session::Timestep, &str), format: Format) -> Result<ExitCode, UsageError> {
+    let runs = experiments::bench_sim::stacking(&super::repository(), machine).or_else(usage)?;
     if format == Format::Json {
         let rows: Vec<_> = runs
             .iter()
@@ -134,8 +147,11 @@ fn sim(timestep: sim::session::Timestep, format: Format) -> Result<ExitCode, Usa
     Ok(ExitCode::SUCCESS)
 }
 
-fn step(quick: bool, format: Format) -> Result<ExitCode, UsageError> {
-    let rows = experiments::bench::run_step(quick);
+fn step(quick: bool, robot: &str, format: Format) -> Result<ExitCode, UsageError> {
+    let description = sim::robot::description(robot).or_else(|e| usage(e.to_string()))?;
+    let title = description.title.clone();
+    let arm = sim::robot::bench_arm(description).or_else(|e| usage(e.to_string()))?;
+    let rows = experiments::bench::run_step(quick, &arm);
     let per_leaf = experiments::bench::per_leaf(&rows);
     if format == Format::Json {
         print_json(&serde_json::json!({"rows": rows, "per_added_leaf_ns": per_leaf}));
@@ -158,7 +174,7 @@ fn step(quick: bool, format: Format) -> Result<ExitCode, UsageError> {
             })
             .collect();
         out!(
-            "median ns per call on the Rust Panda (joint limits, damping, posture and 20 collision spheres in every step)"
+            "median ns per call on the {title} (joint limits, damping, posture and 20 collision spheres in every step)"
         );
         out!(
             "{}",

@@ -19,6 +19,8 @@ pub struct E3Args {
     out: Option<std::path::PathBuf>,
     #[command(flatten)]
     timestep: super::TimestepArg,
+    #[command(flatten)]
+    robot: super::RobotArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -33,8 +35,12 @@ fn mm(v: f64) -> String {
 
 pub(crate) fn e3_command(args: E3Args) -> Result<ExitCode, UsageError> {
     let root = super::repository();
-    let comparison =
-        experiments::e3::compare(&root, args.seed, args.timestep.step, args.out.as_deref());
+    let comparison = experiments::e3::compare(
+        &root,
+        args.seed,
+        (args.timestep.step, &args.robot.name),
+        args.out.as_deref(),
+    );
     let failed: Vec<&experiments::e3::Execution> = comparison
         .executions
         .iter()

@@ -27,6 +27,8 @@ pub enum SchemaKind {
     Topology,
     /// A scene catalog.
     Catalog,
+    /// A robot description.
+    Robot,
 }
 
 /// `taskmap schema`.
@@ -36,6 +38,7 @@ pub(super) fn schema(which: SchemaKind) -> Result<ExitCode, UsageError> {
         match which {
             SchemaKind::Topology => semantics::topology::schema(),
             SchemaKind::Catalog => semantics::catalog::schema(),
+            SchemaKind::Robot => robots::schema(),
         }
     );
     Ok(ExitCode::SUCCESS)

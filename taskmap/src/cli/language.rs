@@ -81,6 +81,9 @@ pub struct PlanArgs {
     /// Output directory of the run, with --run.
     #[arg(long, default_value = "out/plan/run")]
     run_out: PathBuf,
+    /// The robot of the run, with --run.
+    #[command(flatten)]
+    robot: super::RobotArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -161,6 +164,7 @@ pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
             let typed = planned.typed().expect("a topology is only kept when typed");
             let options = sim::session::RunOptions {
                 seed: a.seed,
+                robot: a.robot.name.clone(),
                 ..Default::default()
             };
             let shown = a.format != Format::Json;

@@ -37,7 +37,12 @@ enum Command {
         #[command(subcommand)]
         command: table::TableCommand,
     },
-    /// Prints a JSON Schema: `topology` or `catalog`.
+    /// The robots a run can drive: `list`, or `show NAME`.
+    Robots {
+        #[command(subcommand)]
+        command: robots_cmd::RobotsCommand,
+    },
+    /// Prints a JSON Schema: `topology`, `catalog` or `robot`.
     Schema {
         #[arg(value_enum)]
         which: inspect::SchemaKind,
@@ -101,6 +106,22 @@ pub(crate) struct TimestepArg {
     pub step: sim::session::Timestep,
 }
 
+/// `--robot`, for every command that runs the simulation.
+#[derive(clap::Args, Debug)]
+pub(crate) struct RobotArg {
+    /// The robot: a shipped robot's name (`taskmap robots list`) or a description file's path.
+    #[arg(long = "robot", default_value = robots::DEFAULT, value_name = "NAME", value_parser = robot_name)]
+    pub name: String,
+}
+
+/// A `--robot` value whose description reads and checks.
+fn robot_name(s: &str) -> Result<String, String> {
+    robots::Registry::shipped()
+        .find(s)
+        .map(|_| s.to_string())
+        .map_err(|e| e.to_string())
+}
+
 #[derive(Clone, Copy, Debug, ValueEnum, PartialEq)]
 pub(crate) enum Format {
     Table,
@@ -138,6 +159,7 @@ mod forms;
 mod inspect;
 mod language;
 mod merge;
+mod robots_cmd;
 mod run;
 mod shard;
 mod stress;
@@ -237,6 +259,7 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::Run(args) => run::command(args),
         Command::Table { command } => table::command(command),
         Command::Schema { which } => inspect::schema(which),
+        Command::Robots { command } => robots_cmd::robots(command),
         Command::World { scene, format } => inspect::world(&scene, format),
         Command::Plan(args) => language::plan_command(args),
         Command::E3(args) => e3::e3_command(args),

@@ -54,6 +54,8 @@ pub struct RunArgs {
     regressions: u32,
     #[command(flatten)]
     timestep: super::TimestepArg,
+    #[command(flatten)]
+    robot: super::RobotArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -215,6 +217,7 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
     }
     let faults = faults(&a.faults, &typed, &catalog)?;
     let options = RunOptions {
+        robot: a.robot.name,
         seed: a.seed,
         faults,
         regressions: a.regressions,

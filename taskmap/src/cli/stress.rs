@@ -39,6 +39,8 @@ pub struct StressArgs {
     #[command(flatten)]
     timestep: super::TimestepArg,
     #[command(flatten)]
+    robot: super::RobotArg,
+    #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -74,6 +76,7 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
     let magnitudes = magnitudes(a.magnitudes.as_deref())?;
     let params = Params {
         timestep: a.timestep.step,
+        robot: a.robot.name,
         ..Params::new(&a.family, (&faults, magnitudes.as_deref()), a.seeds)
             .or_else(|e| usage(e.to_string()))?
     };

@@ -47,6 +47,8 @@ pub struct ReuseArgs {
     #[command(flatten)]
     timestep: super::TimestepArg,
     #[command(flatten)]
+    robot: super::RobotArg,
+    #[command(flatten)]
     shard: ShardArgs,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -105,6 +107,7 @@ fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
         seeds: a.seeds,
         collision: collision(a.collision)?,
         timestep: a.timestep.step,
+        robot: a.robot.name,
     };
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();

@@ -1,0 +1,245 @@
+//! The description file's shape, and the checks it can make on its own.
+
+use std::path::{Path, PathBuf};
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use crate::problem::{Problem, ReadError};
+
+/// A robot: an arm, its hand and its gripper.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Description {
+    /// The name `--robot` takes (lower case, no spaces).
+    pub name: String,
+    /// What it is, in a line (maker, arm, gripper).
+    pub title: String,
+    /// The MuJoCo model of the arm with its gripper.
+    pub model: ModelSource,
+    /// The body at the arm's root; every body below it is the robot's.
+    pub base: String,
+    /// Where the base stands in the world.
+    #[serde(default)]
+    pub mount: Mount,
+    /// The arm's hinge joints, base to tip: the controller's joint order.
+    pub joints: Vec<String>,
+    /// The posture every run starts from (rad, in joint order).
+    pub home: Vec<f64>,
+    /// What the model does not say about the joints.
+    pub limits: Limits,
+    /// The hand relations act through.
+    pub hand: Hand,
+    /// The gripper.
+    pub gripper: Gripper,
+    /// Spheres on the hand kept clear of the scene's collision geometry.
+    pub spheres: Vec<Sphere>,
+}
+
+/// Where a model comes from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelSource {
+    /// Written by taskmap's own model writer of that name (the Panda's MJCF from Franka's
+    /// DH table with Gaz et al.'s identified inertials).
+    Generated(String),
+}
+
+/// The base's placement in the world.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Mount {
+    /// Position of the base (m).
+    #[serde(default)]
+    pub position: [f64; 3],
+}
+
+/// Joint limits the model lacks, with where they come from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Largest joint speed (rad/s, positive, joint order).
+    pub velocity: Vec<f64>,
+    /// Largest joint acceleration (rad/s², positive, joint order).
+    pub acceleration: Vec<f64>,
+    /// Largest joint torque (Nm, positive, joint order).
+    pub torque: Vec<f64>,
+    /// The maker's data sheet or paper these numbers are from.
+    pub source: String,
+}
+
+/// The hand: the body relations' hand features ride on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Hand {
+    /// The body (on the arm's chain, past its last joint).
+    pub body: String,
+    /// The tool centre between the fingertips, in the hand's frame (m).
+    pub tcp: [f64; 3],
+    /// The direction the hand approaches a grasp along, in the hand's frame (unit).
+    pub approach: [f64; 3],
+}
+
+/// A gripper driven by one position actuator.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Gripper {
+    /// The actuator that opens and closes it.
+    pub actuator: String,
+    /// The command and opening when open.
+    pub open: GripperState,
+    /// The command and opening when closed on nothing.
+    pub closed: GripperState,
+    /// How its opening is measured.
+    pub width: Width,
+}
+
+/// A gripper command and the opening it reaches when nothing is in the way.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct GripperState {
+    /// The actuator's control value.
+    pub command: f64,
+    /// The opening it reaches (m).
+    pub width: f64,
+}
+
+/// How the gripper's opening is read from the model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Width {
+    /// The sum of slide joints' values (m): each finger's travel from the centre.
+    SlideJoints(Vec<String>),
+}
+
+/// A sphere on a body.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Sphere {
+    /// Centre in the hand's frame (m).
+    pub center: [f64; 3],
+    /// Radius (m).
+    pub radius: f64,
+}
+
+impl Description {
+    /// Reads and checks a description file.
+    pub fn load(path: &Path) -> Result<Description, ReadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ReadError::Io(path.into(), e))?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses and checks a description's text; `path` names it in the diagnostics.
+    pub fn parse(text: &str, path: &Path) -> Result<Description, ReadError> {
+        let description: Description =
+            serde_json::from_str(text).map_err(|e| ReadError::Syntax {
+                path: PathBuf::from(path),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })?;
+        let problems = description.check();
+        if problems.is_empty() {
+            Ok(description)
+        } else {
+            Err(ReadError::Invalid(path.into(), problems))
+        }
+    }
+
+    /// What is wrong with the description on its own.
+    pub fn check(&self) -> Vec<Problem> {
+        let mut out = Vec::new();
+        let n = self.joints.len();
+        if !(6..=7).contains(&n) {
+            out.push(Problem::new(
+                "/joints",
+                format!("{n} joints: taskmap drives serial arms of 6 or 7 hinge joints"),
+            ));
+        }
+        for (i, joint) in self.joints.iter().enumerate() {
+            if self.joints[..i].contains(joint) {
+                out.push(Problem::new(
+                    format!("/joints/{i}"),
+                    format!("joint `{joint}` is listed twice"),
+                ));
+            }
+        }
+        let per_joint = [
+            ("/home", &self.home, None),
+            ("/limits/velocity", &self.limits.velocity, Some("rad/s")),
+            (
+                "/limits/acceleration",
+                &self.limits.acceleration,
+                Some("rad/s²"),
+            ),
+            ("/limits/torque", &self.limits.torque, Some("Nm")),
+        ];
+        for (pointer, values, positive) in per_joint {
+            if values.len() != n {
+                out.push(Problem::new(
+                    pointer,
+                    format!("{} values for {n} joints", values.len()),
+                ));
+            }
+            for (i, v) in values.iter().enumerate() {
+                match positive {
+                    _ if !v.is_finite() => out.push(Problem::new(
+                        format!("{pointer}/{i}"),
+                        format!("{v} is not a number"),
+                    )),
+                    Some(unit) if *v <= 0.0 => out.push(Problem::new(
+                        format!("{pointer}/{i}"),
+                        format!("{v} {unit}: a limit is a positive magnitude"),
+                    )),
+                    _ => {}
+                }
+            }
+        }
+        if self.limits.source.trim().is_empty() {
+            out.push(Problem::new(
+                "/limits/source",
+                "say where the limits come from (the maker's data sheet or a paper)",
+            ));
+        }
+        let approach = self.hand.approach;
+        let length = approach.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if (length - 1.0).abs() > 1e-6 {
+            out.push(Problem::new(
+                "/hand/approach",
+                format!("the approach axis has length {length}; it is a unit vector"),
+            ));
+        }
+        for (i, v) in self.hand.tcp.iter().enumerate() {
+            if !v.is_finite() {
+                out.push(Problem::new(format!("/hand/tcp/{i}"), "not a number"));
+            }
+        }
+        let g = &self.gripper;
+        for (pointer, state) in [("/gripper/open", g.open), ("/gripper/closed", g.closed)] {
+            if !(state.command.is_finite() && state.width.is_finite() && state.width >= 0.0) {
+                out.push(Problem::new(
+                    pointer,
+                    "command and width are finite, the width not negative",
+                ));
+            }
+        }
+        if g.open.width <= g.closed.width {
+            out.push(Problem::new(
+                "/gripper/open/width",
+                format!(
+                    "open ({} m) must be wider than closed ({} m)",
+                    g.open.width, g.closed.width
+                ),
+            ));
+        }
+        for (i, s) in self.spheres.iter().enumerate() {
+            if !(s.radius > 0.0 && s.radius.is_finite()) {
+                out.push(Problem::new(
+                    format!("/spheres/{i}/radius"),
+                    format!("radius {} m: a sphere has a positive radius", s.radius),
+                ));
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,136 @@
+//! A robot description against the model it names: each way the two can disagree is refused
+//! with the description's JSON pointer, before anything is simulated.
+
+use std::sync::Arc;
+
+use robots::Description;
+use serde_json::{Value, json};
+use sim::mujoco_world::{MujocoWorld, SimError};
+
+/// The shipped Panda's description with the values at some pointers replaced.
+fn panda_with(changes: &[(&str, Value)]) -> Description {
+    let text = std::fs::read_to_string(robots::Registry::shipped().dir("panda").join("robot.json"))
+        .expect("the shipped Panda's description");
+    let mut v: Value = serde_json::from_str(&text).expect("JSON");
+    for (pointer, value) in changes {
+        *v.pointer_mut(pointer).expect("the value exists") = value.clone();
+    }
+    serde_json::from_value(v).expect("still a description's shape")
+}
+
+fn problems(description: Description) -> Vec<robots::Problem> {
+    let xml = sim::mjcf::model(
+        "",
+        sim::mjcf::Look::Primitives,
+        sim::mjcf::Collision::Primitives,
+    );
+    match MujocoWorld::from_xml(&xml, Arc::new(description)) {
+        Err(SimError::Robot(_, problems)) => problems,
+        Err(other) => panic!("expected the description's problems, got {other}"),
+        Ok(_) => panic!("the model accepted a description that does not fit it"),
+    }
+}
+
+#[test]
+fn every_disagreement_with_the_model_is_located() {
+    let cases = [
+        (
+            "/base",
+            json!("panda_link_zero"),
+            "/base",
+            "no body `panda_link_zero`",
+        ),
+        (
+            "/joints/3",
+            json!("panda_joint_four"),
+            "/joints/3",
+            "no joint `panda_joint_four`",
+        ),
+        (
+            "/joints/6",
+            json!("panda_finger_joint1"),
+            "/joints/6",
+            "slide joint",
+        ),
+        ("/joints/3", json!("panda_joint3"), "/joints/3", "not below"),
+        (
+            "/hand/body",
+            json!("panda_link3"),
+            "/hand/body",
+            "not on the arm's chain",
+        ),
+        (
+            "/hand/body",
+            json!("panda_palm"),
+            "/hand/body",
+            "no body `panda_palm`",
+        ),
+        (
+            "/gripper/actuator",
+            json!("hand_motor"),
+            "/gripper/actuator",
+            "no actuator",
+        ),
+        (
+            "/gripper/width/slide_joints/0",
+            json!("finger_left"),
+            "/gripper/width/slide_joints/0",
+            "no joint",
+        ),
+        (
+            "/gripper/width/slide_joints/1",
+            json!("panda_joint7"),
+            "/gripper/width/slide_joints/1",
+            "not a slide",
+        ),
+        (
+            "/model/generated",
+            json!("kuka"),
+            "/model/generated",
+            "no model writer `kuka`",
+        ),
+    ];
+    for (pointer, value, at, says) in cases {
+        // Swapping two joints: the second of them is then above the first.
+        let mut changes = vec![(pointer, value.clone())];
+        if pointer == "/joints/3" && value == json!("panda_joint3") {
+            changes.push(("/joints/2", json!("panda_joint4")));
+        }
+        let description = panda_with(&changes);
+        let found = if pointer == "/model/generated" {
+            match sim::robot::model_xml(
+                &description,
+                "",
+                sim::mjcf::Look::Primitives,
+                sim::mjcf::Collision::Primitives,
+            ) {
+                Err(SimError::Robot(_, problems)) => problems,
+                other => panic!(
+                    "expected a refusal of the model writer, got {:?}",
+                    other.map(|_| ())
+                ),
+            }
+        } else {
+            problems(description)
+        };
+        assert!(
+            found
+                .iter()
+                .any(|p| p.pointer == at && p.message.contains(says)),
+            "{pointer} = {value}: expected `{says}` at {at}, got {found:?}"
+        );
+    }
+}
+
+#[test]
+fn the_panda_resolves_with_its_hand_past_seven_joints() {
+    let summary = sim::robot::summary(sim::robot::description("panda").unwrap()).unwrap();
+    assert_eq!(summary.joints.len(), 7);
+    assert_eq!(
+        summary.links.first().map(String::as_str),
+        Some("panda_link0")
+    );
+    assert_eq!(summary.links.last().map(String::as_str), Some("panda_hand"));
+    // Gaz et al.'s link masses, the base's and the hand's: 21.35 kg.
+    assert!((18.0..25.0).contains(&summary.mass), "{}", summary.mass);
+}
