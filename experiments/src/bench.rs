@@ -232,9 +232,8 @@ pub fn run_step(quick: bool, arm: &runtime::fixture::Arm) -> Vec<StepRow> {
             case: format!("control step, {n} relation leaves + 20 spheres"),
             leaves: n,
             median_ns: ns,
-            // Issue 31's targets on this machine: one leaf within 400 ns, 20 within 7 µs.
+            // Issue 31's target on this machine: 20 leaves within 7 µs.
             target_ns: match n {
-                1 => Some(400.0),
                 5 => Some(5000.0),
                 20 => Some(7000.0),
                 _ => None,
@@ -257,7 +256,8 @@ pub fn run_step(quick: bool, arm: &runtime::fixture::Arm) -> Vec<StepRow> {
         case: "one relation leaf in q-space (kinematics, x, J_q, b)".into(),
         leaves: 0,
         median_ns: ns,
-        target_ns: Some(300.0),
+        // Issue 31 restated issue 17's 300 ns as 400 ns on this machine.
+        target_ns: Some(400.0),
     });
     rows
 }

@@ -74,6 +74,9 @@ pub struct ChainModel {
     /// Per joint: unit axis and anchor in its link's frame, and the reference value.
     axis: [Vector3<f64>; DOF],
     anchor: [Vector3<f64>; DOF],
+    /// Per joint, whether its anchor is off its link's origin. Most models put every joint at
+    /// its link's origin, and the step skips the two offsets then.
+    offset: [bool; DOF],
     reference: [f64; DOF],
     /// Per link, how many joints (a prefix of the joint order) move it.
     moved_by: Vec<usize>,
@@ -139,6 +142,7 @@ impl ChainModel {
             joint,
             axis: std::array::from_fn(|j| hinges[j].axis.normalize()),
             anchor: std::array::from_fn(|j| hinges[j].anchor),
+            offset: std::array::from_fn(|j| hinges[j].anchor != Vector3::zeros()),
             reference: std::array::from_fn(|j| hinges[j].reference),
             moved_by,
             limits,
@@ -189,7 +193,11 @@ impl ChainModel {
                         axis.y * sin[j],
                         axis.z * sin[j],
                     ));
-                    let origin = fixed.transform_point(&(*anchor).into()).coords;
+                    let origin = if self.offset[j] {
+                        fixed.transform_point(&(*anchor).into()).coords
+                    } else {
+                        fixed.translation.vector
+                    };
                     let z = fixed.rotation * axis;
                     data.axes[j] = z;
                     data.origins[j] = origin;
@@ -198,7 +206,12 @@ impl ChainModel {
                         data.plucker[k][j] = *c;
                     }
                     let rotation = fixed.rotation * turn;
-                    Isometry3::from_parts(Translation3::from(origin - rotation * anchor), rotation)
+                    let at = if self.offset[j] {
+                        origin - rotation * anchor
+                    } else {
+                        origin
+                    };
+                    Isometry3::from_parts(Translation3::from(at), rotation)
                 }
             };
         }
@@ -217,13 +230,16 @@ impl ChainModel {
             let here = data.poses[b].translation.vector;
             data.motion[b] = match self.joint[b] {
                 None => data.motion[p].shifted(&(here - from)),
-                Some(j) => {
+                Some(j) if self.offset[j] => {
                     let anchor = data.origins[j];
                     data.motion[p]
                         .shifted(&(anchor - from))
                         .turned(&data.axes[j], qd[j])
                         .shifted(&(here - anchor))
                 }
+                Some(j) => data.motion[p]
+                    .shifted(&(here - from))
+                    .turned(&data.axes[j], qd[j]),
             };
         }
     }
