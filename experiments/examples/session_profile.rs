@@ -7,8 +7,11 @@
 fn main() -> Result<(), String> {
     let name = std::env::args().nth(1).unwrap_or_else(|| "stacking".into());
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let family =
-        experiments::reuse::load_topology(&root, &name, &format!("examples/{name}.topology.json"))?;
+    let family = experiments::reuse::load_topology(
+        &root,
+        (&name, sim::session::default_robot().as_str()),
+        &format!("examples/{name}.topology.json"),
+    )?;
     let options = sim::session::RunOptions {
         video: false,
         ..Default::default()

@@ -443,11 +443,11 @@ pub struct Compositions(Vec<Result<Family, String>>);
 
 impl Compositions {
     /// Loads the compositions' topologies from the repository at `root`.
-    pub fn load(root: &Path) -> Compositions {
+    pub fn load(root: &Path, robot: &str) -> Compositions {
         Compositions(
             COMPOSITIONS
                 .iter()
-                .map(|c| load_topology(root, c.scene, c.topology))
+                .map(|c| load_topology(root, (c.scene, robot), c.topology))
                 .collect(),
         )
     }

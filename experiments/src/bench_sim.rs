@@ -72,7 +72,7 @@ pub fn stacking(
     root: &std::path::Path,
     (timestep, robot): (sim::session::Timestep, &str),
 ) -> Result<Vec<SimBench>, String> {
-    let family = load_topology(root, "stacking", "examples/stacking.topology.json")?;
+    let family = load_topology(root, ("stacking", robot), "examples/stacking.topology.json")?;
     let mut geometries = vec![Collision::Primitives];
     if sim::mjcf::collision_meshes_installed() {
         geometries.push(Collision::Meshes);

@@ -118,7 +118,7 @@ fn execute(
     (timestep, robot): (Timestep, &str),
     out: Option<&Path>,
 ) -> Result<Execution, String> {
-    let family = load_topology(root, SCENE, v.topology)?;
+    let family = load_topology(root, (SCENE, robot), v.topology)?;
     let options = RunOptions {
         seed,
         video: out.is_some(),

@@ -149,15 +149,26 @@ pub struct Family {
     pub xml: String,
 }
 
-fn load(root: &Path, name: &str) -> Result<Family, String> {
-    load_topology(root, name, &format!("examples/{name}.topology.json"))
+fn load(root: &Path, name: &str, robot: &str) -> Result<Family, String> {
+    load_topology(
+        root,
+        (name, robot),
+        &format!("examples/{name}.topology.json"),
+    )
 }
 
-/// A scene with a topology file (relative to `root`), validated.
-pub fn load_topology(root: &Path, name: &str, topology: &str) -> Result<Family, String> {
-    let catalog =
-        semantics::catalog::Catalog::load(&sim::scenes_dir().join(format!("{name}.catalog.json")))
-            .map_err(|e| e.to_string())?;
+/// A scene for a robot with a topology file (relative to `root`), validated.
+pub fn load_topology(
+    root: &Path,
+    (name, robot): (&str, &str),
+    topology: &str,
+) -> Result<Family, String> {
+    let robot = sim::robot::description(robot).map_err(|e| e.to_string())?;
+    let catalog = semantics::catalog::Catalog::load(
+        &sim::scenes_dir().join(format!("{name}.catalog.json")),
+        &robot,
+    )
+    .map_err(|e| e.to_string())?;
     let path = root.join(topology);
     let text = std::fs::read_to_string(&path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
@@ -201,12 +212,12 @@ pub struct Families(Vec<Result<(Family, Description), String>>);
 
 impl Families {
     /// Loads each family's catalog, example topology (validated) and scene model.
-    pub fn load(root: &Path, names: &[String]) -> Families {
+    pub fn load(root: &Path, names: &[String], robot: &str) -> Families {
         Families(
             names
                 .iter()
                 .map(|f| {
-                    load(root, f).map(|family| {
+                    load(root, f, robot).map(|family| {
                         let description = describe(&family.typed);
                         (family, description)
                     })

@@ -237,8 +237,12 @@ impl Stress {
     pub fn new(root: &Path, params: &Params) -> Result<Stress, StressError> {
         let mut families = Vec::new();
         for name in &params.families {
-            let f = load_topology(root, name, &format!("examples/{name}.topology.json"))
-                .map_err(|e| StressError::Family(name.clone(), e))?;
+            let f = load_topology(
+                root,
+                (name, &params.robot),
+                &format!("examples/{name}.topology.json"),
+            )
+            .map_err(|e| StressError::Family(name.clone(), e))?;
             families.push(f);
         }
         let mut faults = Vec::new();

@@ -21,7 +21,11 @@ fn variant(
     seed: u64,
 ) -> sim::report::Report {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+    let catalog = Catalog::load(
+        &root.join(format!("sim/scenes/{scene}.catalog.json")),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let xml = sim::scene_xml(scene).unwrap();
     let text =
         std::fs::read_to_string(root.join(format!("examples/{scene}.topology.json"))).unwrap();

@@ -14,7 +14,11 @@ fn root() -> std::path::PathBuf {
 }
 
 fn scene(name: &str) -> (Catalog, String) {
-    let catalog = Catalog::load(&root().join(format!("sim/scenes/{name}.catalog.json"))).unwrap();
+    let catalog = Catalog::load(
+        &root().join(format!("sim/scenes/{name}.catalog.json")),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     (catalog, sim::scene_xml(name).unwrap())
 }
 
@@ -128,8 +132,11 @@ fn a_relation_nothing_moves_is_warned_by_validate_and_refused_by_run() {
 fn no_code_that_decides_success_names_a_scene_an_entity_or_a_feature() {
     let mut names = std::collections::BTreeSet::new();
     for scene in experiments::reuse::FAMILIES {
-        let catalog =
-            Catalog::load(&root().join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+        let catalog = Catalog::load(
+            &root().join(format!("sim/scenes/{scene}.catalog.json")),
+            &robots::shipped("panda").expect("the shipped Panda"),
+        )
+        .unwrap();
         names.insert(catalog.scene.clone());
         for (entity, e) in &catalog.entities {
             names.insert(entity.clone());

@@ -26,7 +26,7 @@
 //! }
 //!
 //! let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../sim/scenes");
-//! let catalog = semantics::catalog::Catalog::load(&scenes.join("stacking.catalog.json")).unwrap();
+//! let catalog = semantics::catalog::Catalog::load(&scenes.join("stacking.catalog.json"), &robots::shipped("panda").expect("the shipped Panda")).unwrap();
 //! let reply = r#"Here it is: {"entities": [{"id": "r", "ref": "red_block"}, {"id": "t", "ref": "table"}],
 //!   "relations": [{"id": "lift", "type": "CLEAR_SUPPORT",
 //!     "subject": {"entity": "r", "feature": "bottom_center"}, "reference": {"entity": "t", "feature": "top"}}],

@@ -106,7 +106,11 @@ mod tests {
             env!("CARGO_MANIFEST_DIR"),
             "/../sim/scenes/stacking.catalog.json"
         );
-        Catalog::load(std::path::Path::new(path)).unwrap()
+        Catalog::load(
+            std::path::Path::new(path),
+            &robots::shipped("panda").expect("the shipped Panda"),
+        )
+        .unwrap()
     }
 
     #[test]

@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 fn catalog(scene: &str) -> Catalog {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../sim/scenes/{scene}.catalog.json"));
-    Catalog::load(&path).unwrap()
+    Catalog::load(&path, &robots::shipped("panda").expect("the shipped Panda")).unwrap()
 }
 
 fn record(
@@ -133,7 +133,7 @@ fn the_oracle_scores_exact_and_ids_do_not_matter() {
             v["entities"]
                 .as_array_mut()
                 .unwrap()
-                .push(json!({"id": "spare", "ref": "panda_hand"}));
+                .push(json!({"id": "spare", "ref": "hand"}));
             records.push(reply(item, condition, &v));
         }
     }

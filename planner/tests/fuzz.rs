@@ -14,7 +14,7 @@ use serde_json::Value;
 fn catalog(scene: &str) -> Catalog {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join(format!("../sim/scenes/{scene}.catalog.json"));
-    Catalog::load(&path).unwrap()
+    Catalog::load(&path, &robots::shipped("panda").expect("the shipped Panda")).unwrap()
 }
 
 fn json() -> impl Strategy<Value = Value> {

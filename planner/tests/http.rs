@@ -80,7 +80,7 @@ fn endpoint(base_url: String) -> Endpoint {
 fn catalog() -> Catalog {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../sim/scenes/stacking.catalog.json");
-    Catalog::load(&path).unwrap()
+    Catalog::load(&path, &robots::shipped("panda").expect("the shipped Panda")).unwrap()
 }
 
 fn lift(feature: &str) -> String {

@@ -78,6 +78,11 @@ pub struct Hand {
     pub tcp: [f64; 3],
     /// The direction the hand approaches a grasp along, in the hand's frame (unit).
     pub approach: [f64; 3],
+    /// The hand as every scene's `hand` entity: a catalog entity (`taskmap schema catalog`,
+    /// one of `entities`) without its `body`, its features in the hand's frame. Topologies
+    /// name the hand and its features through it, whatever the arm.
+    #[schemars(with = "serde_json::Map<String, serde_json::Value>")]
+    pub entity: serde_json::Value,
 }
 
 /// A gripper driven by one position actuator.
@@ -207,6 +212,17 @@ impl Description {
             out.push(Problem::new(
                 "/hand/approach",
                 format!("the approach axis has length {length}; it is a unit vector"),
+            ));
+        }
+        if !self.hand.entity.is_object() {
+            out.push(Problem::new(
+                "/hand/entity",
+                "the hand's entity is a catalog entity: an object with its kind, meaning and features",
+            ));
+        } else if self.hand.entity.get("body").is_some() {
+            out.push(Problem::new(
+                "/hand/entity/body",
+                "the hand entity's body is the hand's `body`; leave it out here",
             ));
         }
         for (i, v) in self.hand.tcp.iter().enumerate() {

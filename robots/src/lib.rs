@@ -32,3 +32,8 @@ pub use registry::{DEFAULT, Registry};
 pub fn schema() -> String {
     serde_json::to_string_pretty(&schemars::schema_for!(Description)).expect("a schema serialises")
 }
+
+/// A shipped robot's description by name (or a description file's by path).
+pub fn shipped(name: &str) -> Result<Description, ReadError> {
+    Registry::shipped().find(name)
+}

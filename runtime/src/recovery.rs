@@ -20,7 +20,7 @@
 //! use runtime::recovery::Recovery;
 //!
 //! let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-//! let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+//! let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json"), &robots::shipped("panda").expect("the shipped Panda")).unwrap();
 //! let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
 //! let typed = semantics::validate::validate_str(&text, &catalog).unwrap().typed.unwrap();
 //! let recovery = Recovery::of(&typed, &catalog);

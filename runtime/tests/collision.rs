@@ -98,8 +98,11 @@ fn task_family_avoidance_relations_ground() {
         radius: 0.06,
     }];
     for (scene, held) in [("circular_orbit", false), ("transfer", true)] {
-        let catalog =
-            Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+        let catalog = Catalog::load(
+            &root.join(format!("sim/scenes/{scene}.catalog.json")),
+            &robots::shipped("panda").expect("the shipped Panda"),
+        )
+        .unwrap();
         let text =
             std::fs::read_to_string(root.join(format!("examples/{scene}.topology.json"))).unwrap();
         let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();

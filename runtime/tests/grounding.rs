@@ -13,7 +13,11 @@ use semantics::validate::{TypedAction, TypedTopology, validate_str};
 
 fn load(scene: &str) -> (Catalog, TypedTopology) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join(format!("sim/scenes/{scene}.catalog.json"))).unwrap();
+    let catalog = Catalog::load(
+        &root.join(format!("sim/scenes/{scene}.catalog.json")),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let text =
         std::fs::read_to_string(root.join(format!("examples/{scene}.topology.json"))).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();

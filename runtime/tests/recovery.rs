@@ -11,7 +11,11 @@ use semantics::validate::{TypedTopology, validate_str};
 
 fn stacking() -> (TypedTopology, Catalog) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let catalog = Catalog::load(
+        &root.join("sim/scenes/stacking.catalog.json"),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     (
         validate_str(&text, &catalog).unwrap().typed.unwrap(),

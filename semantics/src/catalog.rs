@@ -30,6 +30,10 @@ pub struct Catalog {
     /// How far a run's seed moves what the scene model places; a simulated scene needs it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub placement: Option<Placement>,
+    /// The robot whose hand it holds as [`HAND`] (its description's name); not in the file.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub robot: String,
 }
 
 /// The ranges a seed draws initial conditions from, uniformly: each free object and each
@@ -296,16 +300,27 @@ pub enum CatalogError {
     },
 }
 
+/// The entity topologies call the robot's hand, in every scene: the robot's description
+/// supplies it ([`robots::Hand::entity`]), so a topology names no arm.
+pub const HAND: &str = "hand";
+
 impl Catalog {
-    /// Parses and checks a catalog from text; `path` names it in messages.
-    pub fn parse(path: &str, text: &str) -> Result<Catalog, CatalogError> {
-        let catalog: Catalog = serde_json::from_str(text).map_err(|e| CatalogError::Syntax {
-            path: path.into(),
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-        })?;
-        let diagnostics = catalog.check();
+    /// Parses a catalog from text, puts `robot`'s hand in it as [`HAND`] and checks the
+    /// whole; `path` names it in messages.
+    pub fn parse(
+        path: &str,
+        text: &str,
+        robot: &robots::Description,
+    ) -> Result<Catalog, CatalogError> {
+        let mut catalog: Catalog =
+            serde_json::from_str(text).map_err(|e| CatalogError::Syntax {
+                path: path.into(),
+                line: e.line(),
+                column: e.column(),
+                message: e.to_string(),
+            })?;
+        let mut diagnostics = catalog.bind(robot);
+        diagnostics.extend(catalog.check());
         if diagnostics.is_empty() {
             Ok(catalog)
         } else {
@@ -316,14 +331,49 @@ impl Catalog {
         }
     }
 
-    /// Reads and checks a catalog file.
-    pub fn load(path: &std::path::Path) -> Result<Catalog, CatalogError> {
+    /// Reads a catalog file with `robot`'s hand in it, and checks it.
+    pub fn load(
+        path: &std::path::Path,
+        robot: &robots::Description,
+    ) -> Result<Catalog, CatalogError> {
         let name = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| CatalogError::Io {
             path: name.clone(),
             source,
         })?;
-        Self::parse(&name, &text)
+        Self::parse(&name, &text, robot)
+    }
+
+    /// Puts the robot's hand entity in as [`HAND`], its body the description's hand body.
+    fn bind(&mut self, robot: &robots::Description) -> Vec<Diagnostic> {
+        let at = format!("/entities/{HAND}");
+        if self.entities.contains_key(HAND) {
+            return vec![Diagnostic::error(
+                "robot-entity",
+                at,
+                format!("the catalog declares `{HAND}`, which the robot's description supplies"),
+            )
+            .hint("remove it: every scene's hand comes from the robot (`taskmap robots show NAME`)")];
+        }
+        let mut entity = robot.hand.entity.clone();
+        if let Some(map) = entity.as_object_mut() {
+            map.insert("body".into(), robot.hand.body.clone().into());
+        }
+        match serde_json::from_value::<CatalogEntity>(entity) {
+            Ok(hand) => {
+                self.entities.insert(HAND.into(), hand);
+                self.robot = robot.name.clone();
+                Vec::new()
+            }
+            Err(e) => vec![Diagnostic::error(
+                "robot-entity",
+                at,
+                format!(
+                    "robot `{}`'s hand entity (/hand/entity of its description): {e}",
+                    robot.name
+                ),
+            )],
+        }
     }
 
     /// Semantic checks: primitives build, articulations refer to real features, capabilities
@@ -479,7 +529,11 @@ mod measure_tests {
                           "extent": {"value": 20, "unit": "deg"}, "within": {"value": 2, "unit": "mm"},
                           "at_least_percent": 120}}
           ]}"#;
-        let Err(CatalogError::Invalid { diagnostics, .. }) = Catalog::parse("demo", text) else {
+        let Err(CatalogError::Invalid { diagnostics, .. }) = Catalog::parse(
+            "demo",
+            text,
+            &robots::shipped("panda").expect("the shipped Panda"),
+        ) else {
             panic!("refused");
         };
         let at: Vec<(&str, &str)> = diagnostics

@@ -16,7 +16,7 @@
 //!               "features": {"bottom_center": {"primitive": {"point": [0, 0, -0.025]}, "meaning": "centre of the bottom face"}}},
 //!     "table": {"kind": "fixture", "body": "table", "meaning": "the table", "capabilities": ["support"],
 //!               "features": {"top": {"primitive": {"plane": {"point": [0, 0, 0], "normal": [0, 0, 1]}}, "meaning": "its top surface"}}}
-//!   }}"#).unwrap();
+//!   }}"#, &robots::shipped("panda").expect("the shipped Panda")).unwrap();
 //! let topology = serde_json::json!({
 //!   "entities": [{"id": "b", "ref": "block"}, {"id": "t", "ref": "table"}],
 //!   "relations": [{"id": "lift", "type": "CLEAR_SUPPORT",

@@ -11,6 +11,7 @@ fn catalog() -> Catalog {
     Catalog::load(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../sim/scenes/stacking.catalog.json"),
+        &robots::shipped("panda").expect("the shipped Panda"),
     )
     .unwrap()
 }

@@ -11,7 +11,11 @@ fn stacking_with(clearance: &str) -> Result<Catalog, CatalogError> {
     let text = std::fs::read_to_string(path).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     json["placement"]["clearance"] = serde_json::from_str(clearance).unwrap();
-    Catalog::parse("stacking.catalog.json", &json.to_string())
+    Catalog::parse(
+        "stacking.catalog.json",
+        &json.to_string(),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
 }
 
 #[test]

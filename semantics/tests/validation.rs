@@ -11,6 +11,8 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
+/// A scene's catalog with the Panda's hand; the corpus's `no_gripper` scene gets a Panda whose
+/// hand has no gripper, since what the hand can do is the robot's.
 fn catalog(scene: &str) -> Catalog {
     let in_scenes = repo().join(format!("sim/scenes/{scene}.catalog.json"));
     let path = if in_scenes.exists() {
@@ -18,7 +20,11 @@ fn catalog(scene: &str) -> Catalog {
     } else {
         repo().join(format!("semantics/tests/corpus/{scene}.catalog.json"))
     };
-    Catalog::load(&path).unwrap_or_else(|e| panic!("{e}"))
+    let mut robot = robots::shipped("panda").expect("the shipped Panda");
+    if scene == "no_gripper" {
+        robot.hand.entity["capabilities"] = serde_json::json!([]);
+    }
+    Catalog::load(&path, &robot).unwrap_or_else(|e| panic!("{e}"))
 }
 
 const FAMILIES: [&str; 7] = [
@@ -62,7 +68,7 @@ fn task_family_topologies_validate() {
 #[test]
 fn the_issue_example_validates() {
     let example = serde_json::json!({"entities": [{"id": "red", "ref": "red_block"}, {"id": "yellow", "ref": "yellow_block"},
-                  {"id": "hand", "ref": "panda_hand"}, {"id": "table", "ref": "table"}],
+                  {"id": "hand", "ref": "hand"}, {"id": "table", "ref": "table"}],
      "relations": [
        {"id": "open", "type": "GRIPPER_COMMAND", "mode": {"command": "open"}},
        {"id": "reach", "type": "REACH_AFFORDANCE", "subject": {"entity": "hand", "feature": "grasp"},

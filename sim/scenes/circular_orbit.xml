@@ -1,5 +1,5 @@
 <!-- Bodies of the circular-orbit scene: a vase on the table, to be inspected from a circle
-     around it. The runner wraps them with the Panda. -->
+     around it. The runner wraps them with the robot. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

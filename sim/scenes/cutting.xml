@@ -1,6 +1,6 @@
 <!-- Bodies of the cutting scene: a knife resting upright on its handle and edge, and a
      cutting board, whose origin is the centre of its top surface. The runner wraps them with
-     the Panda. -->
+     the robot. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

@@ -1,6 +1,6 @@
 <!-- Bodies of the door scene: a cabinet whose door turns about a vertical hinge and opens
      toward the robot. The cabinet frame's origin is on the hinge axis at handle height. The
-     runner wraps them with the Panda.
+     runner wraps them with the robot.
      The vertical bar handle stands 12 cm off the door's front. The hand rolls freely about the
      bar and keeps roughly its own orientation while the door turns 75° under it; its collision
      box reaches 10 cm to each side of the bar and starts 2.3 cm behind it, so with the earlier

@@ -3,7 +3,7 @@
      must be aligned. The bore leaves 2 mm of play on each side of the peg, and turns up to 17°
      on it before a corner of the 16 mm peg meets a wall of the 20 mm bore (asin(10 / (8√2)) − 45°).
      The runner wraps
-     them with the Panda. -->
+     them with the robot. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

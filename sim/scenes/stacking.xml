@@ -1,4 +1,4 @@
-<!-- Bodies of the stacking scene; the runner wraps them with the Panda (sim/src/mjcf.rs). -->
+<!-- Bodies of the stacking scene; the runner wraps them with the robot its description names. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

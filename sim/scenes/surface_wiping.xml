@@ -1,5 +1,5 @@
 <!-- Bodies of the wiping scene: a sponge on the table, and a marked stroke across the region
-     to wipe (drawn as a thin strip). The runner wraps them with the Panda. -->
+     to wipe (drawn as a thin strip). The runner wraps them with the robot. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

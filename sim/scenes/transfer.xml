@@ -1,5 +1,5 @@
 <!-- Bodies of the transfer scene: a cup to carry from its start to the mat, past an upright
-     pole set a little off the straight path. The runner wraps them with the Panda. -->
+     pole set a little off the straight path. The runner wraps them with the robot. -->
 <body name="table" pos="0 0 0">
   <!-- Drawn as a 2 cm board; collides as the plane of its top, which costs a fraction of
        a box in every contact with it (nothing in reach gets past its edge). -->

@@ -11,7 +11,7 @@
 //!
 //! ```
 //! # fn main() -> Result<(), Box<dyn std::error::Error>> {
-//! let catalog = semantics::catalog::Catalog::load(&sim::scenes_dir().join("stacking.catalog.json"))?;
+//! let catalog = semantics::catalog::Catalog::load(&sim::scenes_dir().join("stacking.catalog.json"), &robots::shipped("panda").expect("the shipped Panda"))?;
 //! let text = std::fs::read_to_string(
 //!     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/stacking.topology.json"),
 //! )?;

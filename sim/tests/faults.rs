@@ -13,7 +13,11 @@ use sim::session::{RunOptions, run};
 
 fn stacking() -> (Catalog, String, TypedTopology) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let catalog = Catalog::load(
+        &root.join("sim/scenes/stacking.catalog.json"),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();

@@ -17,7 +17,11 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 #[test]
 fn the_carry_phase_steps_without_allocating() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let catalog = Catalog::load(
+        &root.join("sim/scenes/stacking.catalog.json"),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let xml = sim::scene_xml("stacking").unwrap();
     let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();

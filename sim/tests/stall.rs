@@ -12,7 +12,11 @@ use sim::session::{RunOptions, run};
 #[test]
 fn a_stall_names_the_relations_that_fight() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let catalog = Catalog::load(&root.join("sim/scenes/stacking.catalog.json")).unwrap();
+    let catalog = Catalog::load(
+        &root.join("sim/scenes/stacking.catalog.json"),
+        &robots::shipped("panda").expect("the shipped Panda"),
+    )
+    .unwrap();
     let xml = sim::scene_xml("stacking").unwrap();
     let text = std::fs::read_to_string(root.join("tests/fixtures/stacking_seat_gap.topology.json"))
         .unwrap();

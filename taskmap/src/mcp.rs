@@ -129,8 +129,8 @@ fn refused(message: impl Into<String>) -> Result<CallToolResult, ErrorData> {
     ))
 }
 
-/// A catalog by name only: no separators, no dots, a known scene.
-fn catalog(scene: &str) -> Result<semantics::catalog::Catalog, String> {
+/// A catalog by name only (no separators, no dots, a known scene) with a shipped robot's hand.
+fn catalog(scene: &str, robot: &str) -> Result<semantics::catalog::Catalog, String> {
     let names = sim::scene_names();
     if !names.iter().any(|n| n == scene) {
         return Err(format!(
@@ -139,8 +139,14 @@ fn catalog(scene: &str) -> Result<semantics::catalog::Catalog, String> {
             names.join(", ")
         ));
     }
-    semantics::catalog::Catalog::load(&sim::scenes_dir().join(format!("{scene}.catalog.json")))
-        .map_err(|e| e.to_string())
+    let robot = robots::Registry::shipped()
+        .find(robot)
+        .map_err(|e| e.to_string())?;
+    semantics::catalog::Catalog::load(
+        &sim::scenes_dir().join(format!("{scene}.catalog.json")),
+        &robot,
+    )
+    .map_err(|e| e.to_string())
 }
 
 impl Server {
@@ -157,7 +163,7 @@ impl Server {
     /// answer with otherwise.
     fn validated(
         &self,
-        scene: &str,
+        (scene, robot): (&str, &str),
         topology: &Value,
     ) -> Result<
         (semantics::catalog::Catalog, semantics::validate::Validation),
@@ -170,7 +176,7 @@ impl Server {
                 self.args.max_topology
             )));
         }
-        let c = catalog(scene).map_err(refused)?;
+        let c = catalog(scene, robot).map_err(refused)?;
         let v = semantics::validate::validate(topology, &c);
         Ok((c, v))
     }
@@ -204,7 +210,7 @@ impl Server {
         &self,
         Parameters(arg): Parameters<SceneArg>,
     ) -> Result<CallToolResult, ErrorData> {
-        match catalog(&arg.scene) {
+        match catalog(&arg.scene, robots::DEFAULT) {
             Ok(c) => Ok(CallToolResult::structured(semantics::world::describe(&c))),
             Err(e) => refused(e),
         }
@@ -246,7 +252,7 @@ impl Server {
         &self,
         Parameters(arg): Parameters<TopologyArg>,
     ) -> Result<CallToolResult, ErrorData> {
-        let (_, v) = match self.validated(&arg.scene, &arg.topology) {
+        let (_, v) = match self.validated((&arg.scene, robots::DEFAULT), &arg.topology) {
             Ok(checked) => checked,
             Err(refusal) => return refusal,
         };
@@ -281,7 +287,7 @@ impl Server {
         if let Err(e) = robots::Registry::shipped().find(&robot) {
             return refused(e.to_string());
         }
-        let (c, v) = match self.validated(&arg.scene, &arg.topology) {
+        let (c, v) = match self.validated((&arg.scene, &robot), &arg.topology) {
             Ok(checked) => checked,
             Err(refusal) => return refusal,
         };

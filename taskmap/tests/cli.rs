@@ -545,3 +545,57 @@ fn a_timestep_outside_its_bounds_is_refused_with_the_value_given() {
         );
     }
 }
+
+#[test]
+fn robots_are_listed_shown_and_refused_by_name() {
+    let list = taskmap(&["robots", "list"]);
+    assert!(
+        list.status.success() && stdout(&list).contains("panda"),
+        "{}",
+        stdout(&list)
+    );
+    let show = taskmap(&["robots", "show", "panda", "--format", "json"]);
+    assert!(show.status.success(), "{}", stderr(&show));
+    let summary: serde_json::Value = serde_json::from_str(&stdout(&show)).unwrap();
+    assert_eq!(summary["joints"].as_array().map(Vec::len), Some(7));
+    assert_eq!(
+        summary["links"].as_array().and_then(|l| l.last()),
+        Some(&"panda_hand".into())
+    );
+    // A robot nobody ships, on a command that simulates and on one that only reads a scene.
+    for args in [
+        vec![
+            "run",
+            "examples/stacking.topology.json",
+            "--scene",
+            "stacking",
+            "--robot",
+            "ur10",
+        ],
+        vec!["world", "stacking", "--robot", "ur10"],
+    ] {
+        let mut args = args.clone();
+        let topology = repo("examples/stacking.topology.json");
+        if args[0] == "run" {
+            args[1] = &topology;
+        }
+        let o = taskmap(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("no robot `ur10`") && stderr(&o).contains("panda"),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn every_scene_names_the_robot_s_hand_hand() {
+    let o = taskmap(&["world", "stacking", "--robot", "panda"]);
+    let text = stdout(&o);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        text.contains("- hand (RobotLink; gripper)") && !text.contains("panda_hand"),
+        "{text}"
+    );
+}

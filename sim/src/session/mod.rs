@@ -173,6 +173,18 @@ impl<'a> Session<'a> {
         let mut assumed_mass = Vec::new();
         let mut mismatch = Ok(Vec::new());
         let robot = crate::robot::description(&options.robot)?;
+        if catalog.robot != robot.name {
+            return Err(RunError::Sim(SimError::Robot(
+                robot.name.clone(),
+                vec![robots::Problem::new(
+                    "/hand",
+                    format!(
+                        "the scene's catalog was loaded with robot `{}`'s hand; load it for `{}`",
+                        catalog.robot, robot.name
+                    ),
+                )],
+            )));
+        }
         let mj = scene::start(
             scene_xml,
             catalog,

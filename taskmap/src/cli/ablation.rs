@@ -72,7 +72,7 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
     let run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let compositions = Compositions::load(&super::repository());
+    let compositions = Compositions::load(&super::repository(), &params.robot);
     let item =
         |i: usize| experiments::ablation::run_item(&compositions, &params, i, a.out.as_deref());
     let lines = a.shard.lines.as_deref();

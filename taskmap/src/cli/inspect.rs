@@ -16,6 +16,8 @@ pub struct ValidateArgs {
     /// Scene name or catalog path.
     #[arg(long)]
     scene: String,
+    #[command(flatten)]
+    robot: super::RobotArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -45,8 +47,8 @@ pub(super) fn schema(which: SchemaKind) -> Result<ExitCode, UsageError> {
 }
 
 /// `taskmap world`.
-pub(super) fn world(scene: &str, format: Format) -> Result<ExitCode, UsageError> {
-    let catalog = load_scene(scene)?;
+pub(super) fn world(scene: &str, robot: &str, format: Format) -> Result<ExitCode, UsageError> {
+    let catalog = load_scene(scene, robot)?;
     if format == Format::Json {
         print_json(&semantics::world::describe(&catalog));
     } else {
@@ -58,11 +60,12 @@ pub(super) fn world(scene: &str, format: Format) -> Result<ExitCode, UsageError>
 /// `taskmap prompt`.
 pub(super) fn prompt(
     scene: &str,
+    robot: &str,
     condition: planner::prompt::Condition,
 ) -> Result<ExitCode, UsageError> {
     out_raw!(
         "{}",
-        planner::prompt::system(condition, &load_scene(scene)?)
+        planner::prompt::system(condition, &load_scene(scene, robot)?)
     );
     Ok(ExitCode::SUCCESS)
 }
@@ -71,9 +74,10 @@ pub(super) fn validate(a: ValidateArgs) -> Result<ExitCode, UsageError> {
     let ValidateArgs {
         file,
         scene,
+        robot,
         format,
     } = a;
-    let catalog = load_scene(&scene)?;
+    let catalog = load_scene(&scene, &robot.name)?;
     let bytes =
         std::fs::read(&file).or_else(|e| usage(format!("cannot read {}: {e}", file.display())))?;
     let Ok(text) = String::from_utf8(bytes) else {

@@ -126,7 +126,7 @@ pub enum E1Command {
 
 /// Runs `taskmap plan`.
 pub fn plan_command(a: PlanArgs) -> Result<ExitCode, UsageError> {
-    let catalog = load_scene(&a.scene)?;
+    let catalog = load_scene(&a.scene, &a.robot.name)?;
     let xml = if a.run {
         Some(super::scene_xml(&catalog)?)
     } else {
@@ -297,7 +297,8 @@ fn e1_run(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} calls, {elapsed} ({msg})")
             .expect("a valid template"),
     );
-    let load = |scene: &str| load_scene(scene).map_err(|e| e.0);
+    // E1 asks what a model writes for the scenes as the paper ran them: on the Panda.
+    let load = |scene: &str| load_scene(scene, robots::DEFAULT).map_err(|e| e.0);
     let on_done = |r: &planner::log::CallRecord| {
         bar.set_message(format!("{} {}", r.key, r.outcome()));
         bar.inc(1);

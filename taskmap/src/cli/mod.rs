@@ -47,10 +47,13 @@ enum Command {
         #[arg(value_enum)]
         which: inspect::SchemaKind,
     },
-    /// Prints the semantic world description of a scene for a language model.
+    /// Prints the semantic world description of a scene, with the robot's hand, for a
+    /// language model.
     World {
         /// Scene name (`stacking`) or path to a catalog file.
         scene: String,
+        #[command(flatten)]
+        robot: RobotArg,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
@@ -72,6 +75,8 @@ enum Command {
         /// R (relation level) or G (geometry explicit).
         #[arg(long, default_value = "R", value_parser = language::condition)]
         condition: planner::prompt::Condition,
+        #[command(flatten)]
+        robot: RobotArg,
     },
     /// The paper's E1: relation-interface responsibility (conditions R and G).
     E1 {
@@ -199,8 +204,10 @@ pub(crate) fn print_json(v: &impl serde::Serialize) {
     out!("{}", serde_json::to_string_pretty(v).expect("serialisable"));
 }
 
-/// Resolves a scene name to its catalog (`sim/scenes/NAME.catalog.json`) or reads a path.
-pub fn load_scene(scene: &str) -> Result<semantics::catalog::Catalog, UsageError> {
+/// Resolves a scene name to its catalog (`sim/scenes/NAME.catalog.json`) or reads a path, with
+/// `robot`'s hand in it.
+pub fn load_scene(scene: &str, robot: &str) -> Result<semantics::catalog::Catalog, UsageError> {
+    let robot = sim::robot::description(robot).or_else(|e| usage(e.to_string()))?;
     let path = if scene.ends_with(".json") || scene.contains('/') {
         std::path::PathBuf::from(scene)
     } else {
@@ -210,7 +217,8 @@ pub fn load_scene(scene: &str) -> Result<semantics::catalog::Catalog, UsageError
         let known = sim::scene_names();
         return usage(format!("no scene `{scene}` (scenes: {})", known.join(", ")));
     }
-    semantics::catalog::Catalog::load(&path).or_else(|e| usage(e.to_string().replace('\n', " ")))
+    semantics::catalog::Catalog::load(&path, &robot)
+        .or_else(|e| usage(e.to_string().replace('\n', " ")))
 }
 
 /// The MuJoCo bodies of a scene (`sim/scenes/NAME.xml`).
@@ -260,11 +268,19 @@ fn dispatch(command: Command) -> Result<ExitCode, UsageError> {
         Command::Table { command } => table::command(command),
         Command::Schema { which } => inspect::schema(which),
         Command::Robots { command } => robots_cmd::robots(command),
-        Command::World { scene, format } => inspect::world(&scene, format),
+        Command::World {
+            scene,
+            robot,
+            format,
+        } => inspect::world(&scene, &robot.name, format),
         Command::Plan(args) => language::plan_command(args),
         Command::E3(args) => e3::e3_command(args),
         Command::Ablate { command } => ablation::lock_command(command),
-        Command::Prompt { scene, condition } => inspect::prompt(&scene, condition),
+        Command::Prompt {
+            scene,
+            condition,
+            robot,
+        } => inspect::prompt(&scene, &robot.name, condition),
         Command::E1 { command } => language::e1_command(command),
         Command::Mcp(args) => crate::mcp::serve(args).or_else(usage),
         Command::Validate(args) => inspect::validate(args),

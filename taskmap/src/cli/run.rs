@@ -203,7 +203,7 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
     if a.view && !sim::viewer::display_available() {
         return usage(sim::viewer::ViewError::NoDisplay.to_string());
     }
-    let catalog = load_scene(&a.scene)?;
+    let catalog = load_scene(&a.scene, &a.robot.name)?;
     let xml = scene_xml(&catalog)?;
     let typed = typed_topology(&a.topology, &catalog)?;
     let lock = lock(a.lock.as_deref(), &typed, &a.topology)?;

@@ -112,7 +112,7 @@ fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
     a.shard.whole_only("--plot", a.plot.is_some())?;
     let keys = params.keys();
     let run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let loaded = Families::load(&super::repository(), &params.families);
+    let loaded = Families::load(&super::repository(), &params.families, &params.robot);
     let item =
         |i: usize| experiments::reuse::run_item(&loaded, &params, i, (a.out.as_deref(), a.video));
     let lines = a.shard.lines.as_deref();
