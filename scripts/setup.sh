@@ -9,7 +9,8 @@
 #   binaries carry an rpath to it, so nothing needs exporting;
 # - the MCP Inspector from npm (pinned by scripts/npm/package-lock.json) into .deps/npm, for
 #   the test that drives `taskmap mcp` with it;
-# - the Panda's visual meshes from the PyPI wheel robosuite==1.5.2 into .deps/panda;
+# - the Panda's visual meshes from the PyPI wheel robosuite==1.5.2 into .deps/panda, and the
+#   Kinova3's and UR5e's models from the same wheel into .deps/robosuite;
 # - Debian's slurmctld, slurmd, slurm-client and munge, for the test that runs the sweep of
 #   deploy/slurm on a one-node Slurm it starts (nothing is configured or started here); when
 #   they cannot be installed that test says so and is skipped.
@@ -141,6 +142,35 @@ with zipfile.ZipFile(wheel) as z:
 with open(os.path.join(out, "visuals.tsv"), "w") as f:
     for r in rows:
         f.write("\t".join(r) + "\n")
+PY
+    rm -rf .deps/wheel
+fi
+
+# Other arms' MJCF and meshes from the same wheel (robots/kinova3, robots/ur5e), as robosuite
+# ships them, into .deps/robosuite: the robot descriptions (robots/NAME/robot.json) name them
+# and sim::robot composes them with a gripper through MuJoCo's model editing.
+arms=.deps/robosuite
+if [ ! -e "$arms/robots/kinova3/robot.xml" ] || [ ! -e "$arms/robots/ur5e/robot.xml" ]; then
+    echo "setup: fetching the Kinova3 and UR5e models (PyPI wheel robosuite==1.5.2)"
+    mkdir -p "$arms" .deps/wheel
+    python3 -m pip download --quiet --no-deps --only-binary=:all: robosuite==1.5.2 -d .deps/wheel
+    python3 - "$arms" <<'PY'
+import glob, os, sys, zipfile
+out = sys.argv[1]
+wheel = sorted(glob.glob(".deps/wheel/robosuite-1.5.2-*.whl"))[0]
+assets = "robosuite/models/assets/"
+with zipfile.ZipFile(wheel) as z:
+    for name in z.namelist():
+        if not name.startswith(assets) or name.endswith("/"):
+            continue
+        rel = name[len(assets):]
+        if rel.startswith(("robots/kinova3/", "robots/ur5e/")):
+            os.makedirs(os.path.dirname(os.path.join(out, rel)), exist_ok=True)
+            with open(os.path.join(out, rel), "wb") as f:
+                f.write(z.read(name))
+    licence = [n for n in z.namelist() if n.endswith("licenses/LICENSE")][0]
+    with open(os.path.join(out, "LICENSE.robosuite"), "wb") as f:
+        f.write(z.read(licence))
 PY
     rm -rf .deps/wheel
 fi

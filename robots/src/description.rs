@@ -43,6 +43,36 @@ pub enum ModelSource {
     /// Written by taskmap's own model writer of that name (the Panda's MJCF from Franka's
     /// DH table with Gaz et al.'s identified inertials).
     Generated(String),
+    /// An arm's MJCF with a gripper attached to one of its bodies, composed with MuJoCo's
+    /// model editing (`mjs_attach`), not by pasting text.
+    Composed(Composition),
+}
+
+/// An arm and a gripper put together.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Composition {
+    /// The arm's MJCF, relative to the installed robot assets (`.deps/robosuite`, unpacked
+    /// from the robosuite wheel by `scripts/setup.sh`).
+    pub arm: String,
+    /// Prefixed to the arm's names (the description names them with it).
+    pub arm_prefix: String,
+    /// The gripper: taskmap's own writer of that name (`franka_hand`).
+    pub gripper: String,
+    /// The arm's body the gripper's root goes on.
+    pub at: String,
+    /// Prefixed to the gripper's names; the arm's prefix comes before it, since the gripper
+    /// is attached to the arm (the description names them with both).
+    pub gripper_prefix: String,
+    /// Rotor inertia added to each arm joint (kg·m²), what the arm's MJCF lacks and its
+    /// makers' simulator adds at run time.
+    pub armature: Vec<f64>,
+    /// Viscous damping of each arm joint (N·m·s/rad).
+    pub damping: f64,
+    /// Dry friction of each arm joint (N·m).
+    pub frictionloss: f64,
+    /// Where the numbers come from.
+    pub source: String,
 }
 
 /// The base's placement in the world.

@@ -22,7 +22,8 @@ mod problem;
 mod registry;
 
 pub use description::{
-    Description, Gripper, GripperState, Hand, Limits, ModelSource, Mount, Sphere, Width,
+    Composition, Description, Gripper, GripperState, Hand, Limits, ModelSource, Mount, Sphere,
+    Width,
 };
 pub use fit::ModelFacts;
 pub use problem::{Problem, ReadError, listed};

@@ -317,39 +317,83 @@ fn panda_bodies(
         close += 1;
     }
     let (_, flange, _) = DH[7];
-    let _ = writeln!(
-        xml,
-        r#"<body name="panda_hand" pos="0 0 {flange}" quat="0.9238795325112867 0 0 -0.3826834323650898">
-  {}
-  {}{}
-  <site name="tcp" pos="0 0 {tcp}" size="0.005"/>
-  <body name="panda_left_finger" pos="0 0 0.0584">
-    <joint name="panda_finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="100"/>
-    <inertial pos="0 0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1" group="{group}"/>{}
-  </body>
-  <body name="panda_right_finger" pos="0 0 0.0584">
-    <joint name="panda_finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="100"/>
-    <inertial pos="0 -0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
-    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1" group="{group}"/>{}
-  </body>
-</body>"#,
-        inertial(&HAND),
-        collides(
-            "panda_hand",
-            format!(
-                r#"<geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1" contype="2" conaffinity="1" group="{group}"/>"#
-            )
+    let placement =
+        format!(r#"pos="0 0 {flange}" quat="0.9238795325112867 0 0 -0.3826834323650898""#);
+    let palm = collides(
+        "panda_hand",
+        format!(
+            r#"<geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1" contype="2" conaffinity="1" group="{group}"/>"#
         ),
-        seen("panda_hand"),
-        seen("panda_left_finger"),
-        seen("panda_right_finger"),
-        tcp = runtime::panda::TCP_OFFSET,
     );
+    xml.push_str(&franka_hand(
+        "panda_",
+        &placement,
+        (group, palm),
+        &|body: &str| seen(body).to_string(),
+    ));
     for _ in 0..close {
         xml.push_str("</body>\n");
     }
     xml
+}
+
+/// The Franka Hand's `<body>`: palm, tool-centre site and two slide fingers, its bodies and
+/// joints named `{prefix}hand`, `{prefix}left_finger`, `{prefix}finger_joint1`, …; `placement`
+/// places it on its parent, `palm` is its collision geometry, `seen` gives a body's visual
+/// geoms. [`franka_hand_parts`] holds the equality and actuator that go with it.
+fn franka_hand(
+    prefix: &str,
+    placement: &str,
+    (group, palm): (&str, String),
+    seen: &dyn Fn(&str) -> String,
+) -> String {
+    format!(
+        r#"<body name="{prefix}hand" {placement}>
+  {}
+  {palm}{}
+  <site name="{prefix}tcp" pos="0 0 {tcp}" size="0.005"/>
+  <body name="{prefix}left_finger" pos="0 0 0.0584">
+    <joint name="{prefix}finger_joint1" type="slide" axis="0 1 0" range="0 0.04" damping="100"/>
+    <inertial pos="0 0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1" group="{group}"/>{}
+  </body>
+  <body name="{prefix}right_finger" pos="0 0 0.0584">
+    <joint name="{prefix}finger_joint2" type="slide" axis="0 -1 0" range="0 0.04" damping="100"/>
+    <inertial pos="0 -0.01 0.025" mass="0.02" diaginertia="1e-5 1e-5 1e-5"/>
+    <geom type="box" size="0.01 0.006 0.025" pos="0 -0.006 0.025" friction="1.5 0.05 0.001" solref="0.004 1" solimp="0.95 0.99 0.001" rgba="0.1 0.1 0.1 1" contype="2" conaffinity="1" group="{group}"/>{}
+  </body>
+</body>
+"#,
+        inertial(&HAND),
+        seen(&format!("{prefix}hand")),
+        seen(&format!("{prefix}left_finger")),
+        seen(&format!("{prefix}right_finger")),
+        tcp = runtime::panda::TCP_OFFSET,
+    )
+}
+
+/// The Franka Hand's equality (the second finger mirrors the first) and its one position
+/// actuator, for the hand [`franka_hand`] writes with the same `prefix`.
+fn franka_hand_parts(prefix: &str) -> (String, String) {
+    (
+        format!(
+            r#"<joint joint1="{prefix}finger_joint1" joint2="{prefix}finger_joint2" solref="0.002 1" solimp="0.99 0.999 0.001"/>"#
+        ),
+        format!(
+            r#"<position name="{prefix}gripper" joint="{prefix}finger_joint1" ctrlrange="0 0.04" kp="1500" kv="20" forcelimited="true" forcerange="-40 40"/>"#
+        ),
+    )
+}
+
+/// The Franka Hand alone, as a model another arm's spec attaches (bodies `hand`,
+/// `left_finger`, `right_finger`; joints `finger_joint1`, `finger_joint2`; actuator `gripper`).
+pub fn franka_hand_model() -> String {
+    let palm = r#"<geom type="box" size="0.03 0.1 0.03" pos="0 0 0.03" rgba="0.2 0.2 0.2 1" contype="2" conaffinity="1" group="0"/>"#;
+    let (equality, actuator) = franka_hand_parts("");
+    format!(
+        r#"<mujoco model="franka_hand"><compiler angle="radian"/><worldbody>{}</worldbody><equality>{equality}</equality><actuator>{actuator}</actuator></mujoco>"#,
+        franka_hand("", "", ("0", palm.to_string()), &|_| String::new())
+    )
 }
 
 /// Visual-only marker bodies the runner moves (mocap) to draw the active primitives.
@@ -429,8 +473,40 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
         .map(|i| format!(r#"<motor name="panda_motor{n}" joint="panda_joint{n}" ctrlrange="{} {}" ctrllimited="true"/>"#, -l.torque[i], l.torque[i], n = i + 1))
         .collect::<Vec<_>>()
         .join("\n");
+    let (hand_equality, hand_actuator) = franka_hand_parts("panda_");
+    world(
+        extra_bodies,
+        look,
+        RobotParts {
+            meshes,
+            bodies: panda_bodies(&geoms, &hulls),
+            equality: hand_equality,
+            actuators: format!("{motors}\n{hand_actuator}"),
+        },
+    )
+}
+
+/// A robot's pieces of a model: its mesh assets (with the compiler's `meshdir`), bodies,
+/// equalities and actuators. Empty for a robot attached to the world afterwards.
+#[derive(Default)]
+pub struct RobotParts {
+    meshes: String,
+    bodies: String,
+    equality: String,
+    actuators: String,
+}
+
+/// The world every scene is in: options, light, floor, markers, the overview camera, the
+/// scene's bodies and the robot's parts.
+pub fn world(extra_bodies: &str, look: Look, robot: RobotParts) -> String {
+    let RobotParts {
+        meshes,
+        bodies,
+        equality,
+        actuators,
+    } = robot;
     format!(
-        r#"<mujoco model="taskmap_panda">
+        r#"<mujoco model="taskmap_scene">
   <compiler angle="radian"/>
   <statistic center="0.35 0 0.35" extent="0.9"/>
   {meshes}
@@ -439,18 +515,16 @@ pub fn model(extra_bodies: &str, look: Look, collision: Collision) -> String {
   <worldbody>
     <light pos="0 0 3" dir="0 0 -1"/>
     <geom name="floor" type="plane" size="3 3 0.1" pos="0 0 -0.02" rgba="0.6 0.6 0.6 1" contype="0" conaffinity="0"/>
-    {}
+    {bodies}
     {extra_bodies}
     {markers}
     {camera}
   </worldbody>
-  <equality><joint joint1="panda_finger_joint1" joint2="panda_finger_joint2" solref="0.002 1" solimp="0.99 0.999 0.001"/></equality>
+  <equality>{equality}</equality>
   <actuator>
-    {motors}
-    <position name="panda_gripper" joint="panda_finger_joint1" ctrlrange="0 0.04" kp="1500" kv="20" forcelimited="true" forcerange="-40 40"/>
+    {actuators}
   </actuator>
 </mujoco>"#,
-        panda_bodies(&geoms, &hulls),
         // The markers are 52 mocap bodies: they touch nothing and weigh nothing, but every
         // mj_step would carry them through kinematics, velocities and the broad phase.
         markers = if look == Look::Meshes {

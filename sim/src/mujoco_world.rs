@@ -62,8 +62,17 @@ impl MujocoWorld {
         description: Arc<Description>,
         adjust: impl FnOnce(&mut MjModel),
     ) -> Result<Self, SimError> {
-        let mut model =
-            MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
+        let model = MjModel::from_xml_string(xml).map_err(|e| SimError::Model(e.to_string()))?;
+        Self::from_model_with(model, description, adjust)
+    }
+
+    /// A compiled model with the robot `description` describes; `adjust` changes the model
+    /// (e.g. places fixtures) before the simulation state is made.
+    pub fn from_model_with(
+        mut model: MjModel,
+        description: Arc<Description>,
+        adjust: impl FnOnce(&mut MjModel),
+    ) -> Result<Self, SimError> {
         adjust(&mut model);
         let arm = Arm::resolve(&model, description)?;
         let body_ids = (0..model.ffi().nbody as usize)

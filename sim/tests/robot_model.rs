@@ -98,7 +98,7 @@ fn every_disagreement_with_the_model_is_located() {
         }
         let description = panda_with(&changes);
         let found = if pointer == "/model/generated" {
-            match sim::robot::model_xml(
+            match sim::robot::compile(
                 &description,
                 "",
                 sim::mjcf::Look::Primitives,

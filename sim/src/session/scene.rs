@@ -25,8 +25,8 @@ pub(super) fn start(
         .placement
         .as_ref()
         .ok_or_else(|| SimError::NoPlacement(catalog.scene.clone()))?;
-    let xml = crate::robot::model_xml(robot, scene_xml, look, collision)?;
-    let mut mj = MujocoWorld::from_xml_with(&xml, robot.clone(), |model| {
+    let model = crate::robot::compile(robot, scene_xml, look, collision)?;
+    let mut mj = MujocoWorld::from_model_with(model, robot.clone(), |model| {
         if let Some(range) = &placement.fixtures {
             place_articulated(model, catalog, seed, range.si());
         }

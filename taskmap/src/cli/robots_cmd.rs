@@ -47,7 +47,10 @@ pub(super) fn robots(command: RobotsCommand) -> Result<ExitCode, UsageError> {
             out!("chain: {}", summary.links.join(" → "));
             out!("mass: {:.2} kg", summary.mass);
             let [x, y, z] = summary.home_tcp;
-            out!("tool centre at home: ({x:.3}, {y:.3}, {z:.3}) m");
+            let [ax, ay, az] = summary.home_approach;
+            out!(
+                "tool centre at home: ({x:.3}, {y:.3}, {z:.3}) m, approaching along ({ax:.2}, {ay:.2}, {az:.2})"
+            );
             out!(
                 "{:<16} {:>9} {:>9} {:>9} {:>8}",
                 "joint",
