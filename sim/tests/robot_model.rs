@@ -134,3 +134,48 @@ fn the_panda_resolves_with_its_hand_past_seven_joints() {
     // Gaz et al.'s link masses, the base's and the hand's: 21.35 kg.
     assert!((18.0..25.0).contains(&summary.mass), "{}", summary.mass);
 }
+
+/// Every shipped arm's chain, as the controller reads it from the compiled model, against
+/// MuJoCo's own `mj_jac` for every link at random states.
+#[test]
+fn every_shipped_arm_s_chain_is_mujoco_s_kinematics() {
+    use relations_core::sample::Sampler;
+    use runtime::robot::{BodyId, Joints, Robot};
+    let names = robots::Registry::shipped().names();
+    assert!(names.len() >= 2, "{names:?}");
+    for name in names {
+        let description = sim::robot::description(&name).unwrap();
+        let model = sim::robot::compile(
+            &description,
+            "",
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::Collision::Primitives,
+        )
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let mut mj = MujocoWorld::from_model_with(model, description, |_| {}).unwrap();
+        let limits = mj.limits().clone();
+        let links = mj.arm.chain.names().to_vec();
+        let mut rng = Sampler::new(17);
+        for _ in 0..20 {
+            let q = Joints::from_fn(|i, _| {
+                let (lo, hi) = (
+                    limits.position_min[i].max(-3.0),
+                    limits.position_max[i].min(3.0),
+                );
+                rng.uniform(lo + 0.05, hi - 0.05)
+            });
+            mj.set_state(&q, &Joints::zeros());
+            for (b, link) in links.iter().enumerate() {
+                let body = BodyId(b);
+                let point = mj.pose(body).translation.vector
+                    + nalgebra::Vector3::new(rng.uniform(-0.1, 0.1), 0.05, rng.uniform(-0.1, 0.1));
+                let (ours, theirs) = (mj.jacobian(body, &point), mj.mj_jacobian(body, &point));
+                assert!(
+                    (ours - theirs).amax() < 1e-9,
+                    "{name} `{link}`: the chain's Jacobian differs from mj_jac by {:e}",
+                    (ours - theirs).amax()
+                );
+            }
+        }
+    }
+}
