@@ -53,7 +53,7 @@ pub enum ChainError {
     )]
     NotSerial(String),
     /// Not as many joints as the controller drives.
-    #[error("the chain has {0} joints; the controller drives arms of {DOF}")]
+    #[error("the chain has {0} joints; the controller drives arms of 6 to {DOF}")]
     JointCount(usize),
     /// A joint axis of zero length.
     #[error("joint of link `{0}` has a zero axis")]
@@ -80,6 +80,8 @@ pub struct ChainModel {
     reference: [f64; DOF],
     /// Per link, how many joints (a prefix of the joint order) move it.
     moved_by: Vec<usize>,
+    /// How many joints the arm has (the slots past them are inert).
+    joints: usize,
     limits: JointLimits,
 }
 
@@ -132,18 +134,30 @@ impl ChainModel {
                 }
             }
         }
-        if hinges.len() != DOF {
-            return Err(ChainError::JointCount(hinges.len()));
+        let joints = hinges.len();
+        if !(6..=DOF).contains(&joints) {
+            return Err(ChainError::JointCount(joints));
         }
+        // The slots past the last joint: no axis, so no Jacobian column.
+        let hinge = |j: usize| {
+            hinges.get(j).copied().unwrap_or(HingeSpec {
+                axis: Vector3::zeros(),
+                anchor: Vector3::zeros(),
+                reference: 0.0,
+            })
+        };
+        let mut limits = limits;
+        limits.leave_inert(joints);
         Ok(ChainModel {
             names: links.iter().map(|l| l.name.clone()).collect(),
             parent: links.iter().map(|l| l.parent).collect(),
             placement: links.iter().map(|l| l.placement).collect(),
             joint,
-            axis: std::array::from_fn(|j| hinges[j].axis.normalize()),
-            anchor: std::array::from_fn(|j| hinges[j].anchor),
-            offset: std::array::from_fn(|j| hinges[j].anchor != Vector3::zeros()),
-            reference: std::array::from_fn(|j| hinges[j].reference),
+            axis: std::array::from_fn(|j| hinge(j).axis.try_normalize(0.0).unwrap_or_default()),
+            anchor: std::array::from_fn(|j| hinge(j).anchor),
+            offset: std::array::from_fn(|j| hinge(j).anchor != Vector3::zeros()),
+            reference: std::array::from_fn(|j| hinge(j).reference),
+            joints,
             moved_by,
             limits,
         })
@@ -162,6 +176,11 @@ impl ChainModel {
     /// Joint limits.
     pub fn limits(&self) -> &JointLimits {
         &self.limits
+    }
+
+    /// How many joints the arm has.
+    pub fn joints(&self) -> usize {
+        self.joints
     }
 
     /// A fresh workspace for this model.

@@ -4,7 +4,10 @@
 
 use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 
-/// Degrees of freedom of the arm.
+/// The joint vectors' capacity: arms of up to seven joints. An arm of fewer leaves the slots past
+/// its last joint inert ([`JointLimits::leave_inert`]): their Jacobian columns are zero, their
+/// limits symmetric about zero and their torque limit zero, so the joint-space RMPs' pushes
+/// cancel there, the root solve leaves them at rest, and nothing is ever applied to them.
 pub const DOF: usize = 7;
 /// A joint-space vector.
 pub type Joints = SVector<f64, DOF>;
@@ -30,6 +33,19 @@ pub struct JointLimits {
     pub acceleration: Joints,
     /// Torque limits (Nm).
     pub torque: Joints,
+}
+
+impl JointLimits {
+    /// Makes the slots from `joints` on inert (see [`DOF`]).
+    pub fn leave_inert(&mut self, joints: usize) {
+        for i in joints..DOF {
+            self.position_min[i] = -1.0;
+            self.position_max[i] = 1.0;
+            self.velocity[i] = 1.0;
+            self.acceleration[i] = 1.0;
+            self.torque[i] = 0.0;
+        }
+    }
 }
 
 /// A task row on a twist's linear part only (zero on ω): `d` for the velocity component

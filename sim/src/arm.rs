@@ -10,7 +10,7 @@ use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use robots::{Description, ModelFacts, Width};
 use runtime::chain::{ChainModel, HingeSpec, LinkSpec};
 use runtime::collision::CollisionSphere;
-use runtime::robot::{BodyId, DOF, JointLimits, Joints};
+use runtime::robot::{BodyId, JointLimits, Joints};
 
 use crate::error::SimError;
 
@@ -23,12 +23,13 @@ const UNLIMITED: f64 = 1e3;
 pub struct Arm {
     /// The description.
     pub description: Arc<Description>,
-    /// `qpos` and `qvel` addresses of the arm's joints, joint order.
-    pub qpos: [usize; DOF],
+    /// `qpos` addresses of the arm's joints, joint order (6 or 7 of them; the controller's
+    /// slots past them are inert, see [`runtime::robot::DOF`]).
+    pub qpos: Vec<usize>,
     /// `qvel` addresses.
-    pub qvel: [usize; DOF],
+    pub qvel: Vec<usize>,
     /// The actuator driving each joint.
-    pub motor: [usize; DOF],
+    pub motor: Vec<usize>,
     /// The gripper's actuator.
     pub gripper: usize,
     /// `qpos` addresses of the joints whose values add up to the gripper's opening.
@@ -130,18 +131,6 @@ impl Arm {
             return Err(SimError::Robot(description.name.clone(), problems));
         }
         let d = &*description;
-        if d.joints.len() != DOF {
-            return Err(SimError::Robot(
-                d.name.clone(),
-                vec![robots::Problem::new(
-                    "/joints",
-                    format!(
-                        "{} joints; this build's controller drives arms of {DOF}",
-                        d.joints.len()
-                    ),
-                )],
-            ));
-        }
         let joint = |name: &str| {
             facts
                 .id(MjtObjBase::mjOBJ_JOINT, name)
@@ -152,13 +141,23 @@ impl Arm {
                 .id(MjtObjBase::mjOBJ_BODY, name)
                 .ok_or_else(|| SimError::Missing("body", name.into()))
         };
-        let mut joints = [0; DOF];
-        for (slot, name) in joints.iter_mut().zip(&d.joints) {
-            *slot = joint(name)?;
-        }
-        let qpos = joints.map(|j| model.jnt_qposadr()[j] as usize);
-        let qvel = joints.map(|j| model.jnt_dofadr()[j] as usize);
-        let motor = joints.map(|j| motor(model, j).unwrap_or_default());
+        let joints = d
+            .joints
+            .iter()
+            .map(|name| joint(name))
+            .collect::<Result<Vec<_>, _>>()?;
+        let qpos = joints
+            .iter()
+            .map(|&j| model.jnt_qposadr()[j] as usize)
+            .collect();
+        let qvel = joints
+            .iter()
+            .map(|&j| model.jnt_dofadr()[j] as usize)
+            .collect();
+        let motor = joints
+            .iter()
+            .map(|&j| motor(model, j).unwrap_or_default())
+            .collect();
         let Width::SlideJoints(fingers) = &d.gripper.width;
         let fingers = fingers
             .iter()
@@ -188,9 +187,9 @@ impl Arm {
         model.body_rootid()[b] as usize == self.root
     }
 
-    /// The home posture.
+    /// The home posture (zero in the inert slots).
     pub fn home(&self) -> Joints {
-        Joints::from_fn(|i, _| self.description.home[i])
+        Joints::from_fn(|i, _| self.description.home.get(i).copied().unwrap_or(0.0))
     }
 
     /// The hand's collision spheres.
@@ -231,7 +230,7 @@ fn chain(
     model: &MjModel,
     d: &Description,
     links: &[usize],
-    joints: &[usize; DOF],
+    joints: &[usize],
 ) -> Result<ChainModel, SimError> {
     let placement = |b: usize| isometry(model.body_pos()[b], model.body_quat()[b]);
     let mut mount = placement(links[0]);
@@ -285,23 +284,22 @@ fn chain(
 }
 
 /// Position limits from the model; the rest from the description.
-fn limits(model: &MjModel, d: &Description, joints: &[usize; DOF]) -> JointLimits {
-    let range = |i: usize| {
-        let j = joints[i];
-        if model.jnt_limited()[j] {
-            model.jnt_range()[j]
-        } else {
-            [-UNLIMITED, UNLIMITED]
-        }
+fn limits(model: &MjModel, d: &Description, joints: &[usize]) -> JointLimits {
+    let range = |i: usize| match joints.get(i) {
+        Some(&j) if model.jnt_limited()[j] => model.jnt_range()[j],
+        _ => [-UNLIMITED, UNLIMITED],
     };
     let l = &d.limits;
-    JointLimits {
+    let given = |values: &[f64], i: usize| values.get(i).copied().unwrap_or(1.0);
+    let mut limits = JointLimits {
         position_min: Joints::from_fn(|i, _| range(i)[0]),
         position_max: Joints::from_fn(|i, _| range(i)[1]),
-        velocity: Joints::from_fn(|i, _| l.velocity[i]),
-        acceleration: Joints::from_fn(|i, _| l.acceleration[i]),
-        torque: Joints::from_fn(|i, _| l.torque[i]),
-    }
+        velocity: Joints::from_fn(|i, _| given(&l.velocity, i)),
+        acceleration: Joints::from_fn(|i, _| given(&l.acceleration, i)),
+        torque: Joints::from_fn(|i, _| given(&l.torque, i)),
+    };
+    limits.leave_inert(joints.len());
+    limits
 }
 
 pub(crate) fn robot_problem(d: &Description, pointer: &str, message: &str) -> SimError {

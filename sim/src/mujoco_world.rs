@@ -34,9 +34,9 @@ pub struct MujocoWorld {
 /// Where the arm's block sits in the sparse mass matrix: for each arm row, the entries whose
 /// column is an arm joint. An arm row's columns are its ancestors, arm joints all; a column of
 /// any other dof would multiply a q̈ of zero.
-fn arm_mass_entries(model: &MjModel, qvel: &[usize; DOF]) -> Vec<(usize, usize, usize)> {
+fn arm_mass_entries(model: &MjModel, qvel: &[usize]) -> Vec<(usize, usize, usize)> {
     let (rowadr, rownnz, colind) = (model.m_rowadr(), model.m_rownnz(), model.m_colind());
-    let mut entries = Vec::with_capacity(DOF * (DOF + 1) / 2);
+    let mut entries = Vec::with_capacity(qvel.len() * (qvel.len() + 1) / 2);
     for (i, &row) in qvel.iter().enumerate() {
         let start = rowadr[row] as usize;
         let columns = &colind[start..start + rownnz[row] as usize];
@@ -92,13 +92,13 @@ impl MujocoWorld {
     /// Arm joint positions.
     pub fn q(&self) -> Joints {
         let qpos = self.data.qpos();
-        Joints::from_fn(|i, _| qpos[self.arm.qpos[i]])
+        Joints::from_fn(|i, _| self.arm.qpos.get(i).map_or(0.0, |&a| qpos[a]))
     }
 
     /// Arm joint velocities.
     pub fn qd(&self) -> Joints {
         let qvel = self.data.qvel();
-        Joints::from_fn(|i, _| qvel[self.arm.qvel[i]])
+        Joints::from_fn(|i, _| self.arm.qvel.get(i).map_or(0.0, |&a| qvel[a]))
     }
 
     /// τ = M(q) q̈ + c(q, q̇) − τ_passive on the arm's joints, from MuJoCo's mass matrix, bias
@@ -119,23 +119,21 @@ impl MujocoWorld {
         // made the hand lag a moving reference by up to 2 mm.
         let passive = self.data.qfrc_passive();
         let qvel = &self.arm.qvel;
-        Joints::from_fn(|i, _| m_qdd[i] + bias[qvel[i]] - passive[qvel[i]])
+        Joints::from_fn(|i, _| {
+            qvel.get(i)
+                .map_or(0.0, |&a| m_qdd[i] + bias[a] - passive[a])
+        })
     }
 
     /// Sets the arm's joint positions and velocities and recomputes kinematics.
     pub fn set_state(&mut self, q: &Joints, qd: &Joints) {
-        let (pa, va) = (self.arm.qpos, self.arm.qvel);
-        {
-            let qpos = self.data.qpos_mut();
-            for i in 0..DOF {
-                qpos[pa[i]] = q[i];
-            }
+        let qpos = self.data.qpos_mut();
+        for (i, &a) in self.arm.qpos.iter().enumerate() {
+            qpos[a] = q[i];
         }
-        {
-            let qvel = self.data.qvel_mut();
-            for i in 0..DOF {
-                qvel[va[i]] = qd[i];
-            }
+        let qvel = self.data.qvel_mut();
+        for (i, &a) in self.arm.qvel.iter().enumerate() {
+            qvel[a] = qd[i];
         }
         self.data.forward();
         self.kinematics.update(q, qd);
@@ -152,7 +150,9 @@ impl MujocoWorld {
             self.arm.links[body.0],
         );
         TwistJacobian::from_fn(|r, c| {
-            let col = self.arm.qvel[c];
+            let Some(&col) = self.arm.qvel.get(c) else {
+                return 0.0;
+            };
             if r < 3 {
                 jacr[r * nv + col]
             } else {

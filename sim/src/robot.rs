@@ -6,7 +6,7 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_editing::Attach;
 use robots::Description;
-use runtime::robot::{DOF, Joints};
+use runtime::robot::Joints;
 
 use crate::arm::robot_problem;
 use crate::error::SimError;
@@ -179,7 +179,7 @@ pub fn summary(description: Arc<Description>) -> Result<Summary, SimError> {
     Ok(Summary {
         name: description.name.clone(),
         title: description.title.clone(),
-        joints: (0..DOF)
+        joints: (0..description.joints.len())
             .map(|i| {
                 (
                     description.joints[i].clone(),

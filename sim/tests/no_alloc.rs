@@ -1,5 +1,5 @@
-//! A running session allocates nothing per step: a counting global allocator sees zero
-//! allocations over the steady state of the stacking run's `carry` phase (from its 20th step,
+//! A running session allocates nothing per step, on every shipped arm: a counting global
+//! allocator sees zero allocations over the steady state of the stacking run's `carry` phase (from its 20th step,
 //! once the phase's first trace rows and probes are in, to the step before its guard holds).
 //! Phase changes ground relations and may allocate; steps in between must not.
 
@@ -16,10 +16,16 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 #[test]
 fn the_carry_phase_steps_without_allocating() {
+    for robot in robots::Registry::shipped().names() {
+        carry_without_allocating(&robot);
+    }
+}
+
+fn carry_without_allocating(robot: &str) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let catalog = Catalog::load(
         &root.join("sim/scenes/stacking.catalog.json"),
-        &robots::shipped("panda").expect("the shipped Panda"),
+        &robots::shipped(robot).expect("a shipped robot"),
     )
     .unwrap();
     let xml = sim::scene_xml("stacking").unwrap();
@@ -29,6 +35,7 @@ fn the_carry_phase_steps_without_allocating() {
     // Rendering off: encoding a frame is ffmpeg's business, not the control loop's.
     let options = RunOptions {
         video: false,
+        robot: robot.to_string(),
         ..Default::default()
     };
     let mut session = Session::new(&typed, &catalog, &xml, &options, None).unwrap();
@@ -51,12 +58,12 @@ fn the_carry_phase_steps_without_allocating() {
         allocations += change.allocations + change.reallocations;
         bytes += change.bytes_allocated;
     }
-    assert!(steps > 500, "`carry` lasted only {steps} steps");
+    assert!(steps > 500, "{robot}: `carry` lasted only {steps} steps");
     assert_eq!(
         (allocations, bytes),
         (0, 0),
-        "{allocations} allocations ({bytes} bytes) in {steps} steps of `carry`"
+        "{robot}: {allocations} allocations ({bytes} bytes) in {steps} steps of `carry`"
     );
     let (report, _) = session.finish().unwrap();
-    assert!(report.success, "{:?}", report.verdict);
+    assert!(report.success, "{robot}: {:?}", report.verdict);
 }
