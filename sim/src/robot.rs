@@ -47,8 +47,32 @@ pub fn assets_dir() -> std::path::PathBuf {
         })
 }
 
-/// The compiled model of the robot a description names, in a scene.
+/// The compiled model of the robot a description names, in a scene, its base moved by the
+/// description's mount.
 pub fn compile(
+    robot: &Description,
+    scene_xml: &str,
+    look: crate::mjcf::Look,
+    collision: crate::mjcf::Collision,
+) -> Result<MjModel, SimError> {
+    let mut model = unmounted(robot, scene_xml, look, collision)?;
+    let base = model
+        .name_to_id(MjtObjBase::mjOBJ_BODY, &robot.base)
+        .ok_or_else(|| {
+            robot_problem(
+                robot,
+                "/base",
+                &format!("the model has no body `{}`", robot.base),
+            )
+        })?;
+    let pos = &mut model.body_pos_mut()[base];
+    for (p, m) in pos.iter_mut().zip(robot.mount.position) {
+        *p += m;
+    }
+    Ok(model)
+}
+
+fn unmounted(
     robot: &Description,
     scene_xml: &str,
     look: crate::mjcf::Look,

@@ -179,3 +179,22 @@ fn every_shipped_arm_s_chain_is_mujoco_s_kinematics() {
         }
     }
 }
+
+#[test]
+fn the_mount_moves_the_whole_arm() {
+    let panda = sim::robot::description("panda").unwrap();
+    let mut mounted = (*panda).clone();
+    mounted.mount.position = [-0.1, 0.05, 0.2];
+    let (at, moved) = (
+        sim::robot::summary(panda).unwrap().home_tcp,
+        sim::robot::summary(std::sync::Arc::new(mounted))
+            .unwrap()
+            .home_tcp,
+    );
+    for (axis, shift) in [-0.1, 0.05, 0.2].iter().enumerate() {
+        assert!(
+            (moved[axis] - at[axis] - shift).abs() < 1e-9,
+            "axis {axis}: {at:?} → {moved:?}"
+        );
+    }
+}
