@@ -74,6 +74,12 @@ pub struct ChainModel {
     /// Per joint: unit axis and anchor in its link's frame, and the reference value.
     axis: [Vector3<f64>; DOF],
     anchor: [Vector3<f64>; DOF],
+    /// Per joint, its link's placement rotation times the pure quaternion of its axis, and the
+    /// axis in the parent's frame: the link's rotation relative to its parent at angle θ is
+    /// then cos(θ/2)·placement + sin(θ/2)·swing, 8 products where composing the placement
+    /// with the turn takes 16, and the axis needs no rotation of its own.
+    swing: [Quaternion<f64>; DOF],
+    axis_in_parent: [Vector3<f64>; DOF],
     /// Per joint, whether its anchor is off its link's origin. Most models put every joint at
     /// its link's origin, and the step skips the two offsets then.
     offset: [bool; DOF],
@@ -148,6 +154,8 @@ impl ChainModel {
         };
         let mut limits = limits;
         limits.leave_inert(joints);
+        // The link each joint turns, by joint.
+        let jointed: Vec<usize> = (0..links.len()).filter(|&b| joint[b].is_some()).collect();
         Ok(ChainModel {
             names: links.iter().map(|l| l.name.clone()).collect(),
             parent: links.iter().map(|l| l.parent).collect(),
@@ -156,6 +164,19 @@ impl ChainModel {
             axis: std::array::from_fn(|j| hinge(j).axis.try_normalize(0.0).unwrap_or_default()),
             anchor: std::array::from_fn(|j| hinge(j).anchor),
             offset: std::array::from_fn(|j| hinge(j).anchor != Vector3::zeros()),
+            swing: std::array::from_fn(|j| {
+                let axis = hinge(j).axis.try_normalize(0.0).unwrap_or_default();
+                let link = jointed
+                    .get(j)
+                    .map_or(UnitQuaternion::identity(), |&b| links[b].placement.rotation);
+                link.quaternion() * Quaternion::from_imag(axis)
+            }),
+            axis_in_parent: std::array::from_fn(|j| {
+                let axis = hinge(j).axis.try_normalize(0.0).unwrap_or_default();
+                jointed
+                    .get(j)
+                    .map_or(Vector3::zeros(), |&b| links[b].placement.rotation * axis)
+            }),
             reference: std::array::from_fn(|j| hinge(j).reference),
             joints,
             moved_by,
@@ -201,10 +222,27 @@ impl ChainModel {
         let (sin, cos) = half_angle_sin_cos(&half);
         for b in 0..self.names.len() {
             let parent = self.parent[b].map_or_else(Isometry3::identity, |p| data.poses[p]);
-            let fixed = parent * self.placement[b];
             data.poses[b] = match self.joint[b] {
-                None => fixed,
+                None => parent * self.placement[b],
+                Some(j) if !self.offset[j] => {
+                    let place = &self.placement[b];
+                    let origin =
+                        parent.translation.vector + parent.rotation * place.translation.vector;
+                    let z = parent.rotation * self.axis_in_parent[j];
+                    data.axes[j] = z;
+                    data.origins[j] = origin;
+                    let moment = origin.cross(&z);
+                    for (k, c) in z.iter().chain(moment.iter()).enumerate() {
+                        data.plucker[k][j] = *c;
+                    }
+                    let local = place.rotation.quaternion() * cos[j] + self.swing[j] * sin[j];
+                    Isometry3::from_parts(
+                        Translation3::from(origin),
+                        parent.rotation * UnitQuaternion::new_unchecked(local),
+                    )
+                }
                 Some(j) => {
+                    let fixed = parent * self.placement[b];
                     let (axis, anchor) = (&self.axis[j], &self.anchor[j]);
                     let turn = UnitQuaternion::new_unchecked(Quaternion::new(
                         cos[j],
