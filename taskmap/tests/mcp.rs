@@ -139,6 +139,14 @@ fn an_mcp_client_lists_validates_and_executes() {
         assert_eq!(coarse.is_error, Some(true));
         assert!(structured(&coarse)["error"].as_str().unwrap().contains("timestep `0.01`"), "{coarse:?}");
         assert!(!out.exists(), "nothing may be written for a refused step");
+        // Nor on a robot nobody ships, nor on a description file the client points at.
+        for robot in ["ur10", "robots/panda/robot.json"] {
+            let other = call(&client, "execute_topology", json!({"scene": "stacking", "topology": stacking, "robot": robot})).await;
+            assert_eq!(other.is_error, Some(true), "{robot}: {other:?}");
+            let error = structured(&other)["error"].as_str().unwrap().to_string();
+            assert!(error.contains(robot) && error.contains("panda"), "{robot}: {error}");
+        }
+        assert!(!out.exists(), "nothing may be written for a refused robot");
         // Oversized requests are refused before validation.
         let huge = json!({"entities": [{"id": "x".repeat(30000), "ref": "table"}], "relations": [], "phases": []});
         let big = call(&client, "validate_topology", json!({"scene": "stacking", "topology": huge})).await;
