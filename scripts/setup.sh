@@ -143,7 +143,6 @@ with open(os.path.join(out, "visuals.tsv"), "w") as f:
     for r in rows:
         f.write("\t".join(r) + "\n")
 PY
-    rm -rf .deps/wheel
 fi
 
 # Other arms' MJCF and meshes from the same wheel (robots/kinova3, robots/ur5e), as robosuite
@@ -153,7 +152,9 @@ arms=.deps/robosuite
 if [ ! -e "$arms/robots/kinova3/robot.xml" ] || [ ! -e "$arms/robots/ur5e/robot.xml" ]; then
     echo "setup: fetching the Kinova3 and UR5e models (PyPI wheel robosuite==1.5.2)"
     mkdir -p "$arms" .deps/wheel
-    python3 -m pip download --quiet --no-deps --only-binary=:all: robosuite==1.5.2 -d .deps/wheel
+    # The Panda's meshes above may have fetched the wheel already.
+    ls .deps/wheel/robosuite-1.5.2-*.whl >/dev/null 2>&1 ||
+        python3 -m pip download --quiet --no-deps --only-binary=:all: robosuite==1.5.2 -d .deps/wheel
     python3 - "$arms" <<'PY'
 import glob, os, sys, zipfile
 out = sys.argv[1]
@@ -172,5 +173,5 @@ with zipfile.ZipFile(wheel) as z:
     with open(os.path.join(out, "LICENSE.robosuite"), "wb") as f:
         f.write(z.read(licence))
 PY
-    rm -rf .deps/wheel
 fi
+rm -rf .deps/wheel
