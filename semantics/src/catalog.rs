@@ -34,6 +34,10 @@ pub struct Catalog {
     #[serde(skip)]
     #[schemars(skip)]
     pub robot: String,
+    /// That robot's title, for the world description; not in the file.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub robot_title: String,
 }
 
 /// The ranges a seed draws initial conditions from, uniformly: each free object and each
@@ -363,6 +367,7 @@ impl Catalog {
             Ok(hand) => {
                 self.entities.insert(HAND.into(), hand);
                 self.robot = robot.name.clone();
+                self.robot_title = robot.title.clone();
                 Vec::new()
             }
             Err(e) => vec![Diagnostic::error(

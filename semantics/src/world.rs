@@ -42,6 +42,7 @@ pub fn describe(catalog: &Catalog) -> Value {
     json!({
         "scene": catalog.scene,
         "description": catalog.description,
+        "robot": {"name": catalog.robot, "title": catalog.robot_title, "hand": crate::catalog::HAND},
         "entities": entities,
         "vocabulary": vocabulary(),
         "rules": [
@@ -87,8 +88,11 @@ pub fn vocabulary() -> Vec<Value> {
 /// W_sem as readable text.
 pub fn describe_text(catalog: &Catalog) -> String {
     let mut out = format!(
-        "Scene `{}`: {}\n\nEntities (bind by name; no feature = the entity's frame):\n",
-        catalog.scene, catalog.description
+        "Scene `{}`: {}\nRobot: {}; it acts through `{}`\n\nEntities (bind by name; no feature = the entity's frame):\n",
+        catalog.scene,
+        catalog.description,
+        catalog.robot_title,
+        crate::catalog::HAND
     );
     for (name, e) in &catalog.entities {
         let caps: Vec<&str> = e.capabilities.iter().map(|c| c.name()).collect();
