@@ -229,12 +229,7 @@ impl ChainModel {
                     let origin =
                         parent.translation.vector + parent.rotation * place.translation.vector;
                     let z = parent.rotation * self.axis_in_parent[j];
-                    data.axes[j] = z;
-                    data.origins[j] = origin;
-                    let moment = origin.cross(&z);
-                    for (k, c) in z.iter().chain(moment.iter()).enumerate() {
-                        data.plucker[k][j] = *c;
-                    }
+                    data.place_axis(j, origin, z);
                     let local = place.rotation.quaternion() * cos[j] + self.swing[j] * sin[j];
                     Isometry3::from_parts(
                         Translation3::from(origin),
@@ -256,12 +251,7 @@ impl ChainModel {
                         fixed.translation.vector
                     };
                     let z = fixed.rotation * axis;
-                    data.axes[j] = z;
-                    data.origins[j] = origin;
-                    let moment = origin.cross(&z);
-                    for (k, c) in z.iter().chain(moment.iter()).enumerate() {
-                        data.plucker[k][j] = *c;
-                    }
+                    data.place_axis(j, origin, z);
                     let rotation = fixed.rotation * turn;
                     let at = if self.offset[j] {
                         origin - rotation * anchor
@@ -363,6 +353,16 @@ impl BodyMotion {
 }
 
 impl ChainData {
+    /// Records joint `j`'s world axis `z` through `origin`, and its Plücker coordinates.
+    fn place_axis(&mut self, j: usize, origin: Vector3<f64>, z: Vector3<f64>) {
+        self.axes[j] = z;
+        self.origins[j] = origin;
+        let moment = origin.cross(&z);
+        for (k, c) in z.iter().chain(moment.iter()).enumerate() {
+            self.plucker[k][j] = *c;
+        }
+    }
+
     /// Aᵀ·`row` over all joints, for a task row (w_ω, w_v) on the twist of `point`.
     #[inline]
     fn pulled_back(&self, point: &Vector3<f64>, row: &[f64; 6]) -> [f64; DOF] {

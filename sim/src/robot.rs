@@ -15,13 +15,7 @@ use crate::mujoco_world::MujocoWorld;
 /// A robot's chain, hand and home, read from its compiled model: what `bench step` times a
 /// control step on.
 pub fn bench_arm(description: Arc<Description>) -> Result<runtime::fixture::Arm, SimError> {
-    let model = compile(
-        &description,
-        "",
-        crate::mjcf::Look::Primitives,
-        crate::mjcf::Collision::Primitives,
-    )?;
-    let mj = MujocoWorld::from_model_with(model, description.clone(), |_| {})?;
+    let mj = alone(description.clone())?;
     let mut robot = runtime::chain::Chain::new(mj.arm.chain.clone());
     let home = mj.arm.home();
     runtime::robot::Robot::update(&mut robot, &home, &Joints::zeros());
@@ -35,7 +29,19 @@ pub fn bench_arm(description: Arc<Description>) -> Result<runtime::fixture::Arm,
 
 /// A shipped robot's description by name, or a description file's by path.
 pub fn description(name_or_path: &str) -> Result<Arc<Description>, SimError> {
-    Ok(Arc::new(robots::Registry::shipped().find(name_or_path)?))
+    Ok(Arc::new(robots::shipped(name_or_path)?))
+}
+
+/// The robot's model alone, in an empty scene drawn with primitives: what `robots show`,
+/// `bench step` and the kinematics tests read it from.
+pub fn alone(description: Arc<Description>) -> Result<MujocoWorld, SimError> {
+    let model = compile(
+        &description,
+        "",
+        crate::mjcf::Look::Primitives,
+        crate::mjcf::Collision::Primitives,
+    )?;
+    MujocoWorld::from_model_with(model, description, |_| {})
 }
 
 /// Where `scripts/setup.sh` unpacks other arms' models (`TASKMAP_ROBOT_ASSETS` overrides).
@@ -182,13 +188,7 @@ pub struct Summary {
 /// Compiles a robot's model alone and reads what it is.
 pub fn summary(description: Arc<Description>) -> Result<Summary, SimError> {
     use runtime::robot::Robot;
-    let model = compile(
-        &description,
-        "",
-        crate::mjcf::Look::Primitives,
-        crate::mjcf::Collision::Primitives,
-    )?;
-    let mut mj = MujocoWorld::from_model_with(model, description.clone(), |_| {})?;
+    let mut mj = alone(description.clone())?;
     let home = mj.arm.home();
     mj.set_state(&home, &Joints::zeros());
     let model = mj.data.model();

@@ -145,14 +145,7 @@ fn every_shipped_arm_s_chain_is_mujoco_s_kinematics() {
     assert!(names.len() >= 2, "{names:?}");
     for name in names {
         let description = sim::robot::description(&name).unwrap();
-        let model = sim::robot::compile(
-            &description,
-            "",
-            sim::mjcf::Look::Primitives,
-            sim::mjcf::Collision::Primitives,
-        )
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let mut mj = MujocoWorld::from_model_with(model, description, |_| {}).unwrap();
+        let mut mj = sim::robot::alone(description).unwrap_or_else(|e| panic!("{name}: {e}"));
         let limits = mj.limits().clone();
         let links = mj.arm.chain.names().to_vec();
         let mut rng = Sampler::new(17);

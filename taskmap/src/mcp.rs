@@ -284,9 +284,6 @@ impl Server {
                 robots::Registry::shipped().names().join(", ")
             ));
         }
-        if let Err(e) = robots::Registry::shipped().find(&robot) {
-            return refused(e.to_string());
-        }
         let (c, v) = match self.validated((&arg.scene, &robot), &arg.topology) {
             Ok(checked) => checked,
             Err(refusal) => return refusal,
