@@ -32,8 +32,8 @@ pub struct Description {
     pub hand: Hand,
     /// The gripper.
     pub gripper: Gripper,
-    /// Spheres on the hand kept clear of the scene's collision geometry.
-    pub spheres: Vec<Sphere>,
+    /// The hand's collision spheres, fitted to its collision geometry.
+    pub collision: Collision,
 }
 
 /// Where a model comes from.
@@ -145,6 +145,32 @@ pub struct GripperState {
 pub enum Width {
     /// The sum of slide joints' values (m): each finger's travel from the centre.
     SlideJoints(Vec<String>),
+}
+
+/// The spheres that keep the hand clear of the scene's collision geometry, and what they were
+/// fitted to. `taskmap robots spheres NAME --write` fits them from the compiled model's
+/// collision geoms and records the coverage it measured, so a run reads them rather than
+/// fitting them again.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Collision {
+    /// The bodies whose collision geoms the spheres cover: the hand, or bodies below it
+    /// (fingers are fitted where the model's reference posture puts them).
+    pub geometry: Vec<String>,
+    /// How many spheres the fit places.
+    pub count: usize,
+    /// How far a sphere may reach outside the geometry (m). Each is as large as the geometry
+    /// is deep at its centre plus this: 0 keeps them inside it, more covers more of it and
+    /// costs clearance where the hand meets the scene.
+    pub overhang: f64,
+    /// The share of the geometry's volume inside the spheres, measured on samples the fit did
+    /// not use.
+    pub coverage: f64,
+    /// The spheres' union volume over the geometry's volume (≥ 1 when they cover it): what the
+    /// covering costs in clearance.
+    pub bulk: f64,
+    /// The spheres, in the hand's frame.
+    pub spheres: Vec<Sphere>,
 }
 
 /// A sphere on a body.
@@ -278,14 +304,66 @@ impl Description {
                 ),
             ));
         }
+        self.collision.check(&mut out);
+        out
+    }
+}
+
+impl Collision {
+    fn check(&self, out: &mut Vec<Problem>) {
+        if self.geometry.is_empty() {
+            out.push(Problem::new(
+                "/collision/geometry",
+                "name the bodies whose collision geometry the spheres cover (the hand's body)",
+            ));
+        }
+        if self.count == 0 {
+            out.push(Problem::new(
+                "/collision/count",
+                "a fit places at least one sphere",
+            ));
+        }
+        if self.spheres.len() != self.count {
+            out.push(Problem::new(
+                "/collision/spheres",
+                format!(
+                    "{} spheres where the fit places {}; run `taskmap robots spheres NAME --write`",
+                    self.spheres.len(),
+                    self.count
+                ),
+            ));
+        }
+        if !(self.overhang.is_finite() && self.overhang >= 0.0) {
+            out.push(Problem::new(
+                "/collision/overhang",
+                format!("{} m: a distance, 0 or more", self.overhang),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.coverage) {
+            out.push(Problem::new(
+                "/collision/coverage",
+                format!("{}: a share of the volume, from 0 to 1", self.coverage),
+            ));
+        }
+        if !(self.bulk.is_finite() && self.bulk > 0.0) {
+            out.push(Problem::new(
+                "/collision/bulk",
+                format!("{}: a positive ratio of volumes", self.bulk),
+            ));
+        }
         for (i, s) in self.spheres.iter().enumerate() {
             if !(s.radius > 0.0 && s.radius.is_finite()) {
                 out.push(Problem::new(
-                    format!("/spheres/{i}/radius"),
+                    format!("/collision/spheres/{i}/radius"),
                     format!("radius {} m: a sphere has a positive radius", s.radius),
                 ));
             }
+            if s.center.iter().any(|v| !v.is_finite()) {
+                out.push(Problem::new(
+                    format!("/collision/spheres/{i}/center"),
+                    "not a number",
+                ));
+            }
         }
-        out
     }
 }

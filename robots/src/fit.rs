@@ -17,6 +17,8 @@ pub trait ModelFacts {
     fn is_ancestor(&self, ancestor: &str, body: &str) -> bool;
     /// The joint an actuator drives, if it drives a joint.
     fn motor_of(&self, joint: &str) -> Option<String>;
+    /// How many geoms on this body take part in contacts.
+    fn collision_geoms(&self, body: &str) -> usize;
 }
 
 impl Description {
@@ -86,6 +88,7 @@ impl Description {
                 format!("the model has no actuator `{}`", self.gripper.actuator),
             ));
         }
+        self.check_collision_geometry(model, &mut out);
         let Width::SlideJoints(fingers) = &self.gripper.width;
         for (i, finger) in fingers.iter().enumerate() {
             let pointer = format!("/gripper/width/slide_joints/{i}");
@@ -102,5 +105,32 @@ impl Description {
             }
         }
         out
+    }
+}
+
+impl Description {
+    fn check_collision_geometry(&self, model: &impl ModelFacts, out: &mut Vec<Problem>) {
+        for (i, body) in self.collision.geometry.iter().enumerate() {
+            let pointer = format!("/collision/geometry/{i}");
+            if !model.has_body(body) {
+                out.push(Problem::new(
+                    pointer,
+                    format!("the model has no body `{body}`"),
+                ));
+            } else if !model.is_ancestor(&self.hand.body, body) {
+                out.push(Problem::new(
+                    pointer,
+                    format!(
+                        "`{body}` does not move with the hand `{}`: the spheres ride on the hand",
+                        self.hand.body
+                    ),
+                ));
+            } else if model.collision_geoms(body) == 0 {
+                out.push(Problem::new(
+                    pointer,
+                    format!("`{body}` has no geom that takes part in contacts"),
+                ));
+            }
+        }
     }
 }

@@ -17,14 +17,16 @@
 //! ```
 
 mod description;
+mod edit;
 mod fit;
 mod problem;
 mod registry;
 
 pub use description::{
-    Composition, Description, Gripper, GripperState, Hand, Limits, ModelSource, Mount, Sphere,
-    Width,
+    Collision, Composition, Description, Gripper, GripperState, Hand, Limits, ModelSource, Mount,
+    Sphere, Width,
 };
+pub use edit::with_collision;
 pub use fit::ModelFacts;
 pub use problem::{Problem, ReadError, listed};
 pub use registry::{DEFAULT, Registry};

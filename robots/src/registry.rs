@@ -42,9 +42,14 @@ impl Registry {
 
     /// A robot by name, or a description file by path (anything with a `.json` ending).
     pub fn find(&self, name_or_path: &str) -> Result<Description, ReadError> {
+        Description::load(&self.path_of(name_or_path)?)
+    }
+
+    /// The description file a name or path stands for.
+    pub fn path_of(&self, name_or_path: &str) -> Result<PathBuf, ReadError> {
         let path = Path::new(name_or_path);
         if path.extension().is_some_and(|e| e == "json") {
-            return Description::load(path);
+            return Ok(path.to_path_buf());
         }
         let file = self.dir(name_or_path).join("robot.json");
         if !file.is_file() {
@@ -53,6 +58,6 @@ impl Registry {
                 self.names().join(", "),
             ));
         }
-        Description::load(&file)
+        Ok(file)
     }
 }

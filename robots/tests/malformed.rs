@@ -104,10 +104,34 @@ fn every_value_mistake_is_located() {
             "not negative",
         ),
         (
-            "/spheres/1/radius",
+            "/collision/spheres/1/radius",
             Some(json!(0.0)),
-            "/spheres/1/radius",
+            "/collision/spheres/1/radius",
             "positive radius",
+        ),
+        (
+            "/collision/count",
+            Some(json!(5)),
+            "/collision/spheres",
+            "robots spheres NAME --write",
+        ),
+        (
+            "/collision/overhang",
+            Some(json!(-0.01)),
+            "/collision/overhang",
+            "0 or more",
+        ),
+        (
+            "/collision/coverage",
+            Some(json!(72.4)),
+            "/collision/coverage",
+            "from 0 to 1",
+        ),
+        (
+            "/collision/geometry",
+            Some(json!([])),
+            "/collision/geometry",
+            "name the bodies",
         ),
         (
             "/joints",

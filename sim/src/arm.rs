@@ -105,6 +105,11 @@ impl ModelFacts for Facts<'_> {
             .id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a)
             .map(str::to_string)
     }
+
+    fn collision_geoms(&self, body: &str) -> usize {
+        self.id(MjtObjBase::mjOBJ_BODY, body)
+            .map_or(0, |b| crate::collision_geometry::of_body(self.0, b).count())
+    }
 }
 
 /// The actuator whose transmission is joint `j`.
@@ -195,6 +200,7 @@ impl Arm {
     /// The hand's collision spheres.
     pub fn spheres(&self) -> Vec<CollisionSphere> {
         self.description
+            .collision
             .spheres
             .iter()
             .map(|s| CollisionSphere {

@@ -34,6 +34,7 @@
 
 pub mod arm;
 pub mod caption;
+pub mod collision_geometry;
 pub mod error;
 pub mod fault_spec;
 pub mod measure;
@@ -45,6 +46,7 @@ pub mod report;
 pub mod robot;
 pub mod session;
 pub mod settle;
+pub mod sphere_fit;
 pub mod stall;
 pub mod timers;
 pub mod verdict;

@@ -54,6 +54,18 @@ fn every_disagreement_with_the_model_is_located() {
         ),
         ("/joints/3", json!("panda_joint3"), "/joints/3", "not below"),
         (
+            "/collision/geometry/0",
+            json!("panda_palm"),
+            "/collision/geometry/0",
+            "no body `panda_palm`",
+        ),
+        (
+            "/collision/geometry/0",
+            json!("panda_link7"),
+            "/collision/geometry/0",
+            "does not move with the hand",
+        ),
+        (
             "/hand/body",
             json!("panda_link3"),
             "/hand/body",

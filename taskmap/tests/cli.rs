@@ -590,6 +590,39 @@ fn robots_are_listed_shown_and_refused_by_name() {
 }
 
 #[test]
+fn robots_spheres_fits_reports_and_writes_only_the_collision_block() {
+    let dir = std::env::temp_dir().join(format!("taskmap-cli-spheres-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("robot.json");
+    let shipped = std::fs::read_to_string(repo("robots/panda/robot.json")).unwrap();
+    std::fs::write(&file, &shipped).unwrap();
+    let path = file.to_str().unwrap();
+    let o = taskmap(&["robots", "spheres", path, "--count", "3", "--write"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("3 spheres fitted to panda_hand's box")
+            && stdout(&o).contains("coverage"),
+        "{}",
+        stdout(&o)
+    );
+    let written = std::fs::read_to_string(&file).unwrap();
+    let before = |t: &str| t[..t.find("\"collision\"").unwrap()].to_string();
+    assert_eq!(
+        before(&written),
+        before(&shipped),
+        "only the collision block changes"
+    );
+    let d = robots::Description::load(&file).expect("the written description reads");
+    assert_eq!((d.collision.count, d.collision.spheres.len()), (3, 3));
+    assert!(d.collision.coverage > 0.4 && d.collision.coverage < 1.0);
+    for bad in [["--overhang", "0.5"], ["--count", "0"]] {
+        let o = taskmap(&["robots", "spheres", "panda", bad[0], bad[1]]);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {}", stderr(&o));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn every_scene_names_the_robot_s_hand_hand() {
     let o = taskmap(&["world", "stacking", "--robot", "panda"]);
     let text = stdout(&o);

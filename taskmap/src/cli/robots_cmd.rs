@@ -19,11 +19,37 @@ pub enum RobotsCommand {
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
+    /// Fits the hand's collision spheres to its collision geometry (the bodies the
+    /// description's `collision.geometry` names) and reports the coverage they reach beside
+    /// the description's own; `--write` records them in the description file.
+    Spheres {
+        /// A shipped robot's name or a description file's path.
+        name: String,
+        /// How many spheres (the description's `collision.count` if not given).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
+        count: Option<u16>,
+        /// How far a sphere may reach outside the geometry, in metres (the description's
+        /// `collision.overhang` if not given).
+        #[arg(long)]
+        overhang: Option<f64>,
+        /// Write the fitted spheres, their count, coverage and bulk into the description.
+        #[arg(long)]
+        write: bool,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
 }
 
 pub(super) fn robots(command: RobotsCommand) -> Result<ExitCode, UsageError> {
     let registry = robots::Registry::shipped();
     match command {
+        RobotsCommand::Spheres {
+            name,
+            count,
+            overhang,
+            write,
+            format,
+        } => spheres(&registry, &name, (count, overhang), write, format),
         RobotsCommand::List => {
             for name in registry.names() {
                 match registry.find(&name) {
@@ -65,4 +91,70 @@ pub(super) fn robots(command: RobotsCommand) -> Result<ExitCode, UsageError> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+fn spheres(
+    registry: &robots::Registry,
+    name: &str,
+    (count, overhang): (Option<u16>, Option<f64>),
+    write: bool,
+    format: Format,
+) -> Result<ExitCode, UsageError> {
+    let description = sim::robot::description(name).or_else(|e| usage(e.to_string()))?;
+    let count = count.map_or(description.collision.count, usize::from);
+    let overhang = overhang.unwrap_or(description.collision.overhang);
+    if !(overhang.is_finite() && (0.0..=0.1).contains(&overhang)) {
+        return usage(format!("--overhang {overhang}: a distance from 0 to 0.1 m"));
+    }
+    let fit = sim::sphere_fit::fit(description.clone(), count, overhang)
+        .or_else(|e| usage(e.to_string()))?;
+    let (was_coverage, was_bulk) =
+        sim::sphere_fit::measure(&fit.solids, &description.collision.spheres);
+    let collision = robots::Collision {
+        geometry: description.collision.geometry.clone(),
+        count,
+        overhang,
+        coverage: round(fit.coverage),
+        bulk: round(fit.bulk),
+        spheres: fit.spheres.clone(),
+    };
+    if format == Format::Json {
+        print_json(&collision);
+    } else {
+        let geoms: Vec<&str> = fit.solids.iter().map(|s| s.geom.as_str()).collect();
+        out!(
+            "{}: {} spheres fitted to {}",
+            description.name,
+            count,
+            geoms.join(", ")
+        );
+        out!("{:>9} {:>9} {:>9} {:>9}", "x m", "y m", "z m", "radius m");
+        for s in &fit.spheres {
+            let [x, y, z] = s.center;
+            out!("{x:>9.4} {y:>9.4} {z:>9.4} {:>9.4}", s.radius);
+        }
+        out!(
+            "coverage {:.1} % of the geometry's volume, union {:.2}× its volume (the description's {} spheres: {:.1} %, {:.2}×)",
+            100.0 * fit.coverage,
+            fit.bulk,
+            description.collision.spheres.len(),
+            100.0 * was_coverage,
+            was_bulk
+        );
+    }
+    if write {
+        let path = registry.path_of(name).or_else(|e| usage(e.to_string()))?;
+        let text = std::fs::read_to_string(&path)
+            .or_else(|e| usage(format!("{}: {e}", path.display())))?;
+        let written = robots::with_collision(&text, &collision)
+            .or_else(|e| usage(format!("{}: {e}", path.display())))?;
+        std::fs::write(&path, written).or_else(|e| usage(format!("{}: {e}", path.display())))?;
+        out!("wrote {}", path.display());
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Four significant decimals: the description keeps measured shares readable.
+fn round(v: f64) -> f64 {
+    (v * 1e4).round() / 1e4
 }
