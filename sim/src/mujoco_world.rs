@@ -15,6 +15,11 @@ use crate::arm::Arm;
 
 pub use crate::error::SimError;
 
+/// How far ahead (s) the joint velocity that decides friction's direction is taken.
+const FRICTION_LOOKAHEAD: f64 = 0.1;
+/// The joint speed (rad/s) over which friction's compensation turns from one sign to the other.
+const FRICTION_SMOOTHING: f64 = 0.001;
+
 /// A MuJoCo model and data with a robot's indices resolved.
 pub struct MujocoWorld {
     /// Simulation data (owns the model).
@@ -118,10 +123,19 @@ impl MujocoWorld {
         // The joints' own damping is a force the motors must also overcome: leaving it out
         // made the hand lag a moving reference by up to 2 mm.
         let passive = self.data.qfrc_passive();
+        // Dry joint friction (`frictionloss`) is a constraint force, not a passive one: it
+        // holds a joint still until the motor exceeds it. Left out, it held the Kinova3 1 mm
+        // short of a reach and let the orbit's pointing lag. It is overcome in the direction
+        // the joint is about to move, smoothly through standstill so it cannot chatter.
+        let frictionloss = self.data.model().dof_frictionloss();
+        let velocity = self.data.qvel();
         let qvel = &self.arm.qvel;
         Joints::from_fn(|i, _| {
-            qvel.get(i)
-                .map_or(0.0, |&a| m_qdd[i] + bias[a] - passive[a])
+            qvel.get(i).map_or(0.0, |&a| {
+                let about_to_move = velocity[a] + qdd[i] * FRICTION_LOOKAHEAD;
+                m_qdd[i] + bias[a] - passive[a]
+                    + frictionloss[a] * (about_to_move / FRICTION_SMOOTHING).tanh()
+            })
         })
     }
 

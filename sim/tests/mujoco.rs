@@ -194,3 +194,35 @@ fn resting_objects_sleep_and_wake_when_touched() {
 fn panda() -> std::sync::Arc<robots::Description> {
     sim::robot::description("panda").expect("the shipped Panda's description reads")
 }
+
+/// A small move of every joint against the Kinova3's declared joint friction (`frictionloss`
+/// 0.1 Nm, which MuJoCo applies as a constraint, not a passive force) ends where it was asked:
+/// the inverse dynamics overcomes it in the direction the joint is about to move.
+#[test]
+fn a_small_move_against_joint_friction_arrives() {
+    let description = sim::robot::description("kinova3").expect("the shipped Kinova3");
+    let n = description.joints.len();
+    let mut mj = sim::robot::alone(description).expect("compiles");
+    let model = mj.data.model();
+    assert!(
+        mj.arm
+            .qvel
+            .iter()
+            .all(|&a| model.dof_frictionloss()[a] > 0.05),
+        "the Kinova3 declares joint friction"
+    );
+    let home = mj.arm.home();
+    mj.set_state(&home, &Joints::zeros());
+    let target = Joints::from_fn(|i, _| if i < n { home[i] + 0.01 } else { 0.0 });
+    // Gains soft enough that the torque they ask for on the wrist is below the friction.
+    let (k, d) = (25.0, 10.0);
+    for _ in 0..3000 {
+        let (q, qd) = (mj.q(), mj.qd());
+        let qdd = (target - q) * k - qd * d;
+        let tau = mj.inverse_dynamics(&qdd);
+        mj.drive(&tau);
+        mj.data.step();
+    }
+    let error = (target - mj.q()).amax();
+    assert!(error < 1e-3, "{error} rad from the target after 3 s");
+}
