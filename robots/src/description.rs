@@ -171,6 +171,38 @@ pub struct Collision {
     pub bulk: f64,
     /// The spheres, in the hand's frame.
     pub spheres: Vec<Sphere>,
+    /// Spheres on the arm's links, which keep the whole arm clear of every obstacle an
+    /// `AVOID_COLLISION` relation names; none if absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub links: Option<LinkCollision>,
+}
+
+/// Spheres fitted to each arm link's own collision geometry, in that link's frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinkCollision {
+    /// How many spheres the fit places on each link that has collision geometry.
+    pub count: usize,
+    /// How far a sphere may reach outside its link's geometry (m).
+    pub overhang: f64,
+    /// The share of the links' volume inside their spheres, as measured by the fit.
+    pub coverage: f64,
+    /// The spheres' union volume over the links' volume, summed over the links.
+    pub bulk: f64,
+    /// The spheres.
+    pub spheres: Vec<LinkSphere>,
+}
+
+/// A sphere on one of the arm's links.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSphere {
+    /// The link's body.
+    pub body: String,
+    /// Centre in the link's frame (m).
+    pub center: [f64; 3],
+    /// Radius (m).
+    pub radius: f64,
 }
 
 /// A sphere on a body.
@@ -351,19 +383,50 @@ impl Collision {
                 format!("{}: a positive ratio of volumes", self.bulk),
             ));
         }
-        for (i, s) in self.spheres.iter().enumerate() {
-            if !(s.radius > 0.0 && s.radius.is_finite()) {
+        let spheres = self.spheres.iter().map(|s| (s.center, s.radius));
+        check_spheres("/collision/spheres", spheres, out);
+        if let Some(links) = &self.links {
+            if links.count == 0 {
                 out.push(Problem::new(
-                    format!("/collision/spheres/{i}/radius"),
-                    format!("radius {} m: a sphere has a positive radius", s.radius),
+                    "/collision/links/count",
+                    "a fit places at least one sphere",
                 ));
             }
-            if s.center.iter().any(|v| !v.is_finite()) {
+            if !(links.overhang.is_finite() && links.overhang >= 0.0) {
                 out.push(Problem::new(
-                    format!("/collision/spheres/{i}/center"),
-                    "not a number",
+                    "/collision/links/overhang",
+                    format!("{} m: a distance, 0 or more", links.overhang),
                 ));
             }
+            if !(0.0..=1.0).contains(&links.coverage) {
+                out.push(Problem::new(
+                    "/collision/links/coverage",
+                    format!("{}: a share of the volume, from 0 to 1", links.coverage),
+                ));
+            }
+            let spheres = links.spheres.iter().map(|s| (s.center, s.radius));
+            check_spheres("/collision/links/spheres", spheres, out);
+        }
+    }
+}
+
+fn check_spheres(
+    pointer: &str,
+    spheres: impl Iterator<Item = ([f64; 3], f64)>,
+    out: &mut Vec<Problem>,
+) {
+    for (i, (center, radius)) in spheres.enumerate() {
+        if !(radius > 0.0 && radius.is_finite()) {
+            out.push(Problem::new(
+                format!("{pointer}/{i}/radius"),
+                format!("radius {radius} m: a sphere has a positive radius"),
+            ));
+        }
+        if center.iter().any(|v| !v.is_finite()) {
+            out.push(Problem::new(
+                format!("{pointer}/{i}/center"),
+                "not a number",
+            ));
         }
     }
 }

@@ -19,8 +19,30 @@ pub fn with_collision(text: &str, collision: &Collision) -> Result<String, Strin
             )
         })
         .collect();
+    let links = collision.links.as_ref().map_or(String::new(), |links| {
+        let spheres: Vec<String> = links
+            .spheres
+            .iter()
+            .map(|s| {
+                format!(
+                    "        {{ \"body\": {}, \"center\": {}, \"radius\": {} }}",
+                    json(&s.body),
+                    json(&s.center.to_vec()),
+                    json(&s.radius)
+                )
+            })
+            .collect();
+        format!(
+            ",\n    \"links\": {{\n      \"count\": {},\n      \"overhang\": {},\n      \"coverage\": {},\n      \"bulk\": {},\n      \"spheres\": [\n{}\n      ]\n    }}",
+            links.count,
+            json(&links.overhang),
+            json(&links.coverage),
+            json(&links.bulk),
+            spheres.join(",\n")
+        )
+    });
     let block = format!(
-        "{{\n    \"geometry\": {},\n    \"count\": {},\n    \"overhang\": {},\n    \"coverage\": {},\n    \"bulk\": {},\n    \"spheres\": [\n{}\n    ]\n  }}",
+        "{{\n    \"geometry\": {},\n    \"count\": {},\n    \"overhang\": {},\n    \"coverage\": {},\n    \"bulk\": {},\n    \"spheres\": [\n{}\n    ]{links}\n  }}",
         json(&collision.geometry),
         collision.count,
         json(&collision.overhang),

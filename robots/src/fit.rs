@@ -132,5 +132,25 @@ impl Description {
                 ));
             }
         }
+        let Some(links) = &self.collision.links else {
+            return;
+        };
+        let moved: Vec<String> = self
+            .joints
+            .iter()
+            .filter_map(|j| model.joint_body(j))
+            .collect();
+        for (i, s) in links.spheres.iter().enumerate() {
+            if !moved.contains(&s.body) {
+                out.push(Problem::new(
+                    format!("/collision/links/spheres/{i}/body"),
+                    format!(
+                        "`{}` is not a body the arm's joints move ({})",
+                        s.body,
+                        moved.join(", ")
+                    ),
+                ));
+            }
+        }
     }
 }

@@ -23,8 +23,8 @@ mod problem;
 mod registry;
 
 pub use description::{
-    Collision, Composition, Description, Gripper, GripperState, Hand, Limits, ModelSource, Mount,
-    Sphere, Width,
+    Collision, Composition, Description, Gripper, GripperState, Hand, Limits, LinkCollision,
+    LinkSphere, ModelSource, Mount, Sphere, Width,
 };
 pub use edit::with_collision;
 pub use fit::ModelFacts;

@@ -211,6 +211,24 @@ impl Arm {
             .collect()
     }
 
+    /// The arm links' collision spheres (none when the description has none).
+    pub fn link_spheres(&self) -> Vec<CollisionSphere> {
+        let names = self.chain.names();
+        self.description
+            .collision
+            .links
+            .iter()
+            .flat_map(|l| &l.spheres)
+            .filter_map(|s| {
+                Some(CollisionSphere {
+                    body: BodyId(names.iter().position(|n| *n == s.body)?),
+                    center: Vector3::from(s.center),
+                    radius: s.radius,
+                })
+            })
+            .collect()
+    }
+
     /// The tool centre in the hand's frame.
     pub fn tcp(&self) -> Vector3<f64> {
         Vector3::from(self.description.hand.tcp)

@@ -18,10 +18,19 @@ pub enum Shape {
     Cylinder(f64, f64),
     /// Semi-axes (m).
     Ellipsoid(Vector3<f64>),
-    /// A mesh as its triangles, each with the volume of the cone it spans from the centroid:
-    /// sampling a triangle by that volume and a point in its cone is uniform in the mesh, for a
-    /// mesh that is star-shaped about its centroid (MuJoCo collides meshes as convex hulls).
-    Mesh(Vec<([Point3<f64>; 3], f64)>, Point3<f64>),
+    /// A mesh as its convex hull (how MuJoCo collides it).
+    Mesh(Hull),
+}
+
+/// A convex hull's triangles, the volumes of the cones they span from its centroid added up
+/// (sampling a triangle by its cone's volume and a point in that cone is uniform in the
+/// hull), and each triangle's outward plane.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hull {
+    triangles: Vec<[Point3<f64>; 3]>,
+    cumulative: Vec<f64>,
+    planes: Vec<(Vector3<f64>, f64)>,
+    centroid: Point3<f64>,
 }
 
 /// One geom's solid, placed in the hand's frame.
@@ -117,15 +126,45 @@ fn mesh(model: &MjModel, m: usize) -> Shape {
     let centroid = Point3::from(
         vertices.iter().map(|p| p.coords).sum::<Vector3<f64>>() / vert_num.max(1) as f64,
     );
-    let triangles = model.mesh_face()[face_adr..face_adr + face_num]
+    // MuJoCo collides a mesh as its convex hull (`mesh_graph`: vertex and face counts, then
+    // per vertex its edge address and mesh-vertex id, the edges, and each face's three
+    // mesh-vertex ids); the mesh's own faces stand in only when no hull was computed.
+    let graph = model.mesh_graph();
+    let hull: Option<Vec<[i32; 3]>> = usize::try_from(model.mesh_graphadr()[m]).ok().map(|adr| {
+        let (nv, nf) = (graph[adr] as usize, graph[adr + 1] as usize);
+        let faces = adr + 2 + 3 * nv + 3 * nf;
+        graph[faces..faces + 3 * nf]
+            .chunks_exact(3)
+            .map(|f| [f[0], f[1], f[2]])
+            .collect()
+    });
+    let faces = hull.unwrap_or_else(|| model.mesh_face()[face_adr..face_adr + face_num].to_vec());
+    let triangles: Vec<[Point3<f64>; 3]> = faces
         .iter()
-        .map(|f| {
-            let t = f.map(|i| vertices[i as usize]);
-            let cone = (t[0] - centroid).dot(&(t[1] - centroid).cross(&(t[2] - centroid))) / 6.0;
-            (t, cone.abs())
+        .map(|f| f.map(|i| vertices[i as usize]))
+        .collect();
+    let mut total = 0.0;
+    let cumulative = triangles
+        .iter()
+        .map(|[a, b, c]| {
+            total += ((a - centroid).dot(&(b - centroid).cross(&(c - centroid))) / 6.0).abs();
+            total
         })
         .collect();
-    Shape::Mesh(triangles, centroid)
+    let planes = triangles
+        .iter()
+        .map(|[a, b, c]| {
+            let n = (b - a).cross(&(c - a)).normalize();
+            let n = if n.dot(&(a - centroid)) < 0.0 { -n } else { n };
+            (n, n.dot(&a.coords))
+        })
+        .collect();
+    Shape::Mesh(Hull {
+        triangles,
+        cumulative,
+        planes,
+        centroid,
+    })
 }
 
 impl Shape {
@@ -138,7 +177,7 @@ impl Shape {
             Shape::Capsule(r, h) => PI * r * r * (2.0 * h + 4.0 / 3.0 * r),
             Shape::Cylinder(r, h) => PI * r * r * 2.0 * h,
             Shape::Ellipsoid(s) => 4.0 / 3.0 * PI * s.x * s.y * s.z,
-            Shape::Mesh(triangles, _) => triangles.iter().map(|(_, v)| v).sum(),
+            Shape::Mesh(hull) => hull.cumulative.last().copied().unwrap_or(0.0),
         }
     }
 
@@ -152,15 +191,10 @@ impl Shape {
             Shape::Capsule(r, h) => r - Vector3::new(p.x, p.y, p.z - p.z.clamp(-h, *h)).norm(),
             Shape::Cylinder(r, h) => (r - p.x.hypot(p.y)).min(h - p.z.abs()),
             Shape::Ellipsoid(a) => (1.0 - p.coords.component_div(a).norm()) * a.min(),
-            Shape::Mesh(triangles, centroid) => triangles
+            Shape::Mesh(hull) => hull
+                .planes
                 .iter()
-                .map(|([a, b, c], _)| {
-                    let mut n = (b - a).cross(&(c - a)).normalize();
-                    if n.dot(&(a - centroid)) < 0.0 {
-                        n = -n;
-                    }
-                    n.dot(&(a - p))
-                })
+                .map(|(n, offset)| offset - n.dot(&p.coords))
                 .fold(f64::INFINITY, f64::min),
         }
     }
@@ -185,23 +219,21 @@ impl Shape {
             }),
             Shape::Cylinder(r, h) => within(Vector3::new(*r, *r, *h), &|p| p.x.hypot(p.y) <= *r),
             Shape::Ellipsoid(a) => within(*a, &|p| p.coords.component_div(a).norm() <= 1.0),
-            Shape::Mesh(triangles, centroid) => {
-                let total: f64 = triangles.iter().map(|(_, v)| v).sum();
-                let mut pick = s.uniform(0.0, total);
-                let ([a, b, c], _) = triangles
-                    .iter()
-                    .find(|(_, v)| {
-                        pick -= v;
-                        pick <= 0.0
-                    })
-                    .unwrap_or(&triangles[triangles.len() - 1]);
+            Shape::Mesh(hull) => {
+                let total = hull.cumulative.last().copied().unwrap_or(0.0);
+                let pick = s.uniform(0.0, total);
+                let k = hull
+                    .cumulative
+                    .partition_point(|&c| c < pick)
+                    .min(hull.triangles.len() - 1);
+                let [a, b, c] = hull.triangles[k];
                 let (mut u, mut v) = (s.uniform(0.0, 1.0), s.uniform(0.0, 1.0));
                 if u + v > 1.0 {
                     (u, v) = (1.0 - u, 1.0 - v);
                 }
                 let on_face = a + (b - a) * u + (c - a) * v;
                 // The cone's volume grows with the cube of the distance from its apex.
-                centroid + (on_face - centroid) * s.uniform(0.0, 1.0).cbrt()
+                hull.centroid + (on_face - hull.centroid) * s.uniform(0.0, 1.0).cbrt()
             }
         }
     }

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 use nalgebra::{Point3, Vector3};
 use relations_core::sample::Sampler;
-use robots::{Description, Sphere};
+use robots::{Description, LinkSphere, Sphere};
 
 use crate::collision_geometry::{self, Solid};
 use crate::error::SimError;
@@ -61,6 +61,71 @@ pub fn solids(description: Arc<Description>) -> Result<Vec<Solid>, SimError> {
         .collect();
     collision_geometry::solids(model, hand, &bodies)
         .map_err(|e| crate::arm::robot_problem(&description, "/collision/geometry", &e))
+}
+
+/// What a fit of the arm's links reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkFit {
+    /// The spheres, link by link.
+    pub spheres: Vec<LinkSphere>,
+    /// The links with collision geometry, and their geoms.
+    pub links: Vec<(String, Vec<String>)>,
+    /// The share of all the links' volume inside their spheres.
+    pub coverage: f64,
+    /// The spheres' union volume over the links' volume, summed over the links.
+    pub bulk: f64,
+}
+
+/// Fits `count` spheres to each arm link's own collision geometry, in the link's frame: the
+/// bodies the description's joints move, the hand left to its own spheres.
+pub fn fit_links(
+    description: Arc<Description>,
+    count: usize,
+    overhang: f64,
+) -> Result<LinkFit, SimError> {
+    let world = crate::robot::alone(description.clone())?;
+    let model = world.data.model();
+    let mut fit = LinkFit {
+        spheres: Vec::new(),
+        links: Vec::new(),
+        coverage: 0.0,
+        bulk: 0.0,
+    };
+    let (mut volume, mut covered, mut union) = (0.0, 0.0, 0.0);
+    for joint in &description.joints {
+        let j = model
+            .name_to_id(MjtObjBase::mjOBJ_JOINT, joint)
+            .expect("the description was checked on this model");
+        let link = model.jnt_bodyid()[j] as usize;
+        let name = model
+            .id_to_name(MjtObjBase::mjOBJ_BODY, link)
+            .unwrap_or_default()
+            .to_string();
+        let solids = collision_geometry::solids(model, link, &[link])
+            .map_err(|e| crate::arm::robot_problem(&description, "/collision/links", &e))?;
+        if solids.is_empty() {
+            continue;
+        }
+        let link_volume: f64 = solids.iter().map(|s| s.shape.volume()).sum();
+        let f = fit_solids(solids, count, overhang);
+        volume += link_volume;
+        covered += f.coverage * link_volume;
+        union += f.bulk * link_volume;
+        fit.links.push((
+            name.clone(),
+            f.solids.iter().map(|s| s.geom.clone()).collect(),
+        ));
+        fit.spheres.extend(f.spheres.iter().map(|s| LinkSphere {
+            body: name.clone(),
+            center: s.center,
+            radius: s.radius,
+        }));
+    }
+    if volume > 0.0 {
+        fit.coverage = covered / volume;
+        fit.bulk = union / volume;
+    }
+    Ok(fit)
 }
 
 /// Fits `count` spheres (at least one) to `solids`.
@@ -127,7 +192,7 @@ fn cover(
         .iter()
         .map(|(c, r)| {
             (0..points.len() as u32)
-                .filter(|&i| (points[i as usize] - c).norm_squared() <= r * r)
+                .filter(|&i| squared_distance(&points[i as usize], c) <= r * r)
                 .collect()
         })
         .collect();
@@ -146,12 +211,19 @@ fn cover(
     chosen
 }
 
+/// |a − b|², written out: the fit evaluates it tens of millions of times, and unoptimised
+/// builds (the tests) pay for every generic layer of nalgebra's.
+fn squared_distance(a: &Point3<f64>, b: &Point3<f64>) -> f64 {
+    let (x, y, z) = (a.x - b.x, a.y - b.y, a.z - b.z);
+    x * x + y * y + z * z
+}
+
 /// How far `p` lies outside the sphere it is deepest in (negative inside), and that sphere.
 fn depth(spheres: &[(Point3<f64>, f64)], p: &Point3<f64>) -> (f64, usize) {
     spheres
         .iter()
         .enumerate()
-        .map(|(i, (c, r))| ((p - c).norm() - r, i))
+        .map(|(i, (c, r))| (squared_distance(p, c).sqrt() - r, i))
         .fold((f64::INFINITY, 0), |a, b| if b.0 < a.0 { b } else { a })
 }
 

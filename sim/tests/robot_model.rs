@@ -66,6 +66,12 @@ fn every_disagreement_with_the_model_is_located() {
             "does not move with the hand",
         ),
         (
+            "/collision/links/spheres/0/body",
+            json!("panda_link0"),
+            "/collision/links/spheres/0/body",
+            "not a body the arm's joints move",
+        ),
+        (
             "/hand/body",
             json!("panda_link3"),
             "/hand/body",

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use mujoco_rs::prelude::*;
 use nalgebra::{Isometry3, Point3, Vector3};
 use sim::collision_geometry::{self, Shape, Solid};
-use sim::sphere_fit::{fit, fit_solids};
+use sim::sphere_fit::{fit, fit_links, fit_solids};
 
 #[test]
 fn every_shipped_arm_s_spheres_are_what_the_fit_gives() {
@@ -28,6 +28,17 @@ fn every_shipped_arm_s_spheres_are_what_the_fit_gives() {
             (again.bulk - c.bulk).abs() < 1e-4,
             "{name}: bulk {}",
             again.bulk
+        );
+        let links = c
+            .links
+            .as_ref()
+            .expect("every shipped arm's links have spheres");
+        let again = fit_links(d.clone(), links.count, links.overhang).expect("fits");
+        assert_eq!(again.spheres, links.spheres, "{name}'s links");
+        assert_eq!(again.links.len() * links.count, links.spheres.len());
+        assert!(
+            (again.coverage - links.coverage).abs() < 1e-4,
+            "{name}: links' coverage"
         );
     }
 }

@@ -10,7 +10,7 @@ use runtime::collision::{CollisionSphere, Obstacle, ground_avoidance};
 use runtime::executor::PhaseSpec;
 use runtime::flow::Controller;
 use runtime::ground::{Holds, Observation, ground};
-use runtime::leaf::{Policy, RelationLeaf};
+use runtime::leaf::{Carrier, Policy, RelationLeaf};
 use runtime::lock::CoordinateLock;
 use runtime::rmp::Attractor;
 use runtime::robot::{Joints, Robot, Spatial, linear_row};
@@ -75,6 +75,8 @@ pub(super) struct Grounding<'s> {
     pub catalog: &'s Catalog,
     pub mj: &'s MujocoWorld,
     pub spheres: &'s [CollisionSphere],
+    /// The arm links' spheres, kept clear of every obstacle the phase's relations name.
+    pub link_spheres: &'s [CollisionSphere],
     pub options: &'s RunOptions,
     /// What the controller perceives of the objects.
     pub estimate: &'s Estimate,
@@ -121,11 +123,23 @@ impl Grounding<'_> {
         order.sort_by_key(|&i| !self.typed.relations[i].holds_subject());
         let mut controller = Controller::with_period(self.mj.data.model().opt().timestep);
         let mut activation = Activation::default();
+        let mut kept_from_the_arm = Vec::new();
         for i in order {
             let rel = &self.typed.relations[i];
             if matches!(rel.action, TypedAction::AvoidCollision) {
-                let leaf = ground_avoidance(rel, self.catalog, &obs, holds, self.mj, self.spheres)
-                    .map_err(|e| self.error(spec, e))?;
+                let mut leaf =
+                    ground_avoidance(rel, self.catalog, &obs, holds, self.mj, self.spheres)
+                        .map_err(|e| self.error(spec, e))?;
+                // An obstacle is one for the whole arm, whatever the relation's subject: the
+                // arm's links avoid it once, however many relations name it, and never an
+                // obstacle the arm itself carries.
+                let obstacle = rel.reference.as_ref().map(|r| (&r.catalog, &r.feature));
+                if !matches!(leaf.carrier, Carrier::Robot(_))
+                    && !kept_from_the_arm.contains(&obstacle)
+                {
+                    leaf.spheres.extend_from_slice(self.link_spheres);
+                    kept_from_the_arm.push(obstacle);
+                }
                 controller.avoid.push(leaf);
                 activation.avoided.push(i);
                 continue;

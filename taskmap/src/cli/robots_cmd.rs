@@ -32,6 +32,14 @@ pub enum RobotsCommand {
         /// `collision.overhang` if not given).
         #[arg(long)]
         overhang: Option<f64>,
+        /// Also fit this many spheres to each arm link (the description's
+        /// `collision.links.count` if it has them).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..=16))]
+        link_count: Option<u16>,
+        /// How far a link's sphere may reach outside its geometry, in metres (the
+        /// description's `collision.links.overhang`, or 0.01).
+        #[arg(long)]
+        link_overhang: Option<f64>,
         /// Write the fitted spheres, their count, coverage and bulk into the description.
         #[arg(long)]
         write: bool,
@@ -47,9 +55,17 @@ pub(super) fn robots(command: RobotsCommand) -> Result<ExitCode, UsageError> {
             name,
             count,
             overhang,
+            link_count,
+            link_overhang,
             write,
             format,
-        } => spheres(&registry, &name, (count, overhang), write, format),
+        } => spheres(
+            &registry,
+            &name,
+            [(count, overhang), (link_count, link_overhang)],
+            write,
+            format,
+        ),
         RobotsCommand::List => {
             for name in registry.names() {
                 match registry.find(&name) {
@@ -96,20 +112,39 @@ pub(super) fn robots(command: RobotsCommand) -> Result<ExitCode, UsageError> {
 fn spheres(
     registry: &robots::Registry,
     name: &str,
-    (count, overhang): (Option<u16>, Option<f64>),
+    [(count, overhang), (link_count, link_overhang)]: [(Option<u16>, Option<f64>); 2],
     write: bool,
     format: Format,
 ) -> Result<ExitCode, UsageError> {
     let description = sim::robot::description(name).or_else(|e| usage(e.to_string()))?;
     let count = count.map_or(description.collision.count, usize::from);
     let overhang = overhang.unwrap_or(description.collision.overhang);
-    if !(overhang.is_finite() && (0.0..=0.1).contains(&overhang)) {
-        return usage(format!("--overhang {overhang}: a distance from 0 to 0.1 m"));
+    let old_links = description.collision.links.as_ref();
+    let links = link_count
+        .map(usize::from)
+        .or(old_links.map(|l| l.count))
+        .map(|n| {
+            let o = link_overhang.or(old_links.map(|l| l.overhang));
+            (n, o.unwrap_or(DEFAULT_LINK_OVERHANG))
+        });
+    for (flag, o) in [
+        ("--overhang", Some(overhang)),
+        ("--link-overhang", link_overhang),
+    ] {
+        if let Some(o) = o
+            && !(o.is_finite() && (0.0..=0.1).contains(&o))
+        {
+            return usage(format!("{flag} {o}: a distance from 0 to 0.1 m"));
+        }
     }
     let fit = sim::sphere_fit::fit(description.clone(), count, overhang)
         .or_else(|e| usage(e.to_string()))?;
     let (was_coverage, was_bulk) =
         sim::sphere_fit::measure(&fit.solids, &description.collision.spheres);
+    let link_fit = links
+        .map(|(n, o)| sim::sphere_fit::fit_links(description.clone(), n, o).map(|f| (n, o, f)))
+        .transpose()
+        .or_else(|e| usage(e.to_string()))?;
     let collision = robots::Collision {
         geometry: description.collision.geometry.clone(),
         count,
@@ -117,6 +152,13 @@ fn spheres(
         coverage: round(fit.coverage),
         bulk: round(fit.bulk),
         spheres: fit.spheres.clone(),
+        links: link_fit.as_ref().map(|(n, o, f)| robots::LinkCollision {
+            count: *n,
+            overhang: *o,
+            coverage: round(f.coverage),
+            bulk: round(f.bulk),
+            spheres: f.spheres.clone(),
+        }),
     };
     if format == Format::Json {
         print_json(&collision);
@@ -141,6 +183,18 @@ fn spheres(
             100.0 * was_coverage,
             was_bulk
         );
+        if let Some((n, o, f)) = &link_fit {
+            out!(
+                "links: {n} spheres on each of {} links, reaching at most {:.0} mm out: coverage {:.1} % of their volume, union {:.2}× it",
+                f.links.len(),
+                o * 1e3,
+                100.0 * f.coverage,
+                f.bulk
+            );
+            for (link, geoms) in &f.links {
+                out!("  {link:<28} {}", geoms.join(", "));
+            }
+        }
     }
     if write {
         let path = registry.path_of(name).or_else(|e| usage(e.to_string()))?;
@@ -153,6 +207,10 @@ fn spheres(
     }
     Ok(ExitCode::SUCCESS)
 }
+
+/// How far a link's sphere may reach outside its geometry when nothing says otherwise (m): a
+/// link is kept clear of obstacles, not fitted into them, so some overhang costs little.
+const DEFAULT_LINK_OVERHANG: f64 = 0.01;
 
 /// Four significant decimals: the description keeps measured shares readable.
 fn round(v: f64) -> f64 {
