@@ -313,6 +313,7 @@ impl Description {
                 "the hand entity's body is the hand's `body`; leave it out here",
             ));
         }
+        self.hand.check_entity_agrees(&mut out);
         for (i, v) in self.hand.tcp.iter().enumerate() {
             if !v.is_finite() {
                 out.push(Problem::new(format!("/hand/tcp/{i}"), "not a number"));
@@ -338,6 +339,60 @@ impl Description {
         }
         self.collision.check(&mut out);
         out
+    }
+}
+
+impl Hand {
+    /// The hand entity's `tcp` point and `approach_axis` line, when it has them, say what
+    /// `tcp` and `approach` say: relations reach with the entity's features while the
+    /// controller and the reports use the hand's, so two values would be two hands.
+    fn check_entity_agrees(&self, out: &mut Vec<Problem>) {
+        let vector = |v: Option<&serde_json::Value>| -> Option<[f64; 3]> {
+            let a = v?.as_array()?;
+            let mut out = [0.0; 3];
+            for (o, x) in out.iter_mut().zip(a) {
+                *o = x.as_f64()?;
+            }
+            (a.len() == 3).then_some(out)
+        };
+        let features = "/hand/entity/features";
+        let feature = |name: &str, path: &str| {
+            vector(
+                self.entity
+                    .pointer(&format!("/features/{name}/primitive/{path}")),
+            )
+        };
+        let apart = |a: [f64; 3], b: [f64; 3]| {
+            a.iter()
+                .zip(&b)
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        };
+        if let Some(point) = feature("tcp", "point")
+            && apart(point, self.tcp) > 1e-9
+        {
+            out.push(Problem::new(
+                format!("{features}/tcp/primitive/point"),
+                format!(
+                    "the hand entity's tcp {point:?} is not the hand's tcp {:?}",
+                    self.tcp
+                ),
+            ));
+        }
+        if let Some(direction) = feature("approach_axis", "line/direction") {
+            let length = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let unit = direction.map(|v| v / length);
+            if !(length > 0.0 && length.is_finite()) || apart(unit, self.approach) > 1e-9 {
+                out.push(Problem::new(
+                    format!("{features}/approach_axis/primitive/line/direction"),
+                    format!(
+                        "the hand entity's approach axis {direction:?} is not the hand's approach {:?}",
+                        self.approach
+                    ),
+                ));
+            }
+        }
     }
 }
 

@@ -110,6 +110,18 @@ fn every_value_mistake_is_located() {
             "positive radius",
         ),
         (
+            "/hand/tcp",
+            Some(json!([0.0, 0.0, 0.11])),
+            "/hand/entity/features/tcp/primitive/point",
+            "not the hand's tcp",
+        ),
+        (
+            "/hand/entity/features/approach_axis/primitive/line/direction",
+            Some(json!([0, 0, -1])),
+            "/hand/entity/features/approach_axis/primitive/line/direction",
+            "not the hand's approach",
+        ),
+        (
             "/collision/count",
             Some(json!(5)),
             "/collision/spheres",
