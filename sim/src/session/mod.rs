@@ -472,6 +472,11 @@ impl<'a> Session<'a> {
         holds_with_margin(l.grounded(), &l.state.x[..l.state.dim], margin)
     }
 
+    /// The controller of the phase being run: its leaves as grounded at activation.
+    pub fn controller(&self) -> &runtime::flow::Controller {
+        &self.controller
+    }
+
     /// Simulated time (s).
     pub fn time(&self) -> f64 {
         self.time
