@@ -368,9 +368,6 @@ fn measure(
     })
 }
 
-/// The sweep's name in its lines (`taskmap ablate lock --lines`).
-pub const SWEEP: &str = "ablate lock";
-
 /// What decides the sweep's items.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {

@@ -27,9 +27,6 @@ pub const FAMILIES: [&str; 7] = [
     "transfer",
 ];
 
-/// The sweep's name in its lines (`taskmap table reuse --lines`).
-pub const SWEEP: &str = "table reuse";
-
 /// What decides the sweep's items and their results (not where files go).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {

@@ -28,9 +28,6 @@ pub struct Condition {
     pub magnitude: Option<f64>,
 }
 
-/// The sweep's name in its lines.
-pub const SWEEP: &str = "stress";
-
 /// What decides the sweep's items and their results.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Params {

@@ -1,6 +1,7 @@
-//! `taskmap ablate lock` (Table IV's closed-loop columns) and `taskmap e3` (prompt-conditioned
-//! relation selection in nut insertion).
+//! `taskmap ablate lock`: Table IV's closed-loop columns, in parallel, or a shard of them
+//! (`--shard I/N --lines FILE`).
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
@@ -9,11 +10,11 @@ use serde_json::json;
 use super::{Format, UsageError, print_json, usage};
 use crate::table::render;
 use experiments::ablation::{
-    CompositionRow, Compositions, Condition, ItemResult, LOCK_EFFECT, Params, RELATION_BOUND, SWEEP,
+    CompositionRow, Compositions, Condition, ItemResult, LOCK_EFFECT, Params, RELATION_BOUND,
 };
-use experiments::shard::lines::Lines;
 
-use super::shard::{ShardArgs, Timing};
+use super::shard::Timing;
+use super::sweep::{Sweep, SweepArgs};
 
 /// `taskmap ablate`.
 #[derive(Subcommand, Debug)]
@@ -35,18 +36,12 @@ pub struct LockArgs {
     jobs: Option<usize>,
     /// Write each run's report under DIR/SCENE/CONDITION/seedN.
     #[arg(long)]
-    out: Option<std::path::PathBuf>,
+    out: Option<PathBuf>,
     /// Draw each trial's terminal progress error here (default: DIR/ablation.png with --out).
     #[arg(long)]
-    plot: Option<std::path::PathBuf>,
+    plot: Option<PathBuf>,
     #[command(flatten)]
-    timestep: super::TimestepArg,
-    #[command(flatten)]
-    robot: super::RobotArg,
-    #[command(flatten)]
-    shard: ShardArgs,
-    #[arg(long, value_enum, default_value = "table")]
-    format: Format,
+    sweep: SweepArgs,
 }
 
 fn spread(s: &experiments::ablation::Spread, digits: usize) -> String {
@@ -66,70 +61,84 @@ pub(crate) fn lock_command(args: AblateCommand) -> Result<ExitCode, UsageError> 
     }
     let params = Params {
         seeds: a.seeds,
-        timestep: a.timestep.step,
-        robot: a.robot.name,
+        timestep: a.sweep.timestep.step,
+        robot: a.sweep.robot.name.clone(),
     };
-    a.shard.whole_only("--plot", a.plot.is_some())?;
-    let keys = params.keys();
-    let run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let compositions = Compositions::load(&super::repository(), &params.robot);
-    let item =
-        |i: usize| experiments::ablation::run_item(&compositions, &params, i, a.out.as_deref());
-    let lines = a.shard.lines.as_deref();
-    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
-    let Some((results, timing)) = ran else {
-        return Ok(ExitCode::SUCCESS);
+    let lock = Lock {
+        compositions: Compositions::load(&super::repository(), &params.robot),
+        params,
+        out: a.out,
     };
-    let rows = experiments::ablation::assemble(&params, &results);
-    let plot = super::plot_path(a.plot, a.out.as_deref(), "ablation");
-    show(&params, &rows, plot, a.format, &timing)
+    super::sweep::run(&lock, &a.sweep, a.jobs, a.plot)
 }
 
-/// `taskmap merge` of `ablate lock` shards: the table of the whole sweep.
-pub(super) fn merged(
-    lines: &Lines,
-    plot: Option<std::path::PathBuf>,
-    format: Format,
-) -> Result<ExitCode, UsageError> {
-    let m = lines
-        .merge::<Params, ItemResult>(Params::keys)
-        .or_else(usage)?;
-    let rows = experiments::ablation::assemble(&m.params, &m.results);
-    let timing = Timing::merged(&m);
-    show(&m.params, &rows, plot, format, &timing)
+/// The lock ablation, its compositions loaded.
+pub(super) struct Lock {
+    params: Params,
+    compositions: Compositions,
+    /// Where each run's report goes.
+    out: Option<PathBuf>,
 }
 
-/// Draws and prints Table IV's closed-loop columns; exit 1 unless the lock effect is
-/// reproduced.
-fn show(
-    params: &Params,
-    rows: &[CompositionRow],
-    plot: Option<std::path::PathBuf>,
-    format: Format,
-    timing: &Timing,
-) -> Result<ExitCode, UsageError> {
-    let reproduced = rows.iter().all(CompositionRow::reproduces);
-    super::write_plot(plot, |p| experiments::plot::ablation(rows, p))?;
-    if format == Format::Json {
-        let mut v = serde_json::Map::new();
-        v.insert("rows".into(), json!(rows));
-        v.insert("reproduced".into(), json!(reproduced));
-        timing.add_to(&mut v);
-        print_json(&v);
-    } else {
-        print_table(params.seeds, rows);
-        println!(
-            "{} runs {}; the effect holds when every relation trial completes within {RELATION_BOUND} mm and each lock median is ≥ {LOCK_EFFECT} mm worse: {}",
-            experiments::ablation::runs(params.seeds),
-            timing.phrase(),
-            if reproduced { "yes" } else { "no" }
-        );
+impl Sweep for Lock {
+    const NAME: &'static str = "ablate lock";
+    type Params = Params;
+    type Result = ItemResult;
+    type Row = CompositionRow;
+
+    fn keys(params: &Params) -> Vec<String> {
+        params.keys()
     }
-    Ok(if reproduced {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn run_item(&self, i: usize) -> ItemResult {
+        let out = self.out.as_deref();
+        experiments::ablation::run_item(&self.compositions, &self.params, i, out)
+    }
+
+    fn assemble(params: &Params, results: &[ItemResult]) -> Vec<CompositionRow> {
+        experiments::ablation::assemble(params, results)
+    }
+
+    fn default_plot(&self) -> Option<PathBuf> {
+        super::plot_path(None, self.out.as_deref(), "ablation")
+    }
+
+    /// Draws and prints Table IV's closed-loop columns; exit 1 unless the lock effect is
+    /// reproduced.
+    fn show(
+        params: &Params,
+        rows: &[CompositionRow],
+        plot: Option<PathBuf>,
+        format: Format,
+        timing: &Timing,
+    ) -> Result<ExitCode, UsageError> {
+        let reproduced = rows.iter().all(CompositionRow::reproduces);
+        super::write_plot(plot, |p| experiments::plot::ablation(rows, p))?;
+        if format == Format::Json {
+            let mut v = serde_json::Map::new();
+            v.insert("rows".into(), json!(rows));
+            v.insert("reproduced".into(), json!(reproduced));
+            timing.add_to(&mut v);
+            print_json(&v);
+        } else {
+            print_table(params.seeds, rows);
+            println!(
+                "{} runs {}; the effect holds when every relation trial completes within {RELATION_BOUND} mm and each lock median is ≥ {LOCK_EFFECT} mm worse: {}",
+                experiments::ablation::runs(params.seeds),
+                timing.phrase(),
+                if reproduced { "yes" } else { "no" }
+            );
+        }
+        Ok(if reproduced {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        })
+    }
 }
 
 fn print_table(seeds: u64, rows: &[CompositionRow]) {

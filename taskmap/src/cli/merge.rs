@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::Args;
 
+use super::sweep::{Registered, register};
 use super::{Format, UsageError, usage};
 
 /// `taskmap merge`.
@@ -23,11 +24,12 @@ pub struct MergeArgs {
     format: Format,
 }
 
-/// The sweeps `taskmap merge` knows, by the name their lines carry.
-const SWEEPS: [&str; 3] = [
-    experiments::reuse::SWEEP,
-    experiments::ablation::SWEEP,
-    experiments::stress::SWEEP,
+/// The sweeps `taskmap merge` knows, found by the name their lines carry. A new sweep
+/// implements [`Sweep`](super::sweep::Sweep) and is registered here.
+const SWEEPS: [Registered; 3] = [
+    register::<super::table::Reuse>(),
+    register::<super::ablation::Lock>(),
+    register::<super::stress::Stress>(),
 ];
 
 pub(super) fn command(a: MergeArgs) -> Result<ExitCode, UsageError> {
@@ -39,13 +41,12 @@ pub(super) fn command(a: MergeArgs) -> Result<ExitCode, UsageError> {
         return super::language::e1_merge(&files, a.format);
     }
     let lines = experiments::shard::lines::read(&files).or_else(usage)?;
-    match lines.sweep().or_else(usage)? {
-        s if s == experiments::reuse::SWEEP => super::table::merged(&lines, a.plot, a.format),
-        s if s == experiments::ablation::SWEEP => super::ablation::merged(&lines, a.plot, a.format),
-        s if s == experiments::stress::SWEEP => super::stress::merged(&lines, a.plot, a.format),
-        other => usage(format!(
-            "`{other}` is not a sweep this taskmap merges ({})",
-            SWEEPS.join(", ")
+    let sweep = lines.sweep().or_else(usage)?;
+    match SWEEPS.iter().find(|s| s.name == sweep) {
+        Some(s) => (s.merge)(&lines, a.plot, a.format),
+        None => usage(format!(
+            "`{sweep}` is not a sweep this taskmap merges ({})",
+            SWEEPS.map(|s| s.name).join(", ")
         )),
     }
 }

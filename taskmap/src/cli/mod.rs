@@ -168,6 +168,7 @@ mod robots_cmd;
 mod run;
 mod shard;
 mod stress;
+mod sweep;
 mod table;
 
 /// A refusal of user input: one line on stderr, exit code 2.

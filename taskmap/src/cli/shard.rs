@@ -1,7 +1,6 @@
-//! The arguments every sweep shares to run a part of its items (`--shard I/N`, `--shards N`,
-//! `--lines FILE`), and what a sweep prints for a part and for its timing. A sweep adds
-//! `#[command(flatten)] shard: ShardArgs`, opens its run with [`ShardArgs::open`], executes
-//! it, and prints its table from [`finish`]'s results (or nothing more: a part).
+//! The arguments that pick a part of a sweep's items (`--shard I/N`, `--shards N`, `--lines
+//! FILE`; `e1 run` takes the first two), and how a sweep's timing is printed. The sweeps
+//! take them through [`super::sweep::SweepArgs`].
 
 use std::path::PathBuf;
 
@@ -11,7 +10,7 @@ use serde::Serialize;
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value, json};
 
-use super::{Format, UsageError, print_json, usage};
+use super::{UsageError, print_json, usage};
 
 /// Which shard this process runs.
 #[derive(Args, Debug, Default)]
@@ -80,67 +79,6 @@ impl ShardArgs {
         }
         Ok(())
     }
-}
-
-/// Runs this process's items of `run` (keyed by `keys`) on `jobs` workers (one per core by
-/// default), `item(i)` each, with a progress bar naming each item as it ends; then as
-/// [`finish`]: every item's result and the wall time when the run is the whole sweep, or
-/// nothing once a part has printed what it did.
-pub fn execute<R: Serialize + DeserializeOwned + Send>(
-    mut run: Run<R>,
-    (sweep, keys): (&'static str, &[String]),
-    (jobs, lines, format): (Option<usize>, Option<&std::path::Path>, Format),
-    item: &(dyn Fn(usize) -> R + Sync),
-) -> Result<Option<(Vec<R>, Timing)>, UsageError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .or_else(|e| usage(format!("cannot start {jobs:?} workers: {e}")))?;
-    let bar = if format == Format::Json {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(run.pending().len() as u64)
-    };
-    let started = std::time::Instant::now();
-    let shown = |i: usize| {
-        let result = item(i);
-        bar.set_message(keys[i].clone());
-        bar.inc(1);
-        result
-    };
-    pool.install(|| run.execute(&shown)).or_else(usage)?;
-    bar.finish_and_clear();
-    let timing = Timing::Wall {
-        seconds: started.elapsed().as_secs_f64(),
-        workers: pool.current_num_threads(),
-    };
-    Ok(finish(run, sweep, lines, format).map(|results| (results, timing)))
-}
-
-/// The results of every item when the run is the whole sweep; otherwise prints what this
-/// shard did (its lines hold its results) and gives none.
-pub fn finish<R: Serialize + DeserializeOwned + Send>(
-    run: Run<R>,
-    sweep: &str,
-    lines: Option<&std::path::Path>,
-    format: Format,
-) -> Option<Vec<R>> {
-    let (shard, owned, ran, resumed) = (run.shard(), run.owned(), run.ran(), run.resumed());
-    if shard.is_whole() {
-        return run.whole();
-    }
-    let lines = lines.map_or_else(String::new, |p| p.display().to_string());
-    if format == Format::Json {
-        print_json(&json!({
-            "sweep": sweep, "shard": shard.to_string(), "items": owned, "ran": ran,
-            "resumed": resumed, "lines": lines,
-        }));
-    } else {
-        out!(
-            "{sweep}, shard {shard}: {owned} items, {ran} run now, {resumed} already in {lines}; `taskmap merge` the shards' files for the table"
-        );
-    }
-    None
 }
 
 /// How long a sweep took: on one machine, its wall time and workers; merged from shards,

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use experiments::shard::lines::Lines;
-use experiments::stress::{Outcome, Params, Row, SWEEP, Stress};
+use experiments::stress::{Outcome, Params, Row};
 
-use super::shard::{ShardArgs, Timing};
+use super::shard::Timing;
+use super::sweep::{Sweep, SweepArgs};
 use super::{Format, UsageError, usage};
 use crate::table::render;
 
@@ -37,13 +37,7 @@ pub struct StressArgs {
     #[arg(long)]
     plot: Option<PathBuf>,
     #[command(flatten)]
-    timestep: super::TimestepArg,
-    #[command(flatten)]
-    robot: super::RobotArg,
-    #[command(flatten)]
-    shard: ShardArgs,
-    #[arg(long, value_enum, default_value = "table")]
-    format: Format,
+    sweep: SweepArgs,
 }
 
 fn magnitudes(texts: Option<&[String]>) -> Result<Option<Vec<f64>>, UsageError> {
@@ -75,62 +69,65 @@ pub(super) fn command(a: StressArgs) -> Result<ExitCode, UsageError> {
         .collect::<Result<Vec<_>, _>>()?;
     let magnitudes = magnitudes(a.magnitudes.as_deref())?;
     let params = Params {
-        timestep: a.timestep.step,
-        robot: a.robot.name,
+        timestep: a.sweep.timestep.step,
+        robot: a.sweep.robot.name.clone(),
         ..Params::new(&a.family, (&faults, magnitudes.as_deref()), a.seeds)
             .or_else(|e| usage(e.to_string()))?
     };
-    let stress = Stress::new(&super::repository(), &params).or_else(|e| usage(e.to_string()))?;
-    a.shard.whole_only("--plot", a.plot.is_some())?;
-    let keys = params.keys();
-    let run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let item = |i: usize| stress.run_item(i);
-    let lines = a.shard.lines.as_deref();
-    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
-    let Some((outcomes, timing)) = ran else {
-        return Ok(ExitCode::SUCCESS);
-    };
-    show(
-        &experiments::stress::assemble(&params, &outcomes),
-        a.plot,
-        a.format,
-        &timing,
-    )
+    let stress = experiments::stress::Stress::new(&super::repository(), &params)
+        .or_else(|e| usage(e.to_string()))?;
+    super::sweep::run(&Stress { params, stress }, &a.sweep, a.jobs, a.plot)
 }
 
-/// `taskmap merge` of a stress sweep's lines.
-pub(super) fn merged(
-    lines: &Lines,
-    plot: Option<PathBuf>,
-    format: Format,
-) -> Result<ExitCode, UsageError> {
-    let m = lines
-        .merge::<Params, Outcome>(Params::keys)
-        .or_else(usage)?;
-    let rows = experiments::stress::assemble(&m.params, &m.results);
-    let timing = Timing::merged(&m);
-    show(&rows, plot, format, &timing)
+/// A stress sweep, its families loaded and its faults checked.
+pub(super) struct Stress {
+    params: Params,
+    stress: experiments::stress::Stress,
 }
 
-/// Failures are what a stress sweep measures: it exits 0 once every run has a result.
-fn show(
-    rows: &[Row],
-    plot: Option<PathBuf>,
-    format: Format,
-    timing: &Timing,
-) -> Result<ExitCode, UsageError> {
-    super::write_plot(plot, |p| experiments::plot::stress(rows, p))?;
-    if format == Format::Json {
-        timing.print_rows(&rows);
-    } else {
-        print_table(rows);
-        out!(
-            "{} runs {}",
-            rows.iter().map(|r| r.runs).sum::<u64>(),
-            timing.phrase()
-        );
+impl Sweep for Stress {
+    const NAME: &'static str = "stress";
+    type Params = Params;
+    type Result = Outcome;
+    type Row = Row;
+
+    fn keys(params: &Params) -> Vec<String> {
+        params.keys()
     }
-    Ok(ExitCode::SUCCESS)
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn run_item(&self, i: usize) -> Outcome {
+        self.stress.run_item(i)
+    }
+
+    fn assemble(params: &Params, outcomes: &[Outcome]) -> Vec<Row> {
+        experiments::stress::assemble(params, outcomes)
+    }
+
+    /// Failures are what a stress sweep measures: it exits 0 once every run has a result.
+    fn show(
+        _: &Params,
+        rows: &[Row],
+        plot: Option<PathBuf>,
+        format: Format,
+        timing: &Timing,
+    ) -> Result<ExitCode, UsageError> {
+        super::write_plot(plot, |p| experiments::plot::stress(rows, p))?;
+        if format == Format::Json {
+            timing.print_rows(&rows);
+        } else {
+            print_table(rows);
+            out!(
+                "{} runs {}",
+                rows.iter().map(|r| r.runs).sum::<u64>(),
+                timing.phrase()
+            );
+        }
+        Ok(ExitCode::SUCCESS)
+    }
 }
 
 fn optional(v: Option<f64>, digits: usize) -> String {

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Args, Subcommand};
-use experiments::reuse::{FAMILIES, Families, ItemResult, Params, Row, SWEEP};
-use experiments::shard::lines::Lines;
+use experiments::reuse::{FAMILIES, Families, ItemResult, Params, Row};
 
-use super::shard::{ShardArgs, Timing};
+use super::shard::Timing;
+use super::sweep::{Sweep, SweepArgs};
 use super::{Format, UsageError, usage};
 use crate::table::render;
 
@@ -45,13 +45,7 @@ pub struct ReuseArgs {
     #[arg(long, value_enum, default_value = "primitives")]
     collision: CollisionArg,
     #[command(flatten)]
-    timestep: super::TimestepArg,
-    #[command(flatten)]
-    robot: super::RobotArg,
-    #[command(flatten)]
-    shard: ShardArgs,
-    #[arg(long, value_enum, default_value = "table")]
-    format: Format,
+    sweep: SweepArgs,
 }
 
 /// `--collision`.
@@ -106,65 +100,82 @@ fn reuse(a: ReuseArgs) -> Result<ExitCode, UsageError> {
         families: families(&a.families)?,
         seeds: a.seeds,
         collision: collision(a.collision)?,
-        timestep: a.timestep.step,
-        robot: a.robot.name,
+        timestep: a.sweep.timestep.step,
+        robot: a.sweep.robot.name.clone(),
     };
-    a.shard.whole_only("--plot", a.plot.is_some())?;
-    let keys = params.keys();
-    let run = a.shard.open(SWEEP, &params, keys.clone())?;
-    let loaded = Families::load(&super::repository(), &params.families, &params.robot);
-    let item =
-        |i: usize| experiments::reuse::run_item(&loaded, &params, i, (a.out.as_deref(), a.video));
-    let lines = a.shard.lines.as_deref();
-    let ran = super::shard::execute(run, (SWEEP, &keys), (a.jobs, lines, a.format), &item)?;
-    let Some((results, timing)) = ran else {
-        return Ok(ExitCode::SUCCESS);
+    let reuse = Reuse {
+        families: Families::load(&super::repository(), &params.families, &params.robot),
+        params,
+        out: a.out,
+        video: a.video,
     };
-    let rows = experiments::reuse::assemble(&params, &results);
-    let plot = super::plot_path(a.plot, a.out.as_deref(), "reuse");
-    show(&rows, plot, a.format, &timing)
+    super::sweep::run(&reuse, &a.sweep, a.jobs, a.plot)
 }
 
-/// `taskmap merge` of `table reuse` shards: the table of the whole sweep.
-pub(super) fn merged(
-    lines: &Lines,
-    plot: Option<PathBuf>,
-    format: Format,
-) -> Result<ExitCode, UsageError> {
-    let m = lines
-        .merge::<Params, ItemResult>(Params::keys)
-        .or_else(usage)?;
-    let rows = experiments::reuse::assemble(&m.params, &m.results);
-    let timing = Timing::merged(&m);
-    show(&rows, plot, format, &timing)
+/// Table V's sweep, its families loaded.
+pub(super) struct Reuse {
+    params: Params,
+    families: Families,
+    /// Where each run's report, plot (and video) go.
+    out: Option<PathBuf>,
+    video: bool,
 }
 
-/// Draws and prints Table V; exit 1 unless every family ran and every seed succeeded.
-fn show(
-    rows: &[Row],
-    plot: Option<PathBuf>,
-    format: Format,
-    timing: &Timing,
-) -> Result<ExitCode, UsageError> {
-    super::write_plot(plot, |p| experiments::plot::reuse(rows, p))?;
-    if format == Format::Json {
-        timing.print_rows(&rows);
-    } else {
-        print_table(rows);
-        out!(
-            "{} runs {}",
-            rows.iter().map(|r| r.outcomes.len()).sum::<usize>(),
-            timing.phrase()
-        );
+impl Sweep for Reuse {
+    const NAME: &'static str = "table reuse";
+    type Params = Params;
+    type Result = ItemResult;
+    type Row = Row;
+
+    fn keys(params: &Params) -> Vec<String> {
+        params.keys()
     }
-    let all = rows
-        .iter()
-        .all(|r| r.skipped.is_none() && r.successes == r.seeds);
-    Ok(if all {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::FAILURE
-    })
+
+    fn params(&self) -> &Params {
+        &self.params
+    }
+
+    fn run_item(&self, i: usize) -> ItemResult {
+        let out = (self.out.as_deref(), self.video);
+        experiments::reuse::run_item(&self.families, &self.params, i, out)
+    }
+
+    fn assemble(params: &Params, results: &[ItemResult]) -> Vec<Row> {
+        experiments::reuse::assemble(params, results)
+    }
+
+    fn default_plot(&self) -> Option<PathBuf> {
+        super::plot_path(None, self.out.as_deref(), "reuse")
+    }
+
+    /// Draws and prints Table V; exit 1 unless every family ran and every seed succeeded.
+    fn show(
+        _: &Params,
+        rows: &[Row],
+        plot: Option<PathBuf>,
+        format: Format,
+        timing: &Timing,
+    ) -> Result<ExitCode, UsageError> {
+        super::write_plot(plot, |p| experiments::plot::reuse(rows, p))?;
+        if format == Format::Json {
+            timing.print_rows(&rows);
+        } else {
+            print_table(rows);
+            out!(
+                "{} runs {}",
+                rows.iter().map(|r| r.outcomes.len()).sum::<usize>(),
+                timing.phrase()
+            );
+        }
+        let all = rows
+            .iter()
+            .all(|r| r.skipped.is_none() && r.successes == r.seeds);
+        Ok(if all {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        })
+    }
 }
 
 fn print_table(rows: &[Row]) {
