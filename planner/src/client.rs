@@ -2,6 +2,7 @@
 //! Ollama): one response-time limit per attempt, structured output with the JSON Schema where
 //! the endpoint accepts it, and bounded retries with backoff on transient failures.
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
@@ -195,9 +196,27 @@ pub struct HttpModel {
 }
 
 impl HttpModel {
-    /// A client for an endpoint.
+    /// A client for an endpoint; HTTPS trusts the Mozilla roots (webpki-roots).
     pub fn new(endpoint: Endpoint) -> Self {
+        Self::trusting(endpoint, ureq::tls::RootCerts::WebPki)
+    }
+
+    /// A client whose HTTPS trusts `roots` (a test's own authority).
+    fn trusting(endpoint: Endpoint, roots: ureq::tls::RootCerts) -> Self {
+        // ureq is built without its default cryptography (aws-lc-rs, whose C library takes a
+        // minute and a half to compile), so rustls is given ring's.
+        #[allow(
+            deprecated,
+            reason = "ring offers no post-quantum key exchange, only the classical X25519 and ECDHE \
+                      that servers without X25519MLKEM768 use anyway"
+        )]
+        let ring = rustls::crypto::ring::default_provider();
+        let tls = ureq::tls::TlsConfig::builder()
+            .unversioned_rustls_crypto_provider(Arc::new(ring))
+            .root_certs(roots)
+            .build();
         let agent = ureq::Agent::config_builder()
+            .tls_config(tls)
             .timeout_global(Some(endpoint.timeout))
             .http_status_as_error(false)
             .build()
@@ -338,6 +357,9 @@ impl ChatModel for HttpModel {
         }
     }
 }
+
+#[cfg(test)]
+mod https;
 
 #[cfg(test)]
 mod tests {
