@@ -6,7 +6,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-cargo build --release --locked -p taskmap
+# Without the default feature `viewer` (`run --view`): the main job watches nothing live, and the
+# viewer's GUI stack is a third of the build. The video needs only the offscreen renderer.
+cargo build --release --locked -p taskmap --no-default-features
 bin=target/release/taskmap
 "$bin" validate examples/stacking.topology.json --scene stacking
 echo

@@ -7,6 +7,8 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo fmt --all --check
 cargo clippy --locked --workspace --all-targets -- -D warnings
+# The binary without the live viewer (as scripts/main.sh builds it), with its test of --view.
+cargo clippy --locked -p taskmap --no-default-features --all-targets -- -D warnings
 # CI=true makes insta fail on a changed snapshot instead of writing a new one.
 CI=true cargo test --locked --workspace
 # E2 and the form/step benchmarks build without MuJoCo.

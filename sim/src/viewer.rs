@@ -1,18 +1,21 @@
 //! `taskmap run --view`: a session watched in mujoco-rs' own viewer window, stepped at real
 //! time (or `speed` times it), with the active primitives drawn as in the video and the phase,
 //! the time and the phase's relations in a panel at the top.
-
-use std::cell::RefCell;
-use std::rc::Rc;
-use std::time::{Duration, Instant};
-
-use mujoco_rs::viewer::{MjViewer, egui};
+//!
+//! The viewer's GUI stack (egui, winit, X11 and Wayland clients) is about a third of a release
+//! build's compile time, so it is behind the feature `viewer` (the `taskmap` binary's default);
+//! built without it, [`can_watch`] and [`watch`] say how to get it.
 
 use crate::session::{RunError, Session};
 
 /// Why the viewer could not be shown or went away.
 #[derive(Debug, thiserror::Error)]
 pub enum ViewError {
+    /// This build has no viewer.
+    #[error(
+        "--view needs the live viewer, which this taskmap was built without: rebuild it with `cargo build --release -p taskmap --features viewer` (a default feature; scripts/main.sh builds without it)"
+    )]
+    NotBuilt,
     /// There is nothing to open a window on.
     #[error(
         "--view needs a display: neither DISPLAY nor WAYLAND_DISPLAY is set (run under xvfb-run for a virtual one)"
@@ -33,15 +36,36 @@ pub fn display_available() -> bool {
         .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
 }
 
-/// A frame every this long (wall time).
-const FRAME: Duration = Duration::from_millis(16);
-
-/// Steps `session` to its end in a viewer window, `speed` simulated seconds per wall second;
-/// returns early (the run not ended) when the window is closed.
-pub fn watch(session: &mut Session, speed: f64) -> Result<(), ViewError> {
+/// Whether a run can be watched here: the viewer is built in and a window can be opened.
+pub fn can_watch() -> Result<(), ViewError> {
+    if !cfg!(feature = "viewer") {
+        return Err(ViewError::NotBuilt);
+    }
     if !display_available() {
         return Err(ViewError::NoDisplay);
     }
+    Ok(())
+}
+
+/// Without the viewer built in, no session can be watched.
+#[cfg(not(feature = "viewer"))]
+pub fn watch(_: &mut Session, _: f64) -> Result<(), ViewError> {
+    Err(ViewError::NotBuilt)
+}
+
+/// Steps `session` to its end in a viewer window, `speed` simulated seconds per wall second;
+/// returns early (the run not ended) when the window is closed.
+#[cfg(feature = "viewer")]
+pub fn watch(session: &mut Session, speed: f64) -> Result<(), ViewError> {
+    use mujoco_rs::viewer::{MjViewer, egui};
+    use std::cell::RefCell;
+    use std::rc::Rc;
+    use std::time::{Duration, Instant};
+
+    /// A frame every this long (wall time).
+    const FRAME: Duration = Duration::from_millis(16);
+
+    can_watch()?;
     let mut viewer = MjViewer::builder()
         .window_name("taskmap")
         .max_user_geoms(0)
@@ -76,4 +100,16 @@ pub fn watch(session: &mut Session, speed: f64) -> Result<(), ViewError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_build_without_the_viewer_says_how_to_get_it() {
+        let said = ViewError::NotBuilt.to_string();
+        assert!(said.contains("--features viewer"), "{said}");
+        assert!(!said.contains('\n'), "{said}");
+    }
 }

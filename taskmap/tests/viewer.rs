@@ -1,7 +1,8 @@
 //! `taskmap run --view` opens mujoco-rs' viewer: under Xvfb (Debian `xvfb`, installed by
 //! scripts/setup.sh) with Mesa, the stacking run is watched at half speed, a screenshot of the
 //! virtual screen (ffmpeg's x11grab) shows the scene, and the run still ends with its verdict.
-//! Without a display it says so in one line and exits 2.
+//! Without a display it says so in one line and exits 2. Built without the feature `viewer`,
+//! `--view` says how to get it, in one line, and exits 2.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -10,27 +11,49 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-#[test]
-fn without_a_display_the_viewer_says_so_and_exits_2() {
-    let output = Command::new(env!("CARGO_BIN_EXE_taskmap"))
-        .args([
-            "run",
-            "examples/stacking.topology.json",
-            "--scene",
-            "stacking",
-            "--view",
-        ])
-        .current_dir(root())
-        .env_remove("DISPLAY")
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+/// `taskmap run … --view` where a display is said to be (`DISPLAY=:0`), or none.
+fn view(display: bool) -> std::process::Output {
+    let mut run = Command::new(env!("CARGO_BIN_EXE_taskmap"));
+    run.args([
+        "run",
+        "examples/stacking.topology.json",
+        "--scene",
+        "stacking",
+        "--view",
+    ])
+    .current_dir(root());
+    run.env_remove("DISPLAY").env_remove("WAYLAND_DISPLAY");
+    if display {
+        run.env("DISPLAY", ":0");
+    }
+    run.output().unwrap()
+}
+
+/// Its one line on stderr, after exit code 2.
+fn refusal(output: &std::process::Output) -> String {
     assert_eq!(output.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("--view needs a display"), "{stderr}");
+    stderr.into_owned()
 }
 
+#[cfg(not(feature = "viewer"))]
+#[test]
+fn built_without_the_viewer_view_says_how_to_get_it() {
+    for display in [false, true] {
+        let said = refusal(&view(display));
+        assert!(said.contains("--features viewer"), "{said}");
+    }
+}
+
+#[cfg(feature = "viewer")]
+#[test]
+fn without_a_display_the_viewer_says_so_and_exits_2() {
+    let said = refusal(&view(false));
+    assert!(said.contains("--view needs a display"), "{said}");
+}
+
+#[cfg(feature = "viewer")]
 #[test]
 fn the_viewer_shows_the_scene_under_xvfb() {
     let dir = std::env::temp_dir().join(format!("taskmap-viewer-{}", std::process::id()));

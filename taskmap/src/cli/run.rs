@@ -200,8 +200,8 @@ fn watch(
 
 /// `taskmap run`.
 pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
-    if a.view && !sim::viewer::display_available() {
-        return usage(sim::viewer::ViewError::NoDisplay.to_string());
+    if a.view {
+        sim::viewer::can_watch().or_else(|e| usage(e.to_string()))?;
     }
     let catalog = load_scene(&a.scene, &a.robot.name)?;
     let xml = scene_xml(&catalog)?;
