@@ -39,11 +39,40 @@ fn text(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
-fn canvas(path: &Path, size: (u32, u32)) -> Result<DrawingArea<BitMapBackend<'_>, Shift>, String> {
-    register_font()?;
-    let root = BitMapBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(text)?;
-    Ok(root)
+/// An RGB picture drawn in memory, then written as a PNG: plotters' own file output would
+/// build the `image` crate, with its JPEG and BMP codecs, for what the `png` crate, which
+/// MuJoCo's renderer builds anyway, does.
+struct Picture {
+    size: (u32, u32),
+    rgb: Vec<u8>,
+}
+
+impl Picture {
+    fn new(size: (u32, u32)) -> Picture {
+        Picture {
+            size,
+            rgb: vec![0; 3 * size.0 as usize * size.1 as usize],
+        }
+    }
+
+    /// The area to draw on, white, with the shipped font registered.
+    fn area(&mut self) -> Result<DrawingArea<BitMapBackend<'_>, Shift>, String> {
+        register_font()?;
+        let root = BitMapBackend::with_buffer(&mut self.rgb, self.size).into_drawing_area();
+        root.fill(&WHITE).map_err(text)?;
+        Ok(root)
+    }
+
+    /// Writes the picture; the area and any chart on it, which draw into it, are dropped first.
+    fn save(&self, path: &Path) -> Result<(), String> {
+        let file = std::fs::File::create(path).map_err(text)?;
+        let mut png = png::Encoder::new(std::io::BufWriter::new(file), self.size.0, self.size.1);
+        png.set_color(png::ColorType::Rgb);
+        png.set_depth(png::BitDepth::Eight);
+        let mut writer = png.write_header().map_err(text)?;
+        writer.write_image_data(&self.rgb).map_err(text)?;
+        writer.finish().map_err(text)
+    }
 }
 
 /// Values at or below this are drawn at it: structural zeros on a log scale.
@@ -53,7 +82,8 @@ const FLOOR: f64 = 1e-18;
 /// (I ≤ 1e-8, E ≤ 1e-6) as dashed lines; structural zeros sit on the left edge.
 pub fn invariance(rows: &[InvarianceRow], path: &Path) -> Result<(), String> {
     let n = rows.len().max(1);
-    let root = canvas(path, (1100, 140 + 34 * n as u32))?;
+    let mut picture = Picture::new((1100, 140 + 34 * n as u32));
+    let root = picture.area()?;
     let top = rows
         .iter()
         .flat_map(|r| [r.i_max, r.e_fd_max])
@@ -118,7 +148,8 @@ pub fn invariance(rows: &[InvarianceRow], path: &Path) -> Result<(), String> {
             });
     }
     legend(&mut chart)?;
-    root.present().map_err(text)
+    drop((chart, root));
+    picture.save(path)
 }
 
 fn legend<'a, X: Ranged, Y: Ranged>(
@@ -146,7 +177,8 @@ mod closed_loop {
     /// The lock ablation: each trial's terminal progress error (mm, log scale) by composition,
     /// relation condition and lock condition side by side.
     pub fn ablation(rows: &[CompositionRow], path: &Path) -> Result<(), String> {
-        let root = canvas(path, (1280, 640))?;
+        let mut picture = Picture::new((1280, 640));
+        let root = picture.area()?;
         let n = rows.len().max(1);
         let errors = rows
             .iter()
@@ -208,7 +240,8 @@ mod closed_loop {
                 .legend(move |(x, y)| Circle::new((x + 10, y), 6, colour.filled()));
         }
         legend(&mut chart)?;
-        root.present().map_err(text)
+        drop((chart, root));
+        picture.save(path)
     }
 
     /// Table V: one cell per family and seed, green when the verdict is success.
@@ -219,10 +252,8 @@ mod closed_loop {
             .max()
             .unwrap_or(1)
             .max(1);
-        let root = canvas(
-            path,
-            (300 + 56 * seeds as u32, 130 + 44 * rows.len() as u32),
-        )?;
+        let mut picture = Picture::new((300 + 56 * seeds as u32, 130 + 44 * rows.len() as u32));
+        let root = picture.area()?;
         let mut chart = ChartBuilder::on(&root)
             .caption("Table V: verdict per family and seed", (FONT, 22))
             .margin(16)
@@ -275,7 +306,8 @@ mod closed_loop {
                 .map_err(text)?;
             }
         }
-        root.present().map_err(text)
+        drop((chart, root));
+        picture.save(path)
     }
 }
 
@@ -283,7 +315,8 @@ mod closed_loop {
 /// line per family and fault kind; conditions without a magnitude are drawn side by side.
 #[cfg(feature = "mujoco")]
 pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
-    let root = canvas(path, (1100, 620))?;
+    let mut picture = Picture::new((1100, 620));
+    let root = picture.area()?;
     let swept = rows.iter().all(|r| r.condition.magnitude.is_some());
     let x = |i: usize, r: &crate::stress::Row| {
         if swept {
@@ -378,7 +411,8 @@ pub fn stress(rows: &[crate::stress::Row], path: &Path) -> Result<(), String> {
             .draw()
             .map_err(text)?;
     }
-    root.present().map_err(text)
+    drop((chart, root));
+    picture.save(path)
 }
 
 #[cfg(test)]

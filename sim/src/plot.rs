@@ -88,7 +88,9 @@ pub fn residuals(
 ) -> Result<BTreeMap<String, String>, String> {
     register_font()?;
     let err = |e: &dyn std::fmt::Display| e.to_string();
-    let root = BitMapBackend::new(path, (1280, 640)).into_drawing_area();
+    let size = (1280, 640);
+    let mut rgb = vec![0; 3 * 1280 * 640];
+    let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(&e))?;
     let end = trace.rows.last().map_or(1.0, |r| r.time).max(1e-3);
     let all = series(trace);
@@ -182,6 +184,24 @@ pub fn residuals(
         .border_style(BLACK.mix(0.3))
         .draw()
         .map_err(|e| err(&e))?;
-    root.present().map_err(|e| err(&e))?;
+    // The chart and the area draw into `rgb` until they are dropped.
+    drop((chart, root));
+    write_png(path, &rgb, size).map_err(|e| err(&e))?;
     Ok(legend)
+}
+
+/// Writes an RGB picture as a PNG with the `png` crate, which MuJoCo's renderer builds anyway:
+/// plotters' own file output would build the `image` crate (with JPEG and BMP) for it.
+fn write_png(
+    path: &Path,
+    rgb: &[u8],
+    (width, height): (u32, u32),
+) -> Result<(), png::EncodingError> {
+    let file = std::fs::File::create(path)?;
+    let mut png = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    png.set_color(png::ColorType::Rgb);
+    png.set_depth(png::BitDepth::Eight);
+    let mut writer = png.write_header()?;
+    writer.write_image_data(rgb)?;
+    writer.finish()
 }
