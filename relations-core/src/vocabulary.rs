@@ -149,6 +149,13 @@ pub struct TypeSpec {
     /// direction, a state — so it is verified again once the scene has come to rest. An
     /// approach, a path, a clearance and a kept grasp end with their motion.
     pub lasting: bool,
+    /// Whether the relation asks for its residual to be brought to zero and held there, so
+    /// that a steady error from a constant disturbance (a load heavier than the model's) is a
+    /// failure to remove: its attractor integrates the residual. A kept grasp or a kept
+    /// relative pose asks only that what activation captured stays within its band — pulling
+    /// it back to zero fought the hinge that turns a handle — and an inequality asks for a
+    /// side, not a value.
+    pub converges: bool,
 }
 
 const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
@@ -158,6 +165,14 @@ const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
         sense,
         directed,
         lasting: true,
+        converges: matches!(sense, Sense::Equality),
+    }
+}
+
+const fn kept(spec: TypeSpec) -> TypeSpec {
+    TypeSpec {
+        converges: false,
+        ..spec
     }
 }
 
@@ -175,9 +190,8 @@ impl RelationType {
         match self {
             RelationType::AlignAffordances => spec(Equality, true, false),
             RelationType::ClearSupport => passing(spec(Inequality, false, false)),
-            RelationType::ReachAffordance | RelationType::MaintainRelativePose => {
-                passing(spec(Equality, false, false))
-            }
+            RelationType::ReachAffordance => passing(spec(Equality, false, false)),
+            RelationType::MaintainRelativePose => kept(passing(spec(Equality, false, false))),
             RelationType::TraverseAffordance => passing(spec(Equality, false, true)),
             RelationType::ActuateAffordance => spec(Equality, false, true),
             RelationType::AvoidCollision => TypeSpec {
@@ -188,9 +202,10 @@ impl RelationType {
                 not_geometric: Some("a discrete event for the event executor"),
                 ..passing(spec(Equality, false, false))
             },
-            RelationType::MaintainDirection
-            | RelationType::EstablishContact
-            | RelationType::MaintainAffordanceContact => spec(Equality, false, false),
+            RelationType::MaintainDirection | RelationType::EstablishContact => {
+                spec(Equality, false, false)
+            }
+            RelationType::MaintainAffordanceContact => kept(spec(Equality, false, false)),
         }
     }
 

@@ -88,7 +88,7 @@ impl Controller {
         robot.update(q, qd);
         self.root.clear();
         for leaf in &mut self.relations {
-            leaf.pull(robot, qd, &mut self.root)?;
+            leaf.pull(robot, qd, self.dt, &mut self.root)?;
         }
         self.robot_leaves
             .pull(robot.limits(), q, qd, &mut self.root);

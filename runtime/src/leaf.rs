@@ -12,7 +12,7 @@ use relations::dynamic::{DynEvaluation, MAX_DIM};
 use relations::primitive::AnyPrimitive;
 
 use crate::ground::{Carried, GroundedRelation};
-use crate::rmp::{Attractor, Barrier, Root, TaskVector};
+use crate::rmp::{Attractor, Barrier, INTEGRAL_GAIN, Root, TaskVector};
 use crate::robot::{BodyId, DOF, Joints, Robot, Spatial};
 
 /// What carries an operand at run time.
@@ -80,6 +80,9 @@ pub struct RelationLeaf {
     /// Whether the form keeps windings to continue before each step (read once: asking the
     /// form builds its whole description).
     winds: bool,
+    /// The attractor's integral of x since the leaf was built: a leaf is built when its phase
+    /// is activated, so the integral starts from zero in every phase.
+    integral: TaskVector,
 }
 
 /// A [`Carrier`] as a leaf keeps it: an operand on a static body is held already transformed
@@ -241,7 +244,14 @@ impl RelationLeaf {
         let subject = mount(&grounded.subject, robot, poses, &grounded.id)?;
         let reference = mount(&grounded.reference, robot, poses, &grounded.id)?;
         let policy = match grounded.registration.sense {
-            Sense::Equality => Policy::Attractor(Attractor::default()),
+            Sense::Equality => Policy::Attractor(Attractor {
+                integral_gain: if grounded.registration.relation.spec().converges {
+                    INTEGRAL_GAIN
+                } else {
+                    0.0
+                },
+                ..Attractor::default()
+            }),
             Sense::Inequality => Policy::Barrier(Barrier::default()),
         };
         let winds = grounded.registration.form.info().windings > 0;
@@ -252,6 +262,7 @@ impl RelationLeaf {
             policy,
             state: LeafState::default(),
             winds,
+            integral: TaskVector::zeros(),
         })
     }
 
@@ -403,7 +414,7 @@ impl RelationLeaf {
         match self.policy {
             Policy::Attractor(a) => {
                 let (f, w) = a.natural(&x, &xd);
-                t.f = f;
+                t.f = f + a.integral_accel(&self.integral) * w;
                 t.w.rows_mut(0, m).fill(w);
             }
             Policy::Barrier(bar) => {
@@ -424,14 +435,20 @@ impl RelationLeaf {
         Ok(t.map.jt * t.pulled())
     }
 
+    /// The attractor's integral of the residual so far (zero for a barrier).
+    pub fn integral(&self) -> &TaskVector {
+        &self.integral
+    }
+
     /// Continues the form's windings (its unwrapped angles) to the operands as they are now,
     /// so the progress it measures stays continuous across the cut of `atan2`, then
-    /// evaluates the leaf and adds its pullback to the root. The operands are placed once for
-    /// both.
+    /// evaluates the leaf, adds its pullback to the root and advances its attractor's
+    /// integral by the period `dt`. The operands are placed once for all of it.
     pub fn pull(
         &mut self,
         robot: &impl Robot,
         qd: &Joints,
+        dt: f64,
         root: &mut Root,
     ) -> Result<(), LeafError> {
         let g = &mut self.grounded;
@@ -450,6 +467,10 @@ impl RelationLeaf {
         let g = t.pulled();
         for i in 0..m {
             root.add_row(&t.map.jt.column(i).into_owned(), t.w[i], g[i]);
+        }
+        if let Policy::Attractor(a) = self.policy {
+            let xd = t.map.rate(qd);
+            a.integrate(&mut self.integral, &TaskVector::from(e.value), &xd, dt);
         }
         let grounded = &self.grounded;
         self.state = LeafState {

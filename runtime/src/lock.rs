@@ -104,6 +104,8 @@ impl CoordinateLock {
             policy: Attractor {
                 w_max: LOCK_WEIGHT,
                 w_min: LOCK_WEIGHT,
+                // A lock keeps what its phase began with; it holds no state across steps.
+                integral_gain: 0.0,
                 ..Attractor::default()
             },
         })

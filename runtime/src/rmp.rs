@@ -80,9 +80,18 @@ impl Root {
     }
 }
 
-/// Attractor for an equality relation: ẍ_d = −k·x·min(1, r₀/|x|) − d·ẋ (a PD term whose gain
-/// saturates beyond `saturation`), metric w(x)·I with w rising from `w_min` far away to
-/// `w_max` near the target (Gaussian of width `sigma`).
+/// Attractor for an equality relation: ẍ_d = −k·x·min(1, r₀/|x|) − d·ẋ − kᵢ·∫x (a PD term whose
+/// gain saturates beyond `saturation`, and an integral of the residual), metric w(x)·I with w
+/// rising from `w_min` far away to `w_max` near the target (Gaussian of width `sigma`).
+///
+/// The integral is what removes the steady error a constant disturbance leaves (a held load
+/// heavier than the model's, a push that lasts): the PD term alone balances it with a residual
+/// of disturbance/k, 5 mm for 50 g too many in the hand. It acts on the relation's own
+/// coordinates only, so the freedoms a relation leaves open stay free, and it leaves the
+/// metric alone. Its anti-windup is threefold: it integrates only within `saturation` of the
+/// target, only once the PD term has come to rest short of it (|ẋ| below |x|/[`SETTLED`]: a
+/// residual still closing under the PD term would only make the integral overshoot), and its
+/// push is never larger than the attractor's own saturated pull, k·r₀.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attractor {
     /// Stiffness k (1/s²).
@@ -97,6 +106,8 @@ pub struct Attractor {
     pub w_min: f64,
     /// Width of the weight's rise (m or rad).
     pub sigma: f64,
+    /// Integral gain kᵢ (1/s³); zero turns the integral off.
+    pub integral_gain: f64,
 }
 
 impl Default for Attractor {
@@ -108,11 +119,45 @@ impl Default for Attractor {
             w_max: 10.0,
             w_min: 1.0,
             sigma: 0.05,
+            integral_gain: INTEGRAL_GAIN,
         }
     }
 }
 
+/// kᵢ of the default attractor (1/s³). With k = 40 and d = 2√40 the closed loop
+/// s³ + d s² + k s + kᵢ is stable for kᵢ < d·k ≈ 506; 40 puts the integral's pole near 1 rad/s,
+/// slow beside the PD's, so the integral removes a steady error in about a second without
+/// changing how a relation is approached.
+pub const INTEGRAL_GAIN: f64 = 40.0;
+
+/// The integral grows only while the residual closes slower than by itself in this many
+/// seconds, that is, while it is stuck: the PD term closes a residual at about √k ≈ 6 per
+/// second and a door dragging on its hinge at one or two, and an integral grown during either
+/// only overshot (a door pulled 2 mm past its state). Once grown it stays while the residual
+/// closes, so the correction it makes is kept.
+pub const SETTLED: f64 = 2.0;
+
 impl Attractor {
+    /// Advances the residual's integral `sum` by one period `dt` at residual `x` and rate `xd`,
+    /// with the anti-windup described on [`Attractor`].
+    pub fn integrate(&self, sum: &mut TaskVector, x: &TaskVector, xd: &TaskVector, dt: f64) {
+        let norm = x.norm();
+        if self.integral_gain <= 0.0 || norm > self.saturation || xd.norm() * SETTLED > norm {
+            return;
+        }
+        *sum += x * dt;
+        let push = sum.norm() * self.integral_gain;
+        let bound = self.gain * self.saturation;
+        if push > bound {
+            *sum *= bound / push;
+        }
+    }
+
+    /// The integral's share of ẍ_d, −kᵢ·∫x.
+    pub fn integral_accel(&self, sum: &TaskVector) -> TaskVector {
+        -sum * self.integral_gain
+    }
+
     /// (f, w): the metric is w·I on the leaf's coordinates, so its scalar is all a pullback
     /// needs. Coordinates beyond the leaf's dimension are zero in `x` and `xd`, hence in f.
     pub fn natural(&self, x: &TaskVector, xd: &TaskVector) -> (TaskVector, f64) {

@@ -91,7 +91,7 @@ fn preserved_freedoms_get_no_metric_weight_after_pullback() {
         robot.update(&q, &qd);
         for mut l in leaves(&robot) {
             let mut root = Root::default();
-            l.pull(&robot, &qd, &mut root).unwrap();
+            l.pull(&robot, &qd, 1e-3, &mut root).unwrap();
             let info = l.grounded().registration.form.info();
             let pose = robot.pose(panda::HAND);
             let s = l.grounded().subject.local.transformed(&pose);

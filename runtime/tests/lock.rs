@@ -83,7 +83,7 @@ fn run(lock: bool, trace: Option<&mut Trace>) -> (f64, f64) {
             let lock_force = l.pull(&robot, &qd, &mut root);
             let mut seat_root = Root::default();
             let mut seat_leaf = c.relations[1].clone();
-            seat_leaf.pull(&robot, &qd, &mut seat_root).unwrap();
+            seat_leaf.pull(&robot, &qd, 1e-3, &mut seat_root).unwrap();
             let (a, b) = (lock_force, seat_root.force);
             if a.norm() > 1e-6 && b.norm() > 1e-6 {
                 worst_cos = worst_cos.min(a.dot(&b) / (a.norm() * b.norm()));

@@ -153,6 +153,7 @@ impl Grounding<'_> {
                 leaf.policy = Policy::Attractor(Attractor {
                     w_max: 0.0,
                     w_min: 0.0,
+                    integral_gain: 0.0,
                     ..Default::default()
                 });
             }
