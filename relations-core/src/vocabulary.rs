@@ -156,6 +156,9 @@ pub struct TypeSpec {
     /// it back to zero fought the hinge that turns a handle — and an inequality asks for a
     /// side, not a value.
     pub converges: bool,
+    /// Whether, once it holds, its subject rests on nothing: what the hand carries then hangs
+    /// from the hand alone, so the arm can weigh it.
+    pub frees_subject: bool,
 }
 
 const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
@@ -166,6 +169,7 @@ const fn spec(sense: Sense, selects_by_mode: bool, directed: bool) -> TypeSpec {
         directed,
         lasting: true,
         converges: matches!(sense, Sense::Equality),
+        frees_subject: false,
     }
 }
 
@@ -189,7 +193,10 @@ impl RelationType {
         use Sense::{Equality, Inequality};
         match self {
             RelationType::AlignAffordances => spec(Equality, true, false),
-            RelationType::ClearSupport => passing(spec(Inequality, false, false)),
+            RelationType::ClearSupport => TypeSpec {
+                frees_subject: true,
+                ..passing(spec(Inequality, false, false))
+            },
             RelationType::ReachAffordance => passing(spec(Equality, false, false)),
             RelationType::MaintainRelativePose => kept(passing(spec(Equality, false, false))),
             RelationType::TraverseAffordance => passing(spec(Equality, false, true)),

@@ -158,6 +158,8 @@ pub struct Report {
     pub measures: Vec<Criterion>,
     /// (time, cosine) of the lock's and the probed relation's natural-form forces.
     pub probe: Vec<[f64; 2]>,
+    /// Each held object as the arm weighed it, in the order they were let go.
+    pub loads: Vec<crate::session::LoadEstimate>,
 }
 
 /// Wall-clock time of a run by part (s).

@@ -62,11 +62,15 @@ struct HeldOperand {
     feature: AnyPrimitive,
 }
 
-/// The weight of a held object, fed forward at its centre of mass.
-#[derive(Clone, Copy, Debug)]
-struct HeldLoad {
-    body: usize,
-    weight: f64,
+/// A held object, whose weight is fed forward at its centre of mass.
+#[derive(Clone, Debug)]
+pub(super) struct HeldLoad {
+    /// Catalog entity.
+    pub object: String,
+    /// The controller model's mass (kg).
+    pub mass: f64,
+    /// The model's centre of mass in the hand's frame, where the perceived pose puts it.
+    pub com_in_hand: Vector3<f64>,
 }
 
 /// What the scene is grounded against when a phase begins.
@@ -97,7 +101,11 @@ pub(super) struct Activation {
     pub probed: Option<usize>,
     moving: Vec<MovingOperand>,
     held: Vec<HeldOperand>,
-    loads: Vec<HeldLoad>,
+    pub loads: Vec<HeldLoad>,
+    /// Leaves of relations whose holding frees a held object of its support
+    /// ([`relations_core::vocabulary::TypeSpec::frees_subject`]): while one holds, the load
+    /// can be weighed.
+    freeing: Vec<usize>,
 }
 
 impl Grounding<'_> {
@@ -177,6 +185,7 @@ impl Grounding<'_> {
             })
             .filter(|_| !controller.locks.is_empty());
         activation.loads = self.loads(holds);
+        activation.freeing = self.freeing(&activation.relation_of_leaf, holds);
         controller.robot_leaves.posture = Some(self.mj.arm.home());
         controller.spheres = self.spheres.to_vec();
         controller.obstacles.push(Obstacle::Plane {
@@ -293,17 +302,38 @@ impl Grounding<'_> {
 
     fn loads(&self, holds: &Holds) -> Vec<HeldLoad> {
         let model = self.mj.data.model();
+        let hand = self.mj.pose(self.mj.hand());
         holds
             .0
             .keys()
             .filter_map(|object| {
                 let name = self.catalog.entities.get(object)?.body.as_deref()?;
                 let body = model.name_to_id(MjtObjBase::mjOBJ_BODY, name)?;
+                let ipos = model.body_ipos()[body];
+                let com = self.estimate.body(self.mj, body)
+                    * nalgebra::Point3::new(ipos[0], ipos[1], ipos[2]);
                 Some(HeldLoad {
-                    body,
-                    weight: self.assumed_mass[body] * GRAVITY,
+                    object: object.clone(),
+                    mass: self.assumed_mass[body],
+                    com_in_hand: hand.inverse_transform_point(&com).coords,
                 })
             })
+            .collect()
+    }
+
+    fn freeing(&self, relation_of_leaf: &[usize], holds: &Holds) -> Vec<usize> {
+        relation_of_leaf
+            .iter()
+            .enumerate()
+            .filter(|&(_, &i)| {
+                let rel = &self.typed.relations[i];
+                rel.relation.spec().frees_subject
+                    && rel
+                        .subject
+                        .as_ref()
+                        .is_some_and(|s| holds.0.contains_key(&s.catalog))
+            })
+            .map(|(leaf, _)| leaf)
             .collect()
     }
 }
@@ -343,17 +373,30 @@ impl Activation {
         }
     }
 
+    /// Whether a held object hangs free now: a relation that frees it of its support holds.
+    pub fn hangs_free(&self, controller: &Controller) -> bool {
+        self.freeing
+            .iter()
+            .any(|&l| controller.relations[l].state.complete)
+    }
+
     /// A held object's weight, carried by the hand at the object's centre of mass, fed
-    /// forward so equality residuals do not sag. It is the model's weight, not a measured
-    /// load, so pressing a held object onto a support is not amplified into a push.
-    pub fn load(&self, mj: &MujocoWorld) -> Joints {
+    /// forward so equality residuals do not sag: the model's, or with `weighed` (a single
+    /// held object's mass and centre of mass in the hand) what the arm measured. It is a
+    /// weight, not the load felt now, so pressing a held object onto a support is not
+    /// amplified into a push.
+    pub fn load(&self, mj: &MujocoWorld, weighed: Option<(f64, Vector3<f64>)>) -> Joints {
         // The weight acts along z at the centre of mass: Aᵀ (0, 0, 0, 0, 0, w).
         let up = linear_row(&Vector3::z());
+        let hand = mj.pose(mj.hand());
         let mut load = Joints::zeros();
         for l in &self.loads {
-            let c = mj.data.xipos()[l.body];
-            load += mj.jacobian_transpose_mul(mj.hand(), &Vector3::new(c[0], c[1], c[2]), &up)
-                * l.weight;
+            let (mass, com) = match weighed {
+                Some(w) if self.loads.len() == 1 => w,
+                _ => (l.mass, l.com_in_hand),
+            };
+            let c = hand * nalgebra::Point3::from(com);
+            load += mj.jacobian_transpose_mul(mj.hand(), &c.coords, &up) * (mass * GRAVITY);
         }
         load
     }

@@ -18,6 +18,7 @@ impl Session<'_> {
             self.run_to_end(|_, _| {})?;
         }
         let video = self.recorder.finish_video();
+        self.weighed.extend(self.weighing.release());
         let final_poses = self.final_poses();
         let duration = self.time;
         let finished = self.ended == Some(Ending::Finished);
@@ -80,6 +81,7 @@ impl Session<'_> {
             rest,
             measures,
             probe: std::mem::take(&mut self.recorder.probe),
+            loads: self.weighed,
         };
         self.recorder.write(self.typed, &mut report)?;
         Ok((report, track))

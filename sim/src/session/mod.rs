@@ -17,6 +17,7 @@ mod estimate;
 mod faults;
 mod gripper;
 mod guard;
+mod load;
 mod options;
 mod recorder;
 mod scene;
@@ -39,6 +40,8 @@ use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
 use self::faults::Faults;
 use self::gripper::Gripper;
+pub use self::load::LoadEstimate;
+use self::load::Weighing;
 pub use self::options::{RunOptions, Timestep, TimestepError, default_robot};
 use self::recorder::{Moment, Recorder};
 use crate::fault_spec::FaultError;
@@ -106,6 +109,9 @@ pub struct Session<'a> {
     estimate: Estimate,
     /// Each body's subtree mass in the controller's model.
     assumed_mass: Vec<f64>,
+    weighing: Weighing,
+    /// What the weighing found for each object held and let go so far.
+    weighed: Vec<LoadEstimate>,
     interventions: Interventions,
     timing: Timing,
     time: f64,
@@ -243,6 +249,8 @@ impl<'a> Session<'a> {
             faults,
             estimate,
             assumed_mass,
+            weighing: Weighing::default(),
+            weighed: Vec::new(),
             interventions: Interventions::default(),
             timing: Timing::default(),
             mj,
@@ -292,6 +300,9 @@ impl<'a> Session<'a> {
         self.timing.physics += (logging_started - physics_started).as_secs_f64();
         self.time += self.controller.dt;
         self.steps += 1;
+        let free = self.activation.hangs_free(&self.controller);
+        self.weighing
+            .sample(&self.mj, self.controller.dt, self.time, free);
         stepped.acknowledged = self.observe_and_record(commanded);
         self.timing.logging += logging_started.elapsed().as_secs_f64();
         self.guard(&mut stepped);
@@ -346,11 +357,19 @@ impl<'a> Session<'a> {
         let (controller, activation) = grounding.activate(spec, &mut self.holds)?;
         self.controller = controller;
         self.activation = activation;
+        let found = match self.activation.loads.as_slice() {
+            [one] => self
+                .weighing
+                .hold(&one.object, one.mass, one.com_in_hand),
+            _ => self.weighing.release(),
+        };
+        self.weighed.extend(found);
         for &e in &spec.events {
             if let TypedAction::Gripper(command) = self.typed.relations[e].action {
                 if command == GripperCommand::Open {
                     self.holds.0.clear();
                     self.activation.release();
+                    self.weighed.extend(self.weighing.release());
                 }
                 let id = self.typed.relations[e].id.as_str();
                 self.gripper
@@ -380,9 +399,12 @@ impl<'a> Session<'a> {
             })?;
         self.interventions.add(&step.interventions);
         self.probe(&qd);
-        let mut tau = self.mj.inverse_dynamics(&step.command) + self.activation.load(&self.mj);
+        let weighed = self.weighing.load();
+        let mut tau =
+            self.mj.inverse_dynamics(&step.command) + self.activation.load(&self.mj, weighed);
         self.interventions.torque += clamp_torque(self.mj.limits(), &mut tau);
         self.mj.drive(&tau);
+        self.weighing.drove(qd, tau);
         Ok(Commanded {
             q,
             qd,
