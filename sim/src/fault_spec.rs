@@ -10,6 +10,10 @@
 //! | `noise:MM,DEG` | Gaussian error on every perceived object pose (σ per axis) |
 //! | `mass:ENTITY:FACTOR` | the simulated body is heavier or lighter; the controller's is not |
 //! | `friction:FACTOR` | every simulated contact's sliding friction is scaled |
+//! | `table:METRES` | the scene's fixtures, and what rests on them, are that much higher (or, negative, lower) than the scene file says; the controller believes the file |
+//!
+//! `HELD` as the ENTITY of `mass` or `nudge` names what the topology holds: every object its
+//! grasps take and every fixture part they grip, so one spec fits every family.
 //!
 //! ```
 //! use sim::fault_spec::Fault;
@@ -77,7 +81,15 @@ pub enum Fault {
         /// Scale (> 0).
         factor: f64,
     },
+    /// The fixtures and what rests on them are higher than the scene file says.
+    Table {
+        /// Height offset (m), negative for lower.
+        metres: f64,
+    },
 }
+
+/// The ENTITY that names whatever the topology holds.
+pub const HELD: &str = "HELD";
 
 /// A spec that does not parse, or names what the scene does not have.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -90,7 +102,7 @@ pub struct FaultError {
 }
 
 const FORMS: &str = "drop@PHASE, nudge:ENTITY:METRES@SECONDS, push:NEWTONS@SECONDS, \
-                     noise:MM,DEG, mass:ENTITY:FACTOR, friction:FACTOR";
+                     noise:MM,DEG, mass:ENTITY:FACTOR, friction:FACTOR, table:METRES";
 
 impl FromStr for Fault {
     type Err = FaultError;
@@ -198,6 +210,12 @@ impl FromStr for Fault {
                     factor: positive("FACTOR", rest)?,
                 })
             }
+            "table" => {
+                expect(":", "table:METRES")?;
+                Ok(Fault::Table {
+                    metres: number("METRES", rest)?,
+                })
+            }
             other => Err(error(format!(
                 "unknown fault `{other}`; expected one of {FORMS}"
             ))),
@@ -214,6 +232,7 @@ impl fmt::Display for Fault {
             Fault::Noise { mm, deg } => write!(f, "noise:{mm},{deg}"),
             Fault::Mass { entity, factor } => write!(f, "mass:{entity}:{factor}"),
             Fault::Friction { factor } => write!(f, "friction:{factor}"),
+            Fault::Table { metres } => write!(f, "table:{metres}"),
         }
     }
 }
@@ -234,6 +253,7 @@ impl Fault {
             Fault::Noise { .. } => "noise",
             Fault::Mass { .. } => "mass",
             Fault::Friction { .. } => "friction",
+            Fault::Table { .. } => "table",
         }
     }
 
@@ -246,6 +266,7 @@ impl Fault {
             Fault::Push { newtons, .. } => Some(*newtons),
             Fault::Noise { mm, .. } => Some(*mm),
             Fault::Mass { factor, .. } | Fault::Friction { factor } => Some(*factor),
+            Fault::Table { metres } => Some(*metres),
         }
     }
 
@@ -257,7 +278,8 @@ impl Fault {
             spec: self.to_string(),
             what,
         };
-        if !m.is_finite() || m < 0.0 {
+        let signed = matches!(f, Fault::Table { .. });
+        if !m.is_finite() || (m < 0.0 && !signed) {
             return Err(error(format!(
                 "magnitude {m} must be a non-negative number"
             )));
@@ -276,6 +298,7 @@ impl Fault {
                 }
                 *factor = m;
             }
+            Fault::Table { metres } => *metres = m,
         }
         Ok(f)
     }
@@ -315,6 +338,27 @@ impl Fault {
         Ok(key.as_str())
     }
 
+    /// The catalog names of the entities the fault names: [`Fault::entity`]'s one, or for
+    /// [`HELD`] everything the topology holds (objects its grasps take, fixture parts they
+    /// grip), in the order of the catalog; none when it holds nothing.
+    pub fn entities<'c>(
+        name: &str,
+        typed: &TypedTopology,
+        catalog: &'c Catalog,
+    ) -> Result<Vec<&'c str>, String> {
+        if name != HELD {
+            return Fault::entity(name, typed, catalog).map(|e| vec![e]);
+        }
+        let carry = semantics::carry::Carry::of(typed, catalog);
+        let held: std::collections::BTreeSet<&String> = carry.phases.iter().flatten().collect();
+        Ok(catalog
+            .entities
+            .iter()
+            .filter(|(name, e)| held.contains(name) && e.body.is_some())
+            .map(|(name, _)| name.as_str())
+            .collect())
+    }
+
     /// Checks the fault against the topology and catalog it will run with.
     pub fn check(&self, typed: &TypedTopology, catalog: &Catalog) -> Result<(), FaultError> {
         let error = |what: String| FaultError {
@@ -330,7 +374,7 @@ impl Fault {
                 )))
             }
             Fault::Nudge { entity, .. } | Fault::Mass { entity, .. } => {
-                Fault::entity(entity, typed, catalog)
+                Fault::entities(entity, typed, catalog)
                     .map(|_| ())
                     .map_err(error)
             }

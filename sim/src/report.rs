@@ -80,6 +80,7 @@ impl FaultReport {
                 crate::fault_spec::Fault::Mass { .. }
                     | crate::fault_spec::Fault::Friction { .. }
                     | crate::fault_spec::Fault::Noise { .. }
+                    | crate::fault_spec::Fault::Table { .. }
             ) =>
             {
                 "throughout".into()

@@ -52,6 +52,9 @@ pub(super) struct Estimate {
     noise: Option<((f64, f64), Sampler)>,
     tracks: Vec<Track>,
     next_frame: f64,
+    /// Per body, where the controller believes it is against where it is, for bodies it does
+    /// not perceive (a fixture where the scene file says); empty when it believes the truth.
+    believed: Vec<Vector3<f64>>,
 }
 
 impl Estimate {
@@ -75,6 +78,32 @@ impl Estimate {
                 bodies
             ],
             next_frame: 0.0,
+            believed: Vec::new(),
+        }
+    }
+
+    /// Believes each body `offsets[b]` from where it is (see `believed`).
+    pub fn believe(&mut self, offsets: Vec<Vector3<f64>>) {
+        self.believed = if offsets.iter().all(|o| *o == Vector3::zeros()) {
+            Vec::new()
+        } else {
+            offsets
+        };
+    }
+
+    /// Corrects the belief about body `body` and every body of its kinematic tree by `by`
+    /// (what touching it found), given each body's tree root `roots`.
+    pub fn correct(&mut self, body: usize, by: Vector3<f64>, roots: &[i32]) {
+        let Some(&root) = roots.get(body) else {
+            return;
+        };
+        if self.believed.is_empty() {
+            self.believed = vec![Vector3::zeros(); roots.len()];
+        }
+        for (offset, &r) in self.believed.iter_mut().zip(roots) {
+            if r == root {
+                *offset += by;
+            }
         }
     }
 
@@ -110,6 +139,13 @@ impl Estimate {
 
     /// The estimate of body `body` whose true pose is `truth`.
     pub fn of(&self, body: usize, truth: Isometry3<f64>) -> Isometry3<f64> {
+        let truth = match self.believed.get(body) {
+            Some(offset) => Isometry3::from_parts(
+                Translation3::from(truth.translation.vector + offset),
+                truth.rotation,
+            ),
+            None => truth,
+        };
         match self.tracks.get(body) {
             Some(track) if self.noise.is_some() => Isometry3::from_parts(
                 Translation3::from(truth.translation.vector + track.error.0),

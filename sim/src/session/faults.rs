@@ -110,18 +110,75 @@ fn free_joint(model: &MjModel, body: usize) -> Option<(usize, usize)> {
         })
 }
 
+fn bodies_of(
+    entity: &str,
+    typed: &TypedTopology,
+    catalog: &Catalog,
+    model: &MjModel,
+) -> Result<Vec<(String, usize)>, String> {
+    Fault::entities(entity, typed, catalog)?
+        .into_iter()
+        .map(|name| {
+            let body = catalog.entities[name].body.as_deref().unwrap_or(name);
+            model
+                .name_to_id(MjtObjBase::mjOBJ_BODY, body)
+                .map(|b| (body.to_string(), b))
+                .ok_or_else(|| format!("ENTITY `{entity}` has no body `{body}` in the scene"))
+        })
+        .collect()
+}
+
 fn body_of(
     entity: &str,
     typed: &TypedTopology,
     catalog: &Catalog,
     model: &MjModel,
 ) -> Result<(String, usize), String> {
-    let name = Fault::entity(entity, typed, catalog)?;
-    let body = catalog.entities[name].body.as_deref().unwrap_or(name);
-    model
-        .name_to_id(MjtObjBase::mjOBJ_BODY, body)
-        .map(|b| (body.to_string(), b))
-        .ok_or_else(|| format!("ENTITY `{entity}` has no body `{body}` in the scene"))
+    bodies_of(entity, typed, catalog, model)?
+        .into_iter()
+        .next()
+        .ok_or_else(|| format!("ENTITY `{entity}`: the topology holds nothing"))
+}
+
+/// The bodies of the catalog's fixtures and objects that hang from the world itself: what a
+/// `table` fault moves with the table.
+fn scene_roots(catalog: &Catalog, model: &MjModel) -> Vec<usize> {
+    let mut roots: Vec<usize> = catalog
+        .entities
+        .values()
+        .filter(|e| e.kind != semantics::catalog::EntityKind::RobotLink)
+        .filter_map(|e| e.body.as_deref())
+        .filter_map(|b| model.name_to_id(MjtObjBase::mjOBJ_BODY, b))
+        .filter(|&b| model.body_parentid()[b] == 0)
+        .collect();
+    roots.sort_unstable();
+    roots.dedup();
+    roots
+}
+
+/// Where the controller believes each body is, against where it is, for what it does not
+/// perceive: with a `table` fault a fixture (and every part of it) is where the scene file
+/// says, not where the fault moved it. Zero for everything else.
+pub(super) fn believed_offsets(
+    faults: &[Fault],
+    catalog: &Catalog,
+    model: &MjModel,
+) -> Vec<nalgebra::Vector3<f64>> {
+    let mut offsets = vec![nalgebra::Vector3::zeros(); model.ffi().nbody as usize];
+    let fixtures: Vec<usize> = scene_roots(catalog, model)
+        .into_iter()
+        .filter(|&b| free_joint(model, b).is_none())
+        .collect();
+    for f in faults {
+        if let Fault::Table { metres } = f {
+            for (b, offset) in offsets.iter_mut().enumerate() {
+                if fixtures.contains(&(model.body_rootid()[b] as usize)) {
+                    offset.z -= metres;
+                }
+            }
+        }
+    }
+    offsets
 }
 
 /// Writes the model-mismatch faults into the simulator's model; what the controller assumes
@@ -139,15 +196,38 @@ pub(super) fn mismatch(
         };
         match f {
             Fault::Mass { entity, factor } => {
-                let (name, b) = body_of(entity, typed, catalog, model).map_err(error)?;
-                let before = model.body_mass()[b];
-                model.body_mass_mut()[b] = before * factor;
-                for i in &mut model.body_inertia_mut()[b] {
-                    *i *= factor;
+                let bodies = bodies_of(entity, typed, catalog, model).map_err(error)?;
+                let mut changed = Vec::new();
+                for (name, b) in bodies {
+                    let before = model.body_mass()[b];
+                    model.body_mass_mut()[b] = before * factor;
+                    for i in &mut model.body_inertia_mut()[b] {
+                        *i *= factor;
+                    }
+                    changed.push(format!(
+                        "{name}: {:.3} kg simulated, {before:.3} kg assumed",
+                        before * factor
+                    ));
+                }
+                details.push(if changed.is_empty() {
+                    "the topology holds nothing: no mass changed".into()
+                } else {
+                    changed.join("; ")
+                });
+            }
+            Fault::Table { metres } => {
+                let roots = scene_roots(catalog, model);
+                for &b in &roots {
+                    match free_joint(model, b) {
+                        Some((qpos, _)) => model.qpos0_mut()[qpos + 2] += metres,
+                        None => model.body_pos_mut()[b][2] += metres,
+                    }
                 }
                 details.push(format!(
-                    "{name}: {:.3} kg simulated, {before:.3} kg assumed",
-                    before * factor
+                    "{} bodies {:.1} mm {} than the scene file says",
+                    roots.len(),
+                    metres.abs() * 1e3,
+                    if *metres >= 0.0 { "higher" } else { "lower" }
                 ));
             }
             Fault::Friction { factor } => {
@@ -231,7 +311,7 @@ impl Faults {
                         super::estimate::MOVING_WINDOW
                     );
                 }
-                Fault::Mass { .. } | Fault::Friction { .. } => {}
+                Fault::Mass { .. } | Fault::Friction { .. } | Fault::Table { .. } => {}
             }
             reports.push(FaultReport {
                 fault: f.clone(),

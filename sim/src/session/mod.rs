@@ -209,7 +209,12 @@ impl<'a> Session<'a> {
             &mj,
             (options.seed, mismatch?),
         )?;
-        let estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
+        let mut estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
+        estimate.believe(faults::believed_offsets(
+            &options.faults,
+            catalog,
+            mj.data.model(),
+        ));
         // One control period per physics step: the period is the model's timestep.
         let controller = Controller::with_period(mj.data.model().opt().timestep);
         let dt = controller.dt;
