@@ -91,7 +91,8 @@ impl Root {
 /// metric alone. Its anti-windup is threefold: it integrates only within `saturation` of the
 /// target, only once the PD term has come to rest short of it (|ẋ| below |x|/[`SETTLED`]: a
 /// residual still closing under the PD term would only make the integral overshoot), and its
-/// push is never larger than the attractor's own saturated pull, k·r₀.
+/// push is never larger than a share of the attractor's own saturated pull, k·r₀
+/// ([`INTEGRAL_SHARE`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attractor {
     /// Stiffness k (1/s²).
@@ -130,6 +131,13 @@ impl Default for Attractor {
 /// changing how a relation is approached.
 pub const INTEGRAL_GAIN: f64 = 40.0;
 
+/// The integral's push is at most this share of the attractor's saturated pull, k·r₀: it is
+/// there for what the model leaves out (joint friction, a load weighed a few per cent off),
+/// and a relation a contact blocks (a wiping stroke pressed into its table) winds it up to
+/// this bound. At the whole pull, 2 m/s², that pressed the Kinova3's sponge hard enough to
+/// tilt it off `flat`.
+pub const INTEGRAL_SHARE: f64 = 0.1;
+
 /// The integral grows only while the residual closes slower than by itself in this many
 /// seconds, that is, while it is stuck: the PD term closes a residual at about √k ≈ 6 per
 /// second and a door dragging on its hinge at one or two, and an integral grown during either
@@ -147,7 +155,7 @@ impl Attractor {
         }
         *sum += x * dt;
         let push = sum.norm() * self.integral_gain;
-        let bound = self.gain * self.saturation;
+        let bound = self.gain * self.saturation * INTEGRAL_SHARE;
         if push > bound {
             *sum *= bound / push;
         }

@@ -158,3 +158,38 @@ fn faults_that_name_what_the_scene_lacks_are_refused() {
     assert!(check("nudge:ghost:0.05@1").contains("ENTITY `ghost` is neither"));
     assert!(check("mass:table:2").contains("ENTITY `table` is not a movable object"));
 }
+
+#[test]
+fn a_block_three_times_heavier_is_weighed_in_the_hand_and_set_down() {
+    // Without the weighing the hand sagged 10 mm below `hover` and the phase stalled.
+    let report = faulted("mass:red:3", 3, None);
+    assert!(report.success, "{:?}", report.verdict.reasons);
+    assert!(report.regressions.is_empty(), "{:?}", report.regressions);
+    let [load] = report.loads.as_slice() else {
+        panic!("one load weighed, not {:?}", report.loads);
+    };
+    assert_eq!(load.object, "red_block");
+    assert_eq!(load.assumed_kg, 0.1);
+    assert!((load.mass_kg - 0.3).abs() < 0.006, "{load:?}");
+    assert!(load.converged_after.is_some_and(|t| t < 0.5), "{load:?}");
+    // The block is held centred between the fingers: across gravity its centre of mass is
+    // on the hand's axis to a millimetre.
+    assert!(load.com_in_hand[0].hypot(load.com_in_hand[1]) < 2e-3, "{load:?}");
+}
+
+#[test]
+fn held_names_what_the_topology_holds_and_table_moves_the_fixtures() {
+    let (catalog, _, typed) = stacking();
+    assert_eq!(
+        Fault::entities(sim::fault_spec::HELD, &typed, &catalog).unwrap(),
+        ["red_block"]
+    );
+    let table: Fault = "table:-0.01".parse().unwrap();
+    assert_eq!(table, Fault::Table { metres: -0.01 });
+    assert!(table.check(&typed, &catalog).is_ok());
+    assert_eq!(table.with_magnitude(0.02).unwrap().to_string(), "table:0.02");
+    assert_eq!(
+        "table:low".parse::<Fault>().unwrap_err().to_string(),
+        "fault `table:low`: METRES `low` is not a number"
+    );
+}

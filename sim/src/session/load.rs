@@ -27,8 +27,14 @@ const GRAVITY: f64 = 9.81;
 /// How long the fit remembers a sample (s): long against the arm's accelerations, short
 /// against a phase.
 pub const MEMORY: f64 = 0.2;
-/// How long the load must have been weighed before its estimate is used (s).
-pub const FIRST_USE: f64 = 0.05;
+/// How long the load must have been weighed before its estimate is used (s): on an arm
+/// with joint friction (the Kinova3's 0.1 N m a joint) the first 60 ms after lift-off
+/// weighed a 50 g sponge at 104 g.
+pub const FIRST_USE: f64 = 0.2;
+/// How far (m) the fitted centre of mass may lie from the model's before the fit is taken
+/// for noise and the model's kept: a held object's centre of mass is where its body is, and
+/// an ill-conditioned fit (little rotation, friction in the joints) put one 1.3 m away.
+pub const COM_TRUST: f64 = 0.05;
 /// The estimate counts as converged once it changes by less than this share over
 /// [`SETTLE_WINDOW`] steps.
 const SETTLED_SHARE: f64 = 0.01;
@@ -215,7 +221,9 @@ impl Weighing {
         let normal = self.lever_normal + Matrix3::identity() * ridge;
         normal
             .cholesky()
-            .map_or(*prior, |c| c.solve(&(self.lever_rhs + prior * ridge)))
+            .map(|c| c.solve(&(self.lever_rhs + prior * ridge)))
+            .filter(|c| (c - prior).norm() <= COM_TRUST)
+            .unwrap_or(*prior)
     }
 
     /// The load to feed forward: (mass, centre of mass in the hand), once weighed long
