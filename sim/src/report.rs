@@ -161,6 +161,8 @@ pub struct Report {
     pub probe: Vec<[f64; 2]>,
     /// Each held object as the arm weighed it, in the order they were let go.
     pub loads: Vec<crate::session::LoadEstimate>,
+    /// The supports found away from where the scene file says, before anything moved.
+    pub supports: Vec<crate::session::SupportFound>,
 }
 
 /// Wall-clock time of a run by part (s).

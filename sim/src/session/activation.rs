@@ -188,10 +188,7 @@ impl Grounding<'_> {
         activation.freeing = self.freeing(&activation.relation_of_leaf, holds);
         controller.robot_leaves.posture = Some(self.mj.arm.home());
         controller.spheres = self.spheres.to_vec();
-        controller.obstacles.push(Obstacle::Plane {
-            point: Vector3::zeros(),
-            normal: Vector3::z(),
-        });
+        controller.obstacles.extend(self.planes());
         Ok((controller, activation))
     }
 
@@ -317,6 +314,26 @@ impl Grounding<'_> {
                     mass: self.assumed_mass[body],
                     com_in_hand: hand.inverse_transform_point(&com).coords,
                 })
+            })
+            .collect()
+    }
+
+    /// The scene's planes (MuJoCo plane geoms, a table's top) where the controller believes
+    /// them: the hand keeps clear of the table as it is found, not as the file has it.
+    fn planes(&self) -> Vec<Obstacle> {
+        let model = self.mj.data.model();
+        (0..model.ffi().ngeom as usize)
+            .filter(|&g| model.geom_type()[g] == MjtGeomBase::mjGEOM_PLANE)
+            .filter(|&g| !self.mj.is_robot(model.geom_bodyid()[g] as usize))
+            .map(|g| {
+                let body = self.estimate.body(self.mj, model.geom_bodyid()[g] as usize);
+                let (p, q) = (model.geom_pos()[g], model.geom_quat()[g]);
+                let local = crate::observer::pose(p, q);
+                let plane = body * local;
+                Obstacle::Plane {
+                    point: plane.translation.vector,
+                    normal: plane.rotation * Vector3::z(),
+                }
             })
             .collect()
     }

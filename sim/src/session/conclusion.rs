@@ -82,6 +82,7 @@ impl Session<'_> {
             measures,
             probe: std::mem::take(&mut self.recorder.probe),
             loads: self.weighed,
+            supports: self.supports,
         };
         self.recorder.write(self.typed, &mut report)?;
         Ok((report, track))

@@ -21,6 +21,7 @@ mod load;
 mod options;
 mod recorder;
 mod scene;
+mod support;
 
 use std::path::Path;
 use std::time::Instant;
@@ -42,6 +43,7 @@ use self::faults::Faults;
 use self::gripper::Gripper;
 pub use self::load::LoadEstimate;
 use self::load::Weighing;
+pub use self::support::SupportFound;
 pub use self::options::{RunOptions, Timestep, TimestepError, default_robot};
 use self::recorder::{Moment, Recorder};
 use crate::fault_spec::FaultError;
@@ -112,6 +114,8 @@ pub struct Session<'a> {
     weighing: Weighing,
     /// What the weighing found for each object held and let go so far.
     weighed: Vec<LoadEstimate>,
+    /// The supports found elsewhere than the scene file says, when the run began.
+    supports: Vec<SupportFound>,
     interventions: Interventions,
     timing: Timing,
     time: f64,
@@ -256,6 +260,7 @@ impl<'a> Session<'a> {
             assumed_mass,
             weighing: Weighing::default(),
             weighed: Vec::new(),
+            supports: Vec::new(),
             interventions: Interventions::default(),
             timing: Timing::default(),
             mj,
@@ -341,6 +346,9 @@ impl<'a> Session<'a> {
         let Some(spec) = self.executor.phase() else {
             return Ok(false);
         };
+        if self.phases.is_empty() {
+            self.supports = support::find(self.typed, self.catalog, &self.mj, &mut self.estimate);
+        }
         self.phases.push(PhaseReport {
             name: spec.name.clone(),
             start: self.time,
