@@ -33,9 +33,15 @@ fn the_integral_removes_the_steady_error_of_a_constant_push() {
     // 0.1 m/s²: a few per cent of a load's weight unaccounted for, as a joint's friction
     // or a weighing a little off leaves it.
     let stuck = settle(&without, 0.1, 20.0);
-    assert!((stuck - 0.1 / with.gain).abs() < 1e-4, "PD alone ends at {stuck}");
+    assert!(
+        (stuck - 0.1 / with.gain).abs() < 1e-4,
+        "PD alone ends at {stuck}"
+    );
     let settled = settle(&with, 0.1, 20.0);
-    assert!(settled.abs() < 1e-5, "with the integral it ends at {settled}");
+    assert!(
+        settled.abs() < 1e-5,
+        "with the integral it ends at {settled}"
+    );
 }
 
 #[test]
@@ -72,7 +78,12 @@ fn the_integral_never_pushes_harder_than_its_share_of_the_saturated_pull() {
 #[test]
 fn kept_relations_and_inequalities_do_not_converge() {
     use RelationType::*;
-    for t in [ReachAffordance, AlignAffordances, MaintainDirection, EstablishContact] {
+    for t in [
+        ReachAffordance,
+        AlignAffordances,
+        MaintainDirection,
+        EstablishContact,
+    ] {
         assert!(t.spec().converges, "{t:?}");
     }
     for t in [

@@ -218,6 +218,15 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
             lines.push(format!("  {}", f.line()));
         }
     }
+    if !report.loads.is_empty() || !report.supports.is_empty() {
+        lines.push("the world as the arm found it".into());
+        for l in &report.loads {
+            lines.push(format!("  {}", l.line()));
+        }
+        for s in &report.supports {
+            lines.push(format!("  {}", s.line()));
+        }
+    }
     lines.push("relations verified in the world (true poses)".into());
     for c in &report.verified {
         lines.push(format!(

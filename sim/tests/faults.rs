@@ -11,17 +11,22 @@ use sim::fault_spec::Fault;
 use sim::report::Report;
 use sim::session::{RunOptions, run};
 
-fn stacking() -> (Catalog, String, TypedTopology) {
+fn family(name: &str) -> (Catalog, String, TypedTopology) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
     let catalog = Catalog::load(
-        &root.join("sim/scenes/stacking.catalog.json"),
+        &root.join(format!("sim/scenes/{name}.catalog.json")),
         &robots::shipped("panda").expect("the shipped Panda"),
     )
     .unwrap();
-    let xml = std::fs::read_to_string(root.join("sim/scenes/stacking.xml")).unwrap();
-    let text = std::fs::read_to_string(root.join("examples/stacking.topology.json")).unwrap();
+    let xml = std::fs::read_to_string(root.join(format!("sim/scenes/{name}.xml"))).unwrap();
+    let text =
+        std::fs::read_to_string(root.join(format!("examples/{name}.topology.json"))).unwrap();
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
     (catalog, xml, typed)
+}
+
+fn stacking() -> (Catalog, String, TypedTopology) {
+    family("stacking")
 }
 
 fn faulted(fault: &str, regressions: u32, out: Option<&Path>) -> Report {
@@ -174,7 +179,10 @@ fn a_block_three_times_heavier_is_weighed_in_the_hand_and_set_down() {
     assert!(load.converged_after.is_some_and(|t| t < 0.5), "{load:?}");
     // The block is held centred between the fingers: across gravity its centre of mass is
     // on the hand's axis to a millimetre.
-    assert!(load.com_in_hand[0].hypot(load.com_in_hand[1]) < 2e-3, "{load:?}");
+    assert!(
+        load.com_in_hand[0].hypot(load.com_in_hand[1]) < 2e-3,
+        "{load:?}"
+    );
 }
 
 #[test]
@@ -187,9 +195,33 @@ fn held_names_what_the_topology_holds_and_table_moves_the_fixtures() {
     let table: Fault = "table:-0.01".parse().unwrap();
     assert_eq!(table, Fault::Table { metres: -0.01 });
     assert!(table.check(&typed, &catalog).is_ok());
-    assert_eq!(table.with_magnitude(0.02).unwrap().to_string(), "table:0.02");
+    assert_eq!(
+        table.with_magnitude(0.02).unwrap().to_string(),
+        "table:0.02"
+    );
     assert_eq!(
         "table:low".parse::<Fault>().unwrap_err().to_string(),
         "fault `table:low`: METRES `low` is not a number"
     );
+}
+
+#[test]
+fn a_table_lower_than_the_file_says_is_found_and_the_board_on_it_with_it() {
+    // The knife rests on the table 1 cm below where the file puts it: the knife shows it, the
+    // board standing on the table goes with it, and the cut is made on the board as it is.
+    let (catalog, xml, typed) = family("cutting");
+    let options = RunOptions {
+        faults: vec!["table:-0.01".parse::<Fault>().unwrap()],
+        video: false,
+        ..Default::default()
+    };
+    let report = run(&typed, &catalog, &xml, &options, None).unwrap();
+    assert!(report.success, "{:?}", report.verdict.reasons);
+    let [found] = report.supports.as_slice() else {
+        panic!("one support found, not {:?}", report.supports);
+    };
+    assert_eq!(found.fixture, "table");
+    assert!((found.moved_m + 0.01).abs() < 5e-4, "{found:?}");
+    assert_eq!(found.shown_by, ["knife"]);
+    assert_eq!(found.carrying, ["board"]);
 }

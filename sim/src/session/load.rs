@@ -68,6 +68,20 @@ pub struct LoadEstimate {
     pub weighed_for: f64,
 }
 
+impl LoadEstimate {
+    /// One line: `red_block weighed 0.300 kg (the catalog says 0.100 kg), converged in 0.21 s`.
+    pub fn line(&self) -> String {
+        let converged = match self.converged_after {
+            Some(t) => format!("converged in {t:.2} s"),
+            None => format!("not converged in {:.2} s", self.weighed_for),
+        };
+        format!(
+            "`{}` weighed {:.3} kg (the catalog says {:.3} kg) from {:.2} s, {converged}",
+            self.object, self.mass_kg, self.assumed_kg, self.from
+        )
+    }
+}
+
 /// The weighing of what the hand holds now.
 #[derive(Clone, Debug)]
 pub(super) struct Weighing {

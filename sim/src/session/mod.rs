@@ -43,9 +43,9 @@ use self::faults::Faults;
 use self::gripper::Gripper;
 pub use self::load::LoadEstimate;
 use self::load::Weighing;
-pub use self::support::SupportFound;
 pub use self::options::{RunOptions, Timestep, TimestepError, default_robot};
 use self::recorder::{Moment, Recorder};
+pub use self::support::SupportFound;
 use crate::fault_spec::FaultError;
 use crate::mujoco_world::{MujocoWorld, SimError};
 use crate::observer::{Observer, Track};
@@ -371,9 +371,7 @@ impl<'a> Session<'a> {
         self.controller = controller;
         self.activation = activation;
         let found = match self.activation.loads.as_slice() {
-            [one] => self
-                .weighing
-                .hold(&one.object, one.mass, one.com_in_hand),
+            [one] => self.weighing.hold(&one.object, one.mass, one.com_in_hand),
             _ => self.weighing.release(),
         };
         self.weighed.extend(found);

@@ -36,6 +36,24 @@ pub struct SupportFound {
     pub carrying: Vec<String>,
 }
 
+impl SupportFound {
+    /// One line: `table found 10.0 mm higher than the scene file says, shown by sponge`.
+    pub fn line(&self) -> String {
+        let carrying = if self.carrying.is_empty() {
+            String::new()
+        } else {
+            format!("; {} with it", self.carrying.join(", "))
+        };
+        format!(
+            "`{}` found {:.1} mm {} than the scene file says, shown by {}{carrying}",
+            self.fixture,
+            self.moved_m.abs() * 1e3,
+            if self.moved_m >= 0.0 { "higher" } else { "lower" },
+            self.shown_by.join(", ")
+        )
+    }
+}
+
 /// The lowest point (m, along `normal`) of body `body`'s colliding geoms, as the controller
 /// believes them placed, measured from `plane_point`; `None` for a body with none.
 fn lowest(
@@ -60,7 +78,10 @@ fn lowest(
             let reach: f64 = (0..3)
                 .map(|j| (normal.dot(&rotation.column(j))).abs() * aabb[3 + j])
                 .sum();
-            (believed * nalgebra::Point3::from(centre) - plane_point).coords.dot(normal) - reach
+            (believed * nalgebra::Point3::from(centre) - plane_point)
+                .coords
+                .dot(normal)
+                - reach
         })
         .reduce(f64::min)
 }
@@ -80,8 +101,17 @@ fn standing_fixtures(catalog: &Catalog, mj: &MujocoWorld, support: usize) -> Vec
 /// Each support the topology's clearances name, with how far its resting objects sit off it
 /// along its normal: (fixture, body, plane point, normal, offsets, objects, the largest σ
 /// of their perceived positions).
-type Evidence =
-    BTreeMap<String, (usize, Vector3<f64>, Vector3<f64>, Vec<f64>, Vec<String>, f64)>;
+type Evidence = BTreeMap<
+    String,
+    (
+        usize,
+        Vector3<f64>,
+        Vector3<f64>,
+        Vec<f64>,
+        Vec<String>,
+        f64,
+    ),
+>;
 
 fn evidence(
     typed: &TypedTopology,
@@ -124,18 +154,16 @@ fn evidence(
             continue;
         };
         let normal = plane.normal();
-        let entry = found
-            .entry(reference.catalog.clone())
-            .or_insert_with(|| {
-                (
-                    fixture_body,
-                    plane.point(),
-                    normal,
-                    Vec::new(),
-                    Vec::new(),
-                    0.0,
-                )
-            });
+        let entry = found.entry(reference.catalog.clone()).or_insert_with(|| {
+            (
+                fixture_body,
+                plane.point(),
+                normal,
+                Vec::new(),
+                Vec::new(),
+                0.0,
+            )
+        });
         if !entry.4.contains(&subject.catalog) {
             entry.3.push((point - plane.point()).dot(&normal));
             entry.4.push(subject.catalog.clone());

@@ -45,7 +45,8 @@ pub struct RunArgs {
     #[arg(long, default_value = "1280x720", value_parser = video_size)]
     video_size: (u32, u32),
     /// A fault applied to the world, repeatable: drop@PHASE, nudge:ENTITY:METRES@SECONDS,
-    /// push:NEWTONS@SECONDS, noise:MM,DEG, mass:ENTITY:FACTOR, friction:FACTOR.
+    /// push:NEWTONS@SECONDS, noise:MM,DEG, mass:ENTITY:FACTOR, friction:FACTOR, table:METRES
+    /// (ENTITY `HELD`: whatever the topology holds).
     #[arg(long = "fault", value_name = "SPEC")]
     faults: Vec<String>,
     /// Regressions the executor may make when a relation an earlier phase established is

@@ -22,12 +22,12 @@ pub struct StressArgs {
     seeds: u64,
     /// A fault (repeatable; each is its own condition): drop@PHASE,
     /// nudge:ENTITY:METRES@SECONDS, push:NEWTONS@SECONDS, noise:MM,DEG, mass:ENTITY:FACTOR,
-    /// friction:FACTOR.
+    /// friction:FACTOR, table:METRES (ENTITY `HELD`: whatever the topology holds).
     #[arg(long = "fault", value_name = "SPEC", required = true)]
     faults: Vec<String>,
     /// Run every fault that has a size at each of these magnitudes instead of its own
-    /// (newtons for push, metres for nudge, millimetres for noise, the factor for mass and
-    /// friction); a drop runs once.
+    /// (newtons for push, metres for nudge and table, millimetres for noise, the factor for
+    /// mass and friction); a drop runs once.
     #[arg(long, value_delimiter = ',', value_name = "A,B,…")]
     magnitudes: Option<Vec<String>>,
     /// Worker threads (default: one per core).
