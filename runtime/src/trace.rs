@@ -75,7 +75,10 @@ impl Trace {
 
     /// Records an event (rare: it may allocate).
     pub fn mark(&mut self, time: f64, phase: usize, text: String) {
-        self.events.push(TraceEvent { time, phase, text });
+        // In time order, so an event recorded after the fact (a weighing that converged
+        // during a phase, marked when the phase ends) still lands where it happened.
+        let at = self.events.partition_point(|e| e.time <= time);
+        self.events.insert(at, TraceEvent { time, phase, text });
     }
 
     /// Records the controller's state after a step; `relation_of_leaf[i]` is the index in

@@ -18,6 +18,9 @@ impl Session<'_> {
             self.run_to_end(|_, _| {})?;
         }
         let video = self.recorder.finish_video();
+        if let Some((time, text)) = self.weighing.unmarked() {
+            self.recorder.mark(time, self.executor.current(), text);
+        }
         self.weighed.extend(self.weighing.release());
         let final_poses = self.final_poses();
         let duration = self.time;

@@ -102,6 +102,8 @@ pub(super) struct Weighing {
     last: Option<(Joints, Joints)>,
     /// Whether the load has hung free since it was grasped.
     freed: bool,
+    /// Whether its convergence is in the trace.
+    marked: bool,
 }
 
 impl Default for Weighing {
@@ -118,6 +120,7 @@ impl Default for Weighing {
             recent: [0.0; SETTLE_WINDOW],
             last: None,
             freed: false,
+            marked: false,
         }
     }
 }
@@ -159,6 +162,24 @@ impl Weighing {
             ..Weighing::default()
         };
         found
+    }
+
+    /// The trace's mark for an estimate that has converged and is not marked yet: its time
+    /// and text. Formatting allocates, so the session asks between phases, not every step.
+    pub fn unmarked(&mut self) -> Option<(f64, String)> {
+        let converged = self.converged_after?;
+        if self.marked {
+            return None;
+        }
+        self.marked = true;
+        let (object, assumed, _) = self.object.as_ref()?;
+        Some((
+            self.from + converged,
+            format!(
+                "weighed {object}: {:.3} kg (catalog {assumed:.3} kg)",
+                self.mass_estimate()
+            ),
+        ))
     }
 
     /// Records the joint rates `qd` the torques `tau` were driven with, for the next sample.

@@ -349,6 +349,9 @@ impl<'a> Session<'a> {
         if self.phases.is_empty() {
             self.supports = support::find(self.typed, self.catalog, &self.mj, &mut self.estimate);
         }
+        if let Some((time, text)) = self.weighing.unmarked() {
+            self.recorder.mark(time, self.executor.current(), text);
+        }
         self.phases.push(PhaseReport {
             name: spec.name.clone(),
             start: self.time,

@@ -48,7 +48,11 @@ impl SupportFound {
             "`{}` found {:.1} mm {} than the scene file says, shown by {}{carrying}",
             self.fixture,
             self.moved_m.abs() * 1e3,
-            if self.moved_m >= 0.0 { "higher" } else { "lower" },
+            if self.moved_m >= 0.0 {
+                "higher"
+            } else {
+                "lower"
+            },
             self.shown_by.join(", ")
         )
     }
