@@ -203,11 +203,11 @@ impl RelationType {
             RelationType::ActuateAffordance => spec(Equality, false, true),
             RelationType::AvoidCollision => TypeSpec {
                 not_geometric: Some("realised by the runtime's collision leaves"),
-                ..passing(spec(Equality, false, false))
+                ..kept(passing(spec(Equality, false, false)))
             },
             RelationType::GripperCommand => TypeSpec {
                 not_geometric: Some("a discrete event for the event executor"),
-                ..passing(spec(Equality, false, false))
+                ..kept(passing(spec(Equality, false, false)))
             },
             RelationType::MaintainDirection | RelationType::EstablishContact => {
                 spec(Equality, false, false)
