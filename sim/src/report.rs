@@ -160,9 +160,9 @@ pub struct Report {
     /// (time, cosine) of the lock's and the probed relation's natural-form forces.
     pub probe: Vec<[f64; 2]>,
     /// Each held object as the arm weighed it, in the order they were let go.
-    pub loads: Vec<crate::session::LoadEstimate>,
+    pub loads: Vec<LoadEstimate>,
     /// The supports found away from where the scene file says, before anything moved.
-    pub supports: Vec<crate::session::SupportFound>,
+    pub supports: Vec<SupportFound>,
 }
 
 /// Wall-clock time of a run by part (s).
@@ -270,4 +270,72 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
         out.display()
     ));
     lines.join("\n")
+}
+
+/// What the weighing found for one held object, as the report gives it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LoadEstimate {
+    /// Catalog entity.
+    pub object: String,
+    /// The controller model's mass (kg): what the catalog says.
+    pub assumed_kg: f64,
+    /// The estimated mass (kg).
+    pub mass_kg: f64,
+    /// The estimated centre of mass in the hand's frame (m).
+    pub com_in_hand: [f64; 3],
+    /// When the weighing began (simulated s).
+    pub from: f64,
+    /// How long it weighed before it converged (s), if it did.
+    pub converged_after: Option<f64>,
+    /// How long it weighed in all (s).
+    pub weighed_for: f64,
+}
+
+impl LoadEstimate {
+    /// One line: `red_block weighed 0.300 kg (the catalog says 0.100 kg), converged in 0.21 s`.
+    pub fn line(&self) -> String {
+        let converged = match self.converged_after {
+            Some(t) => format!("converged in {t:.2} s"),
+            None => format!("not converged in {:.2} s", self.weighed_for),
+        };
+        format!(
+            "`{}` weighed {:.3} kg (the catalog says {:.3} kg) from {:.2} s, {converged}",
+            self.object, self.mass_kg, self.assumed_kg, self.from
+        )
+    }
+}
+
+/// A support found away from where the scene file says.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SupportFound {
+    /// Catalog entity of the fixture.
+    pub fixture: String,
+    /// How far along its plane's normal it was found from where it was believed (m).
+    pub moved_m: f64,
+    /// The objects resting on it that showed it.
+    pub shown_by: Vec<String>,
+    /// The fixtures standing on it in the scene file, believed moved with it.
+    pub carrying: Vec<String>,
+}
+
+impl SupportFound {
+    /// One line: `table found 10.0 mm higher than the scene file says, shown by sponge`.
+    pub fn line(&self) -> String {
+        let carrying = if self.carrying.is_empty() {
+            String::new()
+        } else {
+            format!("; {} with it", self.carrying.join(", "))
+        };
+        format!(
+            "`{}` found {:.1} mm {} than the scene file says, shown by {}{carrying}",
+            self.fixture,
+            self.moved_m.abs() * 1e3,
+            if self.moved_m >= 0.0 {
+                "higher"
+            } else {
+                "lower"
+            },
+            self.shown_by.join(", ")
+        )
+    }
 }

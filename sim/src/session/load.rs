@@ -18,9 +18,9 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use runtime::robot::{Joints, Robot, TwistJacobian};
-use serde::Serialize;
 
 use crate::mujoco_world::MujocoWorld;
+use crate::report::LoadEstimate;
 
 /// Standard gravity (m/s²), as in the generated MJCF's default option.
 const GRAVITY: f64 = 9.81;
@@ -48,39 +48,6 @@ const ACROSS_FLOOR: f64 = 0.2;
 /// Damping of the wrench's least squares (N² m²): where the arm is near a singularity, a
 /// wrench it cannot feel is taken as zero rather than guessed.
 const WRENCH_DAMPING: f64 = 1e-6;
-
-/// What the weighing found for one held object, as the report gives it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct LoadEstimate {
-    /// Catalog entity.
-    pub object: String,
-    /// The controller model's mass (kg): what the catalog says.
-    pub assumed_kg: f64,
-    /// The estimated mass (kg).
-    pub mass_kg: f64,
-    /// The estimated centre of mass in the hand's frame (m).
-    pub com_in_hand: [f64; 3],
-    /// When the weighing began (simulated s).
-    pub from: f64,
-    /// How long it weighed before it converged (s), if it did.
-    pub converged_after: Option<f64>,
-    /// How long it weighed in all (s).
-    pub weighed_for: f64,
-}
-
-impl LoadEstimate {
-    /// One line: `red_block weighed 0.300 kg (the catalog says 0.100 kg), converged in 0.21 s`.
-    pub fn line(&self) -> String {
-        let converged = match self.converged_after {
-            Some(t) => format!("converged in {t:.2} s"),
-            None => format!("not converged in {:.2} s", self.weighed_for),
-        };
-        format!(
-            "`{}` weighed {:.3} kg (the catalog says {:.3} kg) from {:.2} s, {converged}",
-            self.object, self.mass_kg, self.assumed_kg, self.from
-        )
-    }
-}
 
 /// The weighing of what the hand holds now.
 #[derive(Clone, Debug)]

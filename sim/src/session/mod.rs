@@ -41,15 +41,13 @@ use self::activation::{Activation, Grounding};
 use self::estimate::Estimate;
 use self::faults::Faults;
 use self::gripper::Gripper;
-pub use self::load::LoadEstimate;
 use self::load::Weighing;
 pub use self::options::{RunOptions, Timestep, TimestepError, default_robot};
 use self::recorder::{Moment, Recorder};
-pub use self::support::SupportFound;
 use crate::fault_spec::FaultError;
 use crate::mujoco_world::{MujocoWorld, SimError};
 use crate::observer::{Observer, Track};
-use crate::report::{PhaseReport, Regression, Report, Timing};
+use crate::report::{LoadEstimate, PhaseReport, Regression, Report, SupportFound, Timing};
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

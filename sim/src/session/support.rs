@@ -13,50 +13,15 @@ use nalgebra::Vector3;
 use relations::primitive::AnyPrimitive;
 use semantics::catalog::{Catalog, EntityKind};
 use semantics::validate::TypedTopology;
-use serde::Serialize;
 
 use super::estimate::Estimate;
 use crate::mujoco_world::MujocoWorld;
+use crate::report::SupportFound;
 
 /// How far (m) what rests on a support may sit off it before the support is believed
 /// elsewhere: resting contacts sink a fraction of a millimetre, and a tracked pose at rest
 /// is good to well under a millimetre within a second.
 pub const REST_TOLERANCE: f64 = 0.002;
-
-/// A support found away from where the scene file says.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SupportFound {
-    /// Catalog entity of the fixture.
-    pub fixture: String,
-    /// How far along its plane's normal it was found from where it was believed (m).
-    pub moved_m: f64,
-    /// The objects resting on it that showed it.
-    pub shown_by: Vec<String>,
-    /// The fixtures standing on it in the scene file, believed moved with it.
-    pub carrying: Vec<String>,
-}
-
-impl SupportFound {
-    /// One line: `table found 10.0 mm higher than the scene file says, shown by sponge`.
-    pub fn line(&self) -> String {
-        let carrying = if self.carrying.is_empty() {
-            String::new()
-        } else {
-            format!("; {} with it", self.carrying.join(", "))
-        };
-        format!(
-            "`{}` found {:.1} mm {} than the scene file says, shown by {}{carrying}",
-            self.fixture,
-            self.moved_m.abs() * 1e3,
-            if self.moved_m >= 0.0 {
-                "higher"
-            } else {
-                "lower"
-            },
-            self.shown_by.join(", ")
-        )
-    }
-}
 
 /// The lowest point (m, along `normal`) of body `body`'s colliding geoms, as the controller
 /// believes them placed, measured from `plane_point`; `None` for a body with none.
