@@ -435,11 +435,6 @@ impl RelationLeaf {
         Ok(t.map.jt * t.pulled())
     }
 
-    /// The attractor's integral of the residual so far (zero for a barrier).
-    pub fn integral(&self) -> &TaskVector {
-        &self.integral
-    }
-
     /// Continues the form's windings (its unwrapped angles) to the operands as they are now,
     /// so the progress it measures stays continuous across the cut of `atan2`, then
     /// evaluates the leaf, adds its pullback to the root and advances its attractor's

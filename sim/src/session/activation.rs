@@ -29,7 +29,7 @@ fn lever(local: &AnyPrimitive) -> f64 {
 }
 
 /// Standard gravity (m/s²), as in the generated MJCF's default option.
-const GRAVITY: f64 = 9.81;
+pub(super) const GRAVITY: f64 = 9.81;
 
 /// Which operand of a relation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

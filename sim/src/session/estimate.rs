@@ -82,17 +82,9 @@ impl Estimate {
         }
     }
 
-    /// Believes each body `offsets[b]` from where it is (see `believed`).
-    pub fn believe(&mut self, offsets: Vec<Vector3<f64>>) {
-        self.believed = if offsets.iter().all(|o| *o == Vector3::zeros()) {
-            Vec::new()
-        } else {
-            offsets
-        };
-    }
-
-    /// Corrects the belief about body `body` and every body of its kinematic tree by `by`
-    /// (what touching it found), given each body's tree root `roots`.
+    /// Moves the belief about body `body` and every body of its kinematic tree by `by` (a
+    /// fixture where the scene file says, or where what rests on it shows), given each body's
+    /// tree root `roots`.
     pub fn correct(&mut self, body: usize, by: Vector3<f64>, roots: &[i32]) {
         let Some(&root) = roots.get(body) else {
             return;

@@ -156,29 +156,24 @@ fn scene_roots(catalog: &Catalog, model: &MjModel) -> Vec<usize> {
     roots
 }
 
-/// Where the controller believes each body is, against where it is, for what it does not
-/// perceive: with a `table` fault a fixture (and every part of it) is where the scene file
-/// says, not where the fault moved it. Zero for everything else.
-pub(super) fn believed_offsets(
+/// What the controller believes of what it does not perceive: with a `table` fault a fixture
+/// (and every part of it) is where the scene file says, not where the fault moved it.
+pub(super) fn believe_the_file(
     faults: &[Fault],
     catalog: &Catalog,
     model: &MjModel,
-) -> Vec<nalgebra::Vector3<f64>> {
-    let mut offsets = vec![nalgebra::Vector3::zeros(); model.ffi().nbody as usize];
-    let fixtures: Vec<usize> = scene_roots(catalog, model)
-        .into_iter()
-        .filter(|&b| free_joint(model, b).is_none())
-        .collect();
+    estimate: &mut super::estimate::Estimate,
+) {
+    let roots = model.body_rootid();
     for f in faults {
         if let Fault::Table { metres } = f {
-            for (b, offset) in offsets.iter_mut().enumerate() {
-                if fixtures.contains(&(model.body_rootid()[b] as usize)) {
-                    offset.z -= metres;
+            for b in scene_roots(catalog, model) {
+                if free_joint(model, b).is_none() {
+                    estimate.correct(b, nalgebra::Vector3::new(0.0, 0.0, -metres), roots);
                 }
             }
         }
     }
-    offsets
 }
 
 /// Writes the model-mismatch faults into the simulator's model; what the controller assumes

@@ -19,11 +19,10 @@
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 use runtime::robot::{Joints, Robot, TwistJacobian};
 
+use super::activation::GRAVITY;
 use crate::mujoco_world::MujocoWorld;
 use crate::report::LoadEstimate;
 
-/// Standard gravity (m/s²), as in the generated MJCF's default option.
-const GRAVITY: f64 = 9.81;
 /// How long the fit remembers a sample (s): long against the arm's accelerations, short
 /// against a phase.
 pub const MEMORY: f64 = 0.2;

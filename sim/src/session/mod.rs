@@ -212,11 +212,7 @@ impl<'a> Session<'a> {
             (options.seed, mismatch?),
         )?;
         let mut estimate = Estimate::new(assumed_mass.len(), faults.noise, options.seed);
-        estimate.believe(faults::believed_offsets(
-            &options.faults,
-            catalog,
-            mj.data.model(),
-        ));
+        faults::believe_the_file(&options.faults, catalog, mj.data.model(), &mut estimate);
         // One control period per physics step: the period is the model's timestep.
         let controller = Controller::with_period(mj.data.model().opt().timestep);
         let dt = controller.dt;
