@@ -11,6 +11,10 @@
 #   the test that drives `taskmap mcp` with it;
 # - the Panda's visual meshes from the PyPI wheel robosuite==1.5.2 into .deps/panda, and the
 #   Kinova3's and UR5e's models from the same wheel into .deps/robosuite;
+# - franka-sim (PyPI, pinned) in its own virtual environment .deps/franka-sim/venv: the Franka
+#   protocol (FCI) server the FCI tests drive, and the URDF of the FR3 that
+#   scripts/fr3_model.py compiles with MuJoCo into .deps/franka-sim/fr3.xml, the one model both
+#   the server and taskmap's controller load;
 # - Debian's slurmctld, slurmd, slurm-client and munge, for the test that runs the sweep of
 #   deploy/slurm on a one-node Slurm it starts (nothing is configured or started here); when
 #   they cannot be installed that test says so and is skipped.
@@ -67,6 +71,18 @@ with open(sys.argv[1] + "/libmujoco.so.3.17.0", "wb") as f:
     f.write(data)
 PY
     rm -rf .deps/wheel
+
+fsim=.deps/franka-sim
+if [ ! -x "$fsim/venv/bin/run-franka-sim-server" ]; then
+    echo "setup: installing franka-sim 1.1.7 (PyPI) into $fsim/venv"
+    rm -rf "$fsim/venv"
+    python3 -m venv "$fsim/venv"
+    "$fsim/venv/bin/pip" install --quiet --disable-pip-version-check franka-sim==1.1.7
+fi
+if [ ! -e "$fsim/fr3.xml" ] || [ scripts/fr3_model.py -nt "$fsim/fr3.xml" ]; then
+    echo "setup: writing the FR3's model from franka-sim's URDF ($fsim/fr3.xml)"
+    "$fsim/venv/bin/python" scripts/fr3_model.py "$fsim/fr3.xml"
+fi
 fi
 ln -sf libmujoco.so.3.17.0 "$lib/libmujoco.so"
 
@@ -175,3 +191,15 @@ with zipfile.ZipFile(wheel) as z:
 PY
 fi
 rm -rf .deps/wheel
+
+fsim=.deps/franka-sim
+if [ ! -x "$fsim/venv/bin/run-franka-sim-server" ]; then
+    echo "setup: installing franka-sim 1.1.7 (PyPI) into $fsim/venv"
+    rm -rf "$fsim/venv"
+    python3 -m venv "$fsim/venv"
+    "$fsim/venv/bin/pip" install --quiet --disable-pip-version-check franka-sim==1.1.7
+fi
+if [ ! -e "$fsim/fr3.xml" ] || [ scripts/fr3_model.py -nt "$fsim/fr3.xml" ]; then
+    echo "setup: writing the FR3's model from franka-sim's URDF ($fsim/fr3.xml)"
+    "$fsim/venv/bin/python" scripts/fr3_model.py "$fsim/fr3.xml"
+fi

@@ -52,8 +52,9 @@ pub enum ModelSource {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Composition {
-    /// The arm's MJCF, relative to the installed robot assets (`.deps/robosuite`, unpacked
-    /// from the robosuite wheel by `scripts/setup.sh`).
+    /// The arm's MJCF, relative to the installed robot assets (`.deps`, where
+    /// `scripts/setup.sh` unpacks the robosuite wheel's arms into `robosuite/` and writes the
+    /// FR3's model from franka-sim's URDF into `franka-sim/`).
     pub arm: String,
     /// Prefixed to the arm's names (the description names them with it).
     pub arm_prefix: String,
@@ -61,6 +62,10 @@ pub struct Composition {
     pub gripper: String,
     /// The arm's body the gripper's root goes on.
     pub at: String,
+    /// The gripper's orientation on that body (w, x, y, z; the identity when not given): a
+    /// Franka Hand sits on a Franka flange turned −45° about its axis.
+    #[serde(default = "identity")]
+    pub at_quaternion: [f64; 4],
     /// Prefixed to the gripper's names; the arm's prefix comes before it, since the gripper
     /// is attached to the arm (the description names them with both).
     pub gripper_prefix: String,
@@ -73,6 +78,10 @@ pub struct Composition {
     pub frictionloss: f64,
     /// Where the numbers come from.
     pub source: String,
+}
+
+fn identity() -> [f64; 4] {
+    [1.0, 0.0, 0.0, 0.0]
 }
 
 /// The base's placement in the world.
@@ -293,6 +302,15 @@ impl Description {
                 "/limits/source",
                 "say where the limits come from (the maker's data sheet or a paper)",
             ));
+        }
+        if let ModelSource::Composed(c) = &self.model {
+            let length = c.at_quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !((length - 1.0).abs() <= 1e-6) {
+                out.push(Problem::new(
+                    "/model/composed/at_quaternion",
+                    format!("the quaternion has length {length}; an orientation is a unit quaternion (w, x, y, z)"),
+                ));
+            }
         }
         let approach = self.hand.approach;
         let length = approach.iter().map(|v| v * v).sum::<f64>().sqrt();

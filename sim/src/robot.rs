@@ -44,13 +44,12 @@ pub fn alone(description: Arc<Description>) -> Result<MujocoWorld, SimError> {
     MujocoWorld::from_model_with(model, description, |_| {})
 }
 
-/// Where `scripts/setup.sh` unpacks other arms' models (`TASKMAP_ROBOT_ASSETS` overrides).
+/// Where `scripts/setup.sh` puts other arms' models (`TASKMAP_ROBOT_ASSETS` overrides):
+/// robosuite's under `robosuite/`, the FR3's from franka-sim's URDF under `franka-sim/`.
 pub fn assets_dir() -> std::path::PathBuf {
     std::env::var_os("TASKMAP_ROBOT_ASSETS")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.deps/robosuite")
-        })
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../.deps"))
 }
 
 /// The compiled model of the robot a description names, in a scene, its base moved by the
@@ -110,6 +109,8 @@ fn unmounted(
                         &format!("the arm has no body `{}`", c.at),
                     )
                 })?
+                .add_frame()
+                .with_quat(c.at_quaternion)
                 .attach_by_deep_copy(&mut gripper, &c.gripper_prefix, "")
                 .map_err(|e| model_error(&e))?;
             spec.world_body_mut()
