@@ -3,7 +3,8 @@
 //! In the map (`ARCHITECTURE.md`) this crate sits above `runtime` and below `experiments` and
 //! the `taskmap` binary. It holds the project's Panda MJCF generated from Franka's DH table
 //! ([`mjcf`]) and its [`runtime::robot::Robot`] implementation ([`mujoco_world`]); the scenes
-//! ([`scenes_dir`]); the [`session::Session`] that executes a validated topology step by step;
+//! ([`scenes_dir`]); the [`session::Session`] that executes a validated topology step by step,
+//! on MuJoCo's physics or on any other [`plant::Plant`] (a robot over its network interface);
 //! what a run observes, measures and reports ([`observer`], [`measure`], [`settle`],
 //! [`stall`], [`verdict`], [`report`]); and its video and plots ([`video`], [`caption`], [`plot`]).
 //!
@@ -41,6 +42,7 @@ pub mod measure;
 pub mod mjcf;
 pub mod mujoco_world;
 pub mod observer;
+pub mod plant;
 pub mod plot;
 pub mod report;
 pub mod robot;

@@ -34,6 +34,28 @@ pub struct MujocoWorld {
     /// Every body's id by name: mujoco-rs's `name_to_id` makes a C string per call, and
     /// observation looks bodies up from the control loop.
     body_ids: std::collections::BTreeMap<String, usize>,
+    /// Each of the robot's bodies with mass: the chain link it moves with, its MuJoCo id.
+    weights: Vec<(BodyId, usize)>,
+}
+
+/// The robot's bodies with mass, each with the chain link it is carried by: itself, or its
+/// nearest ancestor on the chain (a finger is carried by the hand).
+fn robot_weights(model: &MjModel, arm: &Arm) -> Vec<(BodyId, usize)> {
+    (0..model.ffi().nbody as usize)
+        .filter(|&b| arm.owns(model, b) && model.body_mass()[b] > 0.0)
+        .filter_map(|b| {
+            let mut a = b;
+            loop {
+                if let Some(link) = arm.links.iter().position(|&l| l == a) {
+                    return Some((BodyId(link), b));
+                }
+                if a == 0 {
+                    return None;
+                }
+                a = model.body_parentid()[a] as usize;
+            }
+        })
+        .collect()
 }
 
 /// Where the arm's block sits in the sparse mass matrix: for each arm row, the entries whose
@@ -84,6 +106,7 @@ impl MujocoWorld {
             .filter_map(|b| Some((model.id_to_name(MjtObjBase::mjOBJ_BODY, b)?.to_string(), b)))
             .collect();
         let arm_mass = arm_mass_entries(&model, &arm.qvel);
+        let weights = robot_weights(&model, &arm);
         let data = MjData::new(Box::new(model));
         Ok(MujocoWorld {
             data,
@@ -91,6 +114,7 @@ impl MujocoWorld {
             arm,
             arm_mass,
             body_ids,
+            weights,
         })
     }
 
@@ -137,6 +161,23 @@ impl MujocoWorld {
                     + frictionloss[a] * (about_to_move / FRICTION_SMOOTHING).tanh()
             })
         })
+    }
+
+    /// The torque that holds the robot's own weight at the last forward pass: Σ Jᵀ(−m g) over
+    /// its bodies at their centres of mass. A robot that compensates its own gravity (a
+    /// Franka does) is sent what the controller computes less this.
+    pub fn gravity_torque(&self) -> Joints {
+        let g = self.data.model().opt().gravity;
+        let mass = self.data.model().body_mass();
+        let com = self.data.xipos();
+        let mut tau = Joints::zeros();
+        for &(link, b) in &self.weights {
+            let m = mass[b];
+            let hold = Spatial::new(0.0, 0.0, 0.0, -m * g[0], -m * g[1], -m * g[2]);
+            let at = Vector3::new(com[b][0], com[b][1], com[b][2]);
+            tau += self.kinematics.jacobian_transpose_mul(link, &at, &hold);
+        }
+        tau
     }
 
     /// Sets the arm's joint positions and velocities and recomputes kinematics.

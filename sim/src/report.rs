@@ -163,6 +163,9 @@ pub struct Report {
     pub loads: Vec<LoadEstimate>,
     /// The supports found away from where the scene file says, before anything moved.
     pub supports: Vec<SupportFound>,
+    /// A real-time loop's account of itself, when the run drove a robot ([`crate::plant`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robot_loop: Option<crate::plant::LoopReport>,
 }
 
 /// Wall-clock time of a run by part (s).
@@ -227,7 +230,16 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
             lines.push(format!("  {}", s.line()));
         }
     }
-    lines.push("relations verified in the world (true poses)".into());
+    if let Some(l) = &report.robot_loop {
+        lines.push("the robot's loop".into());
+        lines.push(format!("  {l}"));
+        lines.push(
+            "relations verified on the robot's measured state (objects where the catalog places them)"
+                .into(),
+        );
+    } else {
+        lines.push("relations verified in the world (true poses)".into());
+    }
     for c in &report.verified {
         lines.push(format!(
             "  {} {}",

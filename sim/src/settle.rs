@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::mujoco_world::MujocoWorld;
 use crate::observer::Observer;
+use crate::plant::Plant;
 
 /// Held at least this long (s): a released part takes a few tens of milliseconds to land.
 const MIN_HOLD: f64 = 0.5;
@@ -70,10 +71,15 @@ fn moving<'d>(dofs: &'d [SceneDof], qvel: &[f64]) -> Option<(&'d str, f64, f64)>
     })
 }
 
-/// Holds the arm still and steps until the scene is at rest (or the limit), sampling the
-/// observer at 100 Hz; `t` advances with the simulation.
-pub fn settle(mj: &mut MujocoWorld, observer: &mut Observer, t: &mut f64) -> Rest {
-    let dt = mj.data.model().opt().timestep;
+/// Holds the arm still on `plant` and steps until the scene is at rest (or the limit),
+/// sampling the observer at 100 Hz; `t` advances with the plant's clock. A plant whose loop
+/// ends leaves the scene not known to be at rest.
+pub fn settle(
+    mj: &mut MujocoWorld,
+    plant: &mut dyn Plant,
+    observer: &mut Observer,
+    t: &mut f64,
+) -> Rest {
     let dofs = scene_dofs(mj);
     let hold = mj.q();
     let (start, mut still_since) = (*t, None::<f64>);
@@ -81,8 +87,16 @@ pub fn settle(mj: &mut MujocoWorld, observer: &mut Observer, t: &mut f64) -> Res
     while *t - start < MAX_HOLD {
         let qdd = (hold - mj.q()) * KP - mj.qd() * KD;
         let tau = mj.inverse_dynamics(&qdd);
-        mj.drive(&tau);
-        mj.data.step();
+        let dt = match plant.advance(mj, &tau) {
+            Ok(dt) => dt,
+            Err(e) => {
+                return Rest {
+                    settled_after: *t - start,
+                    at_rest: false,
+                    moving: Some(format!("not known: {e}")),
+                };
+            }
+        };
         *t += dt;
         steps += 1;
         if steps.is_multiple_of(10) {

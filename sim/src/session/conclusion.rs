@@ -8,14 +8,21 @@ use runtime::ground::Observation;
 use super::scene::SimObservation;
 use super::{Ending, RunError, Session};
 use crate::observer::Track;
+use crate::plant::{Plant, Simulated};
 use crate::report::{Report, Timing};
 
 impl Session<'_> {
-    /// Ends the run (stepping on to the end first if it has not ended), lets the scene come
-    /// to rest when the phases finished, verifies, and writes the output files.
-    pub fn finish(mut self) -> Result<(Report, Track), RunError> {
+    /// Ends the run in simulation (stepping on to the end first if it has not ended), lets
+    /// the scene come to rest when the phases finished, verifies, and writes the output files.
+    pub fn finish(self) -> Result<(Report, Track), RunError> {
+        self.finish_on(&mut Simulated)
+    }
+
+    /// [`Session::finish`] on `plant`, which also holds the arm while the scene comes to rest
+    /// and gives its loop's account to the report.
+    pub fn finish_on(mut self, plant: &mut dyn Plant) -> Result<(Report, Track), RunError> {
         if self.ended.is_none() {
-            self.run_to_end(|_, _| {})?;
+            self.run_to_end_on(plant, |_, _| {})?;
         }
         let video = self.recorder.finish_video();
         if let Some((time, text)) = self.weighing.unmarked() {
@@ -27,7 +34,8 @@ impl Session<'_> {
         let finished = self.ended == Some(Ending::Finished);
         // Let what was released come to rest before verifying what the task leaves in place.
         let rest = finished.then(|| {
-            let rest = crate::settle::settle(&mut self.mj, &mut self.observer, &mut self.time);
+            let rest =
+                crate::settle::settle(&mut self.mj, plant, &mut self.observer, &mut self.time);
             if rest.at_rest {
                 self.verifier.at_rest(self.time, &SimObservation(&self.mj));
             }
@@ -86,6 +94,7 @@ impl Session<'_> {
             probe: std::mem::take(&mut self.recorder.probe),
             loads: self.weighed,
             supports: self.supports,
+            robot_loop: plant.loop_report(),
         };
         self.recorder.write(self.typed, &mut report)?;
         Ok((report, track))

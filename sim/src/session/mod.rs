@@ -47,6 +47,7 @@ use self::recorder::{Moment, Recorder};
 use crate::fault_spec::FaultError;
 use crate::mujoco_world::{MujocoWorld, SimError};
 use crate::observer::{Observer, Track};
+use crate::plant::{Plant, PlantError, Simulated};
 use crate::report::{LoadEstimate, PhaseReport, Regression, Report, SupportFound, Timing};
 
 /// What one step did.
@@ -269,8 +270,16 @@ impl<'a> Session<'a> {
         })
     }
 
-    /// Advances one control period. After the run has ended it does nothing and says so.
+    /// Advances one control period in simulation. After the run has ended it does nothing
+    /// and says so.
     pub fn step(&mut self) -> Result<Stepped, RunError> {
+        self.step_on(&mut Simulated)
+    }
+
+    /// Advances one control period on `plant`: the torques go to it and the state it measures
+    /// next is the world's. When the plant's loop ends (a robot's abort, a lost connection),
+    /// the run fails with the cause named, and [`Session::finish_on`] still reports.
+    pub fn step_on(&mut self, plant: &mut dyn Plant) -> Result<Stepped, RunError> {
         let mut stepped = Stepped {
             ended: self.ended,
             ..Stepped::default()
@@ -296,13 +305,22 @@ impl<'a> Session<'a> {
         }
         // Each stage's end is the next one's start: four clock reads a step, not six.
         let control_started = Instant::now();
-        let commanded = self.control()?;
+        let (commanded, tau) = self.control()?;
         let physics_started = Instant::now();
         self.timing.control += (physics_started - control_started).as_secs_f64();
-        self.mj.data.step();
+        let advanced = plant.advance(&mut self.mj, &tau);
         let logging_started = Instant::now();
         self.timing.physics += (logging_started - physics_started).as_secs_f64();
-        self.time += self.controller.dt;
+        let elapsed = match advanced {
+            Ok(elapsed) => elapsed,
+            // The plant keeps the cause for its report.
+            Err(PlantError(_)) => {
+                self.lost_plant();
+                stepped.ended = self.ended;
+                return Ok(stepped);
+            }
+        };
+        self.time += elapsed;
         self.steps += 1;
         let free = self.activation.hangs_free(&self.controller);
         self.weighing
@@ -313,14 +331,41 @@ impl<'a> Session<'a> {
         Ok(stepped)
     }
 
-    /// Steps until the run ends; `on_step` sees each step that began, acknowledged or
-    /// completed something.
+    /// The plant's loop ended: the run fails where it is. The plant's own report
+    /// ([`Plant::loop_report`]) names the cause.
+    fn lost_plant(&mut self) {
+        self.fail(FailureReport {
+            phase: self.phase_name().to_string(),
+            reason: "the robot's loop ended",
+            time: self.time,
+            residuals: Vec::new(),
+            pending_events: Vec::new(),
+        });
+    }
+
+    /// The arm's state as a robot measured it before the run's first step: where the run
+    /// starts from instead of the description's home.
+    pub fn measured(&mut self, q: &Joints, qd: &Joints) {
+        self.mj.set_state(q, qd);
+    }
+
+    /// Steps until the run ends in simulation; `on_step` sees each step that began,
+    /// acknowledged or completed something.
     pub fn run_to_end(
         &mut self,
+        on_step: impl FnMut(&Session, &Stepped),
+    ) -> Result<Ending, RunError> {
+        self.run_to_end_on(&mut Simulated, on_step)
+    }
+
+    /// [`Session::run_to_end`] on `plant`.
+    pub fn run_to_end_on(
+        &mut self,
+        plant: &mut dyn Plant,
         mut on_step: impl FnMut(&Session, &Stepped),
     ) -> Result<Ending, RunError> {
         loop {
-            let stepped = self.step()?;
+            let stepped = self.step_on(plant)?;
             if stepped.entered.is_some()
                 || stepped.acknowledged.is_some()
                 || stepped.completed.is_some()
@@ -392,9 +437,9 @@ impl<'a> Session<'a> {
         Ok(true)
     }
 
-    /// Observation, composition, safety layer, computed torque, actuation; gives the state
-    /// it commanded from and what the safety layer changed.
-    fn control(&mut self) -> Result<Commanded, RunError> {
+    /// Observation, composition, safety layer, computed torque; gives the state it
+    /// commanded from with what the safety layer changed, and the torque to apply.
+    fn control(&mut self) -> Result<(Commanded, Joints), RunError> {
         self.activation
             .observe(&mut self.controller, &self.mj, &self.estimate);
         let (q, qd) = (self.mj.q(), self.mj.qd());
@@ -411,13 +456,13 @@ impl<'a> Session<'a> {
         let mut tau =
             self.mj.inverse_dynamics(&step.command) + self.activation.load(&self.mj, weighed);
         self.interventions.torque += clamp_torque(self.mj.limits(), &mut tau);
-        self.mj.drive(&tau);
         self.weighing.drove(qd, tau);
-        Ok(Commanded {
+        let commanded = Commanded {
             q,
             qd,
             interventions: step.interventions,
-        })
+        };
+        Ok((commanded, tau))
     }
 
     /// The lock ablation's probe: the cosine of the lock's and the probed relation's

@@ -57,8 +57,52 @@ pub struct RunArgs {
     timestep: super::TimestepArg,
     #[command(flatten)]
     robot: super::RobotArg,
+    /// Drive a Franka over its network interface (FCI) at HOST[:PORT] instead of simulating:
+    /// the same phases, controller and verdict on the robot's measured state. Object poses are
+    /// the catalog's placement for --seed; see docs/fci.md before pointing it at a robot.
+    #[arg(long, value_name = "HOST[:PORT]", conflicts_with = "view")]
+    fci: Option<String>,
+    /// With --fci: run without a real-time kernel and scheduling priority (a simulator on an
+    /// ordinary machine; a real robot needs them).
+    #[arg(long, requires = "fci")]
+    no_realtime: bool,
+    /// With --fci: move without asking (the plan is still printed).
+    #[arg(long, requires = "fci")]
+    yes: bool,
+    /// With --fci: pause the control loop for SECONDS at TIME (s on the robot's clock), to
+    /// see the robot end a motion nobody answers (it aborts after 20 lost cycles).
+    #[arg(long, value_name = "SECONDS@TIME", requires = "fci", value_parser = pause)]
+    pause: Option<fci::robot_loop::Pause>,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
+}
+
+/// `SECONDS@TIME`, both finite and not negative, the pause shorter than a minute.
+fn pause(text: &str) -> Result<fci::robot_loop::Pause, String> {
+    let (seconds, at) = text
+        .split_once('@')
+        .ok_or_else(|| format!("`{text}` is not SECONDS@TIME (e.g. 0.05@1.0)"))?;
+    let number = |s: &str, what: &str| match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("the {what} `{s}` in `{text}` is not a number of seconds ≥ 0")),
+    };
+    let (seconds, at) = (number(seconds, "pause")?, number(at, "time")?);
+    if seconds > 60.0 {
+        return Err(format!("a pause of {seconds} s is longer than a minute"));
+    }
+    Ok(fci::robot_loop::Pause { at, seconds })
+}
+
+/// Prints the plan and asks before the robot moves, unless `yes`.
+fn confirmed(plan: &fci::drive::Plan, yes: bool) -> bool {
+    eprint!("{plan}");
+    if yes {
+        return true;
+    }
+    eprint!("move the robot? [y/N] ");
+    let mut answer = String::new();
+    std::io::stdin().read_line(&mut answer).is_ok()
+        && matches!(answer.trim(), "y" | "Y" | "yes")
 }
 
 /// Parses `--fault` specs and checks them against the topology and scene, one line each.
@@ -231,6 +275,29 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
         ..Default::default()
     };
     let shown = a.format != Format::Json;
+    if let Some(address) = a.fci {
+        let connection = fci::drive::Connection {
+            address,
+            realtime: !a.no_realtime,
+            pause: a.pause,
+        };
+        let yes = a.yes;
+        let ran = fci::drive::run(
+            (&typed, &catalog, &xml),
+            &options,
+            &connection,
+            Some(&a.out),
+            |plan| confirmed(plan, yes),
+        );
+        return match ran {
+            Ok(report) => Ok(shown_report(&report, &a.out, a.format)),
+            Err(e @ (fci::drive::FciError::Refused(_) | fci::drive::FciError::NotConfirmed)) => {
+                eprintln!("{e}");
+                Ok(ExitCode::FAILURE)
+            }
+            Err(e) => usage(e.to_string()),
+        };
+    }
     let ran = if a.view {
         watch(&typed, &catalog, &xml, &options, &a.out, a.speed)
     } else {
@@ -245,14 +312,19 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
         }
         Err(e) => return usage(e.to_string()),
     };
-    if a.format == Format::Json {
-        print_json(&report);
+    Ok(shown_report(&report, &a.out, a.format))
+}
+
+/// Prints a run's report and gives the exit code its verdict means.
+fn shown_report(report: &Report, out: &Path, format: Format) -> ExitCode {
+    if format == Format::Json {
+        print_json(report);
     } else {
-        out!("{}", sim::report::render(&report, &a.out));
+        out!("{}", sim::report::render(report, out));
     }
-    Ok(if report.success {
+    if report.success {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
-    })
+    }
 }

@@ -1,0 +1,184 @@
+//! A run on a Franka: what is refused before the robot moves, the connection, the plan shown
+//! before motion, the session stepped on the robot's loop, and the motion ended whatever
+//! happened.
+
+use std::path::Path;
+
+use franka::{RealtimeConfig, Robot, RobotMode, RobotOptions};
+use semantics::catalog::Catalog;
+use semantics::validate::{TypedAction, TypedTopology};
+use sim::plant::Plant as _;
+use sim::report::Report;
+use sim::session::{RunError, RunOptions, Session};
+
+use crate::robot_loop::{Pause, RobotLoop, describe, joints};
+
+/// Where the robot is and how its loop runs.
+#[derive(Clone, Debug)]
+pub struct Connection {
+    /// The robot's address, `HOST[:PORT]` (the FCI's port 1337 when none is given).
+    pub address: String,
+    /// Whether a real-time kernel and scheduling priority are required (they are on a real
+    /// robot; a simulator on an ordinary kernel runs without them).
+    pub realtime: bool,
+    /// A pause of the loop, to see how the robot ends a motion nobody answers.
+    pub pause: Option<Pause>,
+}
+
+/// What the robot will be asked to do, shown before it moves.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// The robot's joint positions now (rad).
+    pub start: [f64; 7],
+    /// The phases in order, each with its relations' ids.
+    pub phases: Vec<(String, Vec<String>)>,
+}
+
+impl std::fmt::Display for Plan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let q: Vec<String> = self.start.iter().map(|v| format!("{v:.3}")).collect();
+        writeln!(f, "the robot is at q = [{}] rad", q.join(", "))?;
+        for (k, (name, relations)) in self.phases.iter().enumerate() {
+            writeln!(f, "  {}. {name}: {}", k + 1, relations.join(", "))?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a run on the robot did not happen or did not finish with a report.
+#[derive(Debug, thiserror::Error)]
+pub enum FciError {
+    /// What the robot would be asked cannot be done over this interface.
+    #[error("refused before the robot moves:\n{}", .0.iter().map(|r| format!("  {r}")).collect::<Vec<_>>().join("\n"))]
+    Refused(Vec<String>),
+    /// The robot could not be reached or would not start.
+    #[error("the robot at {address}: {cause}")]
+    Robot {
+        /// Its address.
+        address: String,
+        /// What it said.
+        cause: String,
+    },
+    /// The user did not confirm the plan.
+    #[error("not confirmed: the robot did not move")]
+    NotConfirmed,
+    /// The session could not be set up or grounded; the motion was stopped.
+    #[error(transparent)]
+    Run(#[from] RunError),
+}
+
+/// What cannot run over the FCI, each with its reason: faults (they change a simulated
+/// world), gripper events (this backend drives no gripper yet), an arm that is not seven
+/// joints, and relations on articulated entities (nothing measures their joints here; object
+/// poses come from the catalog's placement).
+pub fn refusals(typed: &TypedTopology, catalog: &Catalog, options: &RunOptions) -> Vec<String> {
+    let mut out = Vec::new();
+    for f in &options.faults {
+        out.push(format!(
+            "--fault {f}: a fault changes the simulated world; on a robot the world is what it is"
+        ));
+    }
+    match sim::robot::description(&options.robot) {
+        Ok(d) if d.joints.len() != 7 => out.push(format!(
+            "robot `{}` has {} joints; the Franka Control Interface drives 7",
+            d.name,
+            d.joints.len()
+        )),
+        Ok(_) => {}
+        Err(e) => out.push(e.to_string()),
+    }
+    for r in &typed.relations {
+        if let TypedAction::Gripper(command) = r.action {
+            out.push(format!(
+                "relation `{}` ({command:?} the gripper): this backend drives no gripper yet",
+                r.id
+            ));
+        }
+        for b in r.subject.iter().chain(&r.reference) {
+            let articulated = catalog
+                .entities
+                .get(&b.catalog)
+                .is_some_and(|e| !e.articulations.is_empty());
+            if articulated {
+                out.push(format!(
+                    "relation `{}`: `{}` is articulated, and nothing measures its joints over the FCI",
+                    r.id,
+                    b.describe()
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// Runs `typed` on the robot `connection` names: refused with every reason at once before
+/// anything moves; otherwise connected, shown to `confirm` (the run goes on only when it
+/// says so), then stepped on the robot's loop until the phases end or the loop does. The
+/// motion is ended in every case: finished when the phases finished, stopped otherwise.
+pub fn run(
+    (typed, catalog, scene_xml): (&TypedTopology, &Catalog, &str),
+    options: &RunOptions,
+    connection: &Connection,
+    out: Option<&Path>,
+    confirm: impl FnOnce(&Plan) -> bool,
+) -> Result<Report, FciError> {
+    let refused = refusals(typed, catalog, options);
+    if !refused.is_empty() {
+        return Err(FciError::Refused(refused));
+    }
+    let robot_error = |cause: String| FciError::Robot {
+        address: connection.address.clone(),
+        cause,
+    };
+    let realtime = if connection.realtime {
+        RealtimeConfig::Enforce
+    } else {
+        RealtimeConfig::Ignore
+    };
+    let robot = Robot::with_options(&connection.address, RobotOptions::new(realtime))
+        .map_err(|e| robot_error(e.to_string()))?;
+    let state = robot.read_once().map_err(|e| robot_error(describe(&e)))?;
+    if state.robot_mode != RobotMode::Idle {
+        return Err(robot_error(format!(
+            "it is in mode {:?}, not idle: clear its errors and release its brakes first",
+            state.robot_mode
+        )));
+    }
+    let video_off = RunOptions {
+        // Rendering a frame takes longer than a control period.
+        video: false,
+        ..options.clone()
+    };
+    let mut session = Session::new(typed, catalog, scene_xml, &video_off, out)?;
+    session.measured(&joints(&state.q), &joints(&state.dq));
+    let plan = Plan {
+        start: state.q,
+        phases: typed
+            .phases
+            .iter()
+            .map(|(name, active)| {
+                let ids = active.iter().map(|&i| typed.relations[i].id.clone());
+                (name.clone(), ids.collect())
+            })
+            .collect(),
+    };
+    if !confirm(&plan) {
+        return Err(FciError::NotConfirmed);
+    }
+    let control = robot
+        .start_torque_control()
+        .map_err(|e| robot_error(describe(&e)))?;
+    let cycles = ((options.phase_timeout * typed.phases.len() as f64 + 5.0) * 1e3) as usize;
+    let backend = format!("fci {}", connection.address);
+    let (mut plant, first) = RobotLoop::start(control, backend, cycles, connection.pause)
+        .map_err(|e| robot_error(describe(&e)))?;
+    session.measured(&joints(&first.q), &joints(&first.dq));
+    let finished = session.finish_on(&mut plant);
+    let aborted = plant.loop_report().and_then(|r| r.ended).is_some();
+    let ended = if aborted { Err(()) } else { plant.finish().map_err(|_| ()) };
+    if ended.is_err() {
+        // The motion ended badly or could not be finished: make sure nothing is applied.
+        let _ = robot.stop();
+    }
+    Ok(finished?.0)
+}

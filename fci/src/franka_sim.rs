@@ -1,0 +1,139 @@
+//! franka-sim, a MuJoCo simulator that speaks the Franka protocol (PyPI `franka-sim`, which
+//! `scripts/setup.sh` installs into `.deps/franka-sim/venv`): a server started on a free port
+//! and stopped by its process id, serving the FR3 model taskmap's controller compiles
+//! (`.deps/franka-sim/fr3.xml`) with taskmap's Franka Hand on its flange, so controller and
+//! robot agree on every link.
+
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// How long a server may take to answer its first connection.
+const READY_WITHIN: Duration = Duration::from_secs(60);
+
+/// Where setup put franka-sim and the FR3's model.
+pub fn installed() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../.deps/franka-sim")
+}
+
+/// taskmap's Franka Hand as franka-sim attaches a hand: it turns the hand's root +135°
+/// about the flange, for MuJoCo Menagerie's `hand.xml`, which turns itself 180°. The root
+/// here turns 180° too, so the hand sits −45° from the flange, where the robot's is and where
+/// the FR3's description puts it.
+pub fn hand_mjcf() -> String {
+    let hand = sim::mjcf::franka_hand_model();
+    let worldbody = hand
+        .find("<worldbody>")
+        .map(|i| i + "<worldbody>".len())
+        .expect("the hand's model has a worldbody");
+    let close = hand.rfind("</worldbody>").expect("and closes it");
+    format!(
+        r#"{}<body name="hand_mount" quat="0 0 0 1">{}</body>{}"#,
+        &hand[..worldbody],
+        &hand[worldbody..close],
+        &hand[close..]
+    )
+}
+
+/// A running franka-sim server, killed by its process id when dropped.
+pub struct Server {
+    child: Child,
+    /// The FCI command port it serves.
+    pub port: u16,
+    /// Its log.
+    pub log: PathBuf,
+}
+
+impl Server {
+    /// Starts a server on a free port with the FR3 and the hand (its gripper physics on, so
+    /// the fingers are simulated), enforcing the robot's communication constraints, and waits
+    /// until it answers. `dir` keeps its log and the hand's model.
+    pub fn start(dir: &Path) -> Result<Server, String> {
+        let home = installed();
+        let bin = home.join("venv/bin");
+        let model = home.join("fr3.xml");
+        if !model.is_file() || !bin.join("run-franka-sim-server").is_file() {
+            return Err(format!(
+                "franka-sim is not installed in {}: run scripts/setup.sh",
+                home.display()
+            ));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        let hand = dir.join("hand.xml");
+        std::fs::write(&hand, hand_mjcf()).map_err(|e| format!("{}: {e}", hand.display()))?;
+        let port = free_port()?;
+        let log = dir.join(format!("franka-sim-{port}.log"));
+        let out = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
+        let err = out.try_clone().map_err(|e| e.to_string())?;
+        let child = Command::new(bin.join("run-franka-sim-server"))
+            .args(["--gripper-physics", "--enforce-comm-constraints", "--port"])
+            .arg(port.to_string())
+            .env("FR3_MJCF", &model)
+            .env("FRANKA_HAND_MJCF", &hand)
+            .stdin(Stdio::null())
+            .stdout(out)
+            .stderr(err)
+            .spawn()
+            .map_err(|e| format!("cannot start franka-sim: {e}"))?;
+        let mut server = Server { child, port, log };
+        server.wait_ready(&bin)?;
+        Ok(server)
+    }
+
+    /// Its address, for [`crate::drive::Connection`].
+    pub fn address(&self) -> String {
+        format!("127.0.0.1:{}", self.port)
+    }
+
+    /// Its process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// Kills it now (as a crashed or unplugged robot would go).
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    fn wait_ready(&mut self, bin: &Path) -> Result<(), String> {
+        let started = Instant::now();
+        let check = Command::new(bin.join("franka-sim-check"))
+            .args(["--port", &self.port.to_string(), "--timeout"])
+            .arg(READY_WITHIN.as_secs().to_string())
+            .output()
+            .map_err(|e| format!("cannot run franka-sim-check: {e}"))?;
+        if check.status.success() {
+            return Ok(());
+        }
+        self.kill();
+        let log = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let tail: Vec<&str> = log.lines().rev().take(15).collect();
+        let mut message = format!(
+            "franka-sim on port {} did not answer within {:.0} s: {}",
+            self.port,
+            started.elapsed().as_secs_f64(),
+            String::from_utf8_lossy(&check.stdout).trim()
+        );
+        for line in tail.iter().rev() {
+            let _ = write!(message, "\n  {line}");
+        }
+        Err(message)
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+/// A TCP port nothing listens on now.
+fn free_port() -> Result<u16, String> {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").map_err(|e| e.to_string())?;
+    listener
+        .local_addr()
+        .map(|a| a.port())
+        .map_err(|e| e.to_string())
+}
