@@ -63,11 +63,15 @@ impl Criterion {
             Some(b) => format!(" ({b})"),
             None => String::new(),
         };
+        // A measure with no sample (nothing was ever where it is taken) has no value.
+        let value = if self.value.is_nan() {
+            "never measured".to_string()
+        } else {
+            format!("{:.3} {}", self.value, self.unit)
+        };
         format!(
-            "{}: {:.3} {}{} {} {} {}{basis}",
+            "{}: {value}{} {} {} {}{basis}",
             self.measure,
-            self.value,
-            self.unit,
             if self.holds { "" } else { " ✗" },
             self.cmp,
             self.bound,
