@@ -5,7 +5,11 @@ fn main() {
     let dir = std::env::temp_dir().join("taskmap-franka-sim");
     match fci::franka_sim::Server::start(&dir) {
         Ok(server) => {
-            println!("franka-sim serving the FR3 at {} (log {})", server.address(), server.log.display());
+            println!(
+                "franka-sim serving the FR3 at {} (log {})",
+                server.address(),
+                server.log.display()
+            );
             loop {
                 std::thread::sleep(std::time::Duration::from_secs(3600));
             }

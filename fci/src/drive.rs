@@ -175,7 +175,11 @@ pub fn run(
     session.measured(&joints(&first.q), &joints(&first.dq));
     let finished = session.finish_on(&mut plant);
     let aborted = plant.loop_report().and_then(|r| r.ended).is_some();
-    let ended = if aborted { Err(()) } else { plant.finish().map_err(|_| ()) };
+    let ended = if aborted {
+        Err(())
+    } else {
+        plant.finish().map_err(|_| ())
+    };
     if ended.is_err() {
         // The motion ended badly or could not be finished: make sure nothing is applied.
         let _ = robot.stop();

@@ -77,7 +77,9 @@ fn run(server: &Server, seed: u64, pause: Option<Pause>) -> Result<Report, FciEr
 
 #[test]
 fn the_orbit_succeeds_through_the_fci_on_five_seeds_with_its_cycles_answered_in_time() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let server = server("orbit");
     for seed in 0..5 {
         let report = run(&server, seed, None).unwrap();
@@ -98,7 +100,9 @@ fn the_orbit_succeeds_through_the_fci_on_five_seeds_with_its_cycles_answered_in_
 
 #[test]
 fn a_pause_of_50_ms_ends_the_run_with_the_robots_abort_named() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let server = server("pause");
     let pause = Pause {
         at: 1.0,
@@ -130,7 +134,9 @@ fn a_pause_of_50_ms_ends_the_run_with_the_robots_abort_named() {
 
 #[test]
 fn a_killed_server_ends_the_run_naming_the_lost_connection() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let mut server = server("killed");
     let pid = server.pid();
     let killed_at = std::sync::Arc::new(Mutex::new(None::<Instant>));
@@ -165,7 +171,9 @@ fn a_killed_server_ends_the_run_naming_the_lost_connection() {
 
 #[test]
 fn a_control_cycle_on_the_robots_loop_allocates_nothing() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let server = server("no-alloc");
     let (typed, catalog, xml) = orbit();
     let orbit = typed.phases.iter().position(|(n, _)| n == "orbit").unwrap();

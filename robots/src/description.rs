@@ -305,7 +305,7 @@ impl Description {
         }
         if let ModelSource::Composed(c) = &self.model {
             let length = c.at_quaternion.iter().map(|v| v * v).sum::<f64>().sqrt();
-            if !((length - 1.0).abs() <= 1e-6) {
+            if (length - 1.0).abs() > 1e-6 {
                 out.push(Problem::new(
                     "/model/composed/at_quaternion",
                     format!("the quaternion has length {length}; an orientation is a unit quaternion (w, x, y, z)"),

@@ -219,3 +219,17 @@ fn an_unknown_robot_lists_the_shipped_ones() {
         "{text}"
     );
 }
+
+#[test]
+fn a_composition_s_orientation_that_is_no_rotation_is_located() {
+    let text =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("fr3/robot.json"))
+            .expect("the shipped FR3's description");
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    *v.pointer_mut("/model/composed/at_quaternion").unwrap() = json!([1.0, 0.0, 0.0, 1.0]);
+    let e = refused(&v.to_string()).to_string();
+    assert!(
+        e.contains("/model/composed/at_quaternion") && e.contains("unit quaternion"),
+        "{e}"
+    );
+}

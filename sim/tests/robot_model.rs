@@ -191,6 +191,40 @@ fn every_shipped_arm_s_chain_is_mujoco_s_kinematics() {
     }
 }
 
+/// The torque that holds each shipped arm's weight (what a robot that compensates its own
+/// gravity is not sent) is MuJoCo's bias force at rest, at random states.
+#[test]
+fn every_shipped_arm_s_gravity_torque_is_mujoco_s_bias_at_rest() {
+    use relations_core::sample::Sampler;
+    use runtime::robot::{Joints, Robot};
+    for name in robots::Registry::shipped().names() {
+        let description = sim::robot::description(&name).unwrap();
+        let mut mj = sim::robot::alone(description).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let limits = mj.limits().clone();
+        let mut rng = Sampler::new(23);
+        for _ in 0..20 {
+            let q = Joints::from_fn(|i, _| {
+                let (lo, hi) = (
+                    limits.position_min[i].max(-3.0),
+                    limits.position_max[i].min(3.0),
+                );
+                rng.uniform(lo + 0.05, hi - 0.05)
+            });
+            mj.set_state(&q, &Joints::zeros());
+            let ours = mj.gravity_torque();
+            let bias = mj.data.qfrc_bias();
+            for (i, &dof) in mj.arm.qvel.iter().enumerate() {
+                assert!(
+                    (ours[i] - bias[dof]).abs() < 1e-9,
+                    "{name} joint {i}: gravity {} against MuJoCo's {}",
+                    ours[i],
+                    bias[dof]
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn the_mount_moves_the_whole_arm() {
     let panda = sim::robot::description("panda").unwrap();

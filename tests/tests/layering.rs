@@ -48,7 +48,7 @@ fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
 }
 
 /// The workspace's crates in the map's order, bottom first: (package, folder).
-const MAP: [(&str, &str); 11] = [
+const MAP: [(&str, &str); 12] = [
     ("robots", "robots"),
     ("relations-core", "relations-core"),
     ("relations-dsl", "relations-dsl"),
@@ -58,6 +58,7 @@ const MAP: [(&str, &str); 11] = [
     ("runtime", "runtime"),
     ("planner", "planner"),
     ("sim", "sim"),
+    ("fci", "fci"),
     ("experiments", "experiments"),
     ("taskmap", "taskmap"),
 ];
@@ -90,7 +91,7 @@ fn crates_depend_one_way_as_the_map_draws() {
         }
     }
     let planner = closure(&deps, "planner");
-    for controller in ["runtime", "sim", "experiments", "taskmap"] {
+    for controller in ["runtime", "sim", "fci", "experiments", "taskmap"] {
         assert!(
             !planner.contains(controller),
             "the planner needs the front end only, but its tree holds `{controller}`: {planner:?}"

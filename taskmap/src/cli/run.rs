@@ -84,7 +84,9 @@ fn pause(text: &str) -> Result<fci::robot_loop::Pause, String> {
         .ok_or_else(|| format!("`{text}` is not SECONDS@TIME (e.g. 0.05@1.0)"))?;
     let number = |s: &str, what: &str| match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("the {what} `{s}` in `{text}` is not a number of seconds ≥ 0")),
+        _ => Err(format!(
+            "the {what} `{s}` in `{text}` is not a number of seconds ≥ 0"
+        )),
     };
     let (seconds, at) = (number(seconds, "pause")?, number(at, "time")?);
     if seconds > 60.0 {
@@ -101,8 +103,7 @@ fn confirmed(plan: &fci::drive::Plan, yes: bool) -> bool {
     }
     eprint!("move the robot? [y/N] ");
     let mut answer = String::new();
-    std::io::stdin().read_line(&mut answer).is_ok()
-        && matches!(answer.trim(), "y" | "Y" | "yes")
+    std::io::stdin().read_line(&mut answer).is_ok() && matches!(answer.trim(), "y" | "Y" | "yes")
 }
 
 /// Parses `--fault` specs and checks them against the topology and scene, one line each.
