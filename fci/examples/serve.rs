@@ -3,7 +3,7 @@
 
 fn main() {
     let dir = std::env::temp_dir().join("taskmap-franka-sim");
-    match fci::franka_sim::Server::start(&dir) {
+    match fci::franka_sim::Server::start(&dir, None) {
         Ok(server) => {
             println!(
                 "franka-sim serving the FR3 at {} (log {})",

@@ -11,6 +11,7 @@ use sim::plant::Plant as _;
 use sim::report::Report;
 use sim::session::{RunError, RunOptions, Session};
 
+use crate::franka_hand::FrankaHand;
 use crate::robot_loop::{Pause, RobotLoop, describe, joints};
 
 /// Where the robot is and how its loop runs.
@@ -68,9 +69,9 @@ pub enum FciError {
 }
 
 /// What cannot run over the FCI, each with its reason: faults (they change a simulated
-/// world), gripper events (this backend drives no gripper yet), an arm that is not seven
-/// joints, and relations on articulated entities (nothing measures their joints here; object
-/// poses come from the catalog's placement).
+/// world), an arm that is not seven joints, and relations on articulated entities (nothing
+/// measures their joints here; object poses come from the catalog's placement, and what the
+/// hand holds moves with it).
 pub fn refusals(typed: &TypedTopology, catalog: &Catalog, options: &RunOptions) -> Vec<String> {
     let mut out = Vec::new();
     for f in &options.faults {
@@ -88,12 +89,6 @@ pub fn refusals(typed: &TypedTopology, catalog: &Catalog, options: &RunOptions) 
         Err(e) => out.push(e.to_string()),
     }
     for r in &typed.relations {
-        if let TypedAction::Gripper(command) = r.action {
-            out.push(format!(
-                "relation `{}` ({command:?} the gripper): this backend drives no gripper yet",
-                r.id
-            ));
-        }
         for b in r.subject.iter().chain(&r.reference) {
             let articulated = catalog
                 .entities
@@ -165,12 +160,30 @@ pub fn run(
     if !confirm(&plan) {
         return Err(FciError::NotConfirmed);
     }
+    let grips = typed
+        .relations
+        .iter()
+        .any(|r| matches!(r.action, TypedAction::Gripper(_)));
+    // Connected before the motion starts: the loop must not wait for the hand.
+    let hand = if grips {
+        let open = sim::robot::description(&options.robot)
+            .map_err(|e| robot_error(e.to_string()))?
+            .gripper
+            .open
+            .width;
+        Some((
+            FrankaHand::connect(&connection.address).map_err(robot_error)?,
+            open,
+        ))
+    } else {
+        None
+    };
     let control = robot
         .start_torque_control()
         .map_err(|e| robot_error(describe(&e)))?;
     let cycles = ((options.phase_timeout * typed.phases.len() as f64 + 5.0) * 1e3) as usize;
     let backend = format!("fci {}", connection.address);
-    let (mut plant, first) = RobotLoop::start(control, backend, cycles, connection.pause)
+    let (mut plant, first) = RobotLoop::start(control, backend, cycles, (connection.pause, hand))
         .map_err(|e| robot_error(describe(&e)))?;
     session.measured(&joints(&first.q), &joints(&first.dq));
     let finished = session.finish_on(&mut plant);

@@ -4,10 +4,15 @@
 //! (`.deps/franka-sim/fr3.xml`) with taskmap's Franka Hand on its flange, so controller and
 //! robot agree on every link.
 
+use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
+
+use semantics::catalog::Catalog;
+use semantics::validate::TypedTopology;
+use sim::session::{RunError, RunOptions, Session};
 
 /// How long a server may take to answer its first connection.
 const READY_WITHIN: Duration = Duration::from_secs(60);
@@ -43,13 +48,48 @@ pub struct Server {
     pub port: u16,
     /// Its log.
     pub log: PathBuf,
+    /// Where a server in a scene writes its objects' true poses.
+    truth: PathBuf,
+}
+
+/// A taskmap scene for the server: its world (options, table, objects) and where the seed
+/// placed each object (body → position and quaternion w, x, y, z).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The world's MJCF, without the robot.
+    pub world_xml: String,
+    /// The objects' poses.
+    pub placement: BTreeMap<String, [f64; 7]>,
+}
+
+impl Scene {
+    /// The scene a session of `options` starts in: its objects where the seed places them.
+    pub fn of(
+        (typed, catalog, scene_xml): (&TypedTopology, &Catalog, &str),
+        options: &RunOptions,
+    ) -> Result<Scene, RunError> {
+        let quiet = RunOptions {
+            video: false,
+            ..options.clone()
+        };
+        let session = Session::new(typed, catalog, scene_xml, &quiet, None)?;
+        Ok(Scene {
+            world_xml: sim::mjcf::world(
+                scene_xml,
+                sim::mjcf::Look::Primitives,
+                sim::mjcf::RobotParts::default(),
+            ),
+            placement: session.object_poses(),
+        })
+    }
 }
 
 impl Server {
     /// Starts a server on a free port with the FR3 and the hand (its gripper physics on, so
     /// the fingers are simulated), enforcing the robot's communication constraints, and waits
-    /// until it answers. `dir` keeps its log and the hand's model.
-    pub fn start(dir: &Path) -> Result<Server, String> {
+    /// until it answers; with `scene`, the arm stands in it (`scripts/franka_sim_scene.py`).
+    /// `dir` keeps its log, the hand's model and the scene's files.
+    pub fn start(dir: &Path, scene: Option<&Scene>) -> Result<Server, String> {
         let home = installed();
         let bin = home.join("venv/bin");
         let model = home.join("fr3.xml");
@@ -66,7 +106,24 @@ impl Server {
         let log = dir.join(format!("franka-sim-{port}.log"));
         let out = std::fs::File::create(&log).map_err(|e| format!("{}: {e}", log.display()))?;
         let err = out.try_clone().map_err(|e| e.to_string())?;
-        let child = Command::new(bin.join("run-franka-sim-server"))
+        let truth = dir.join(format!("truth-{port}.json"));
+        let mut command = match scene {
+            None => Command::new(bin.join("run-franka-sim-server")),
+            Some(scene) => {
+                let world = dir.join("world.xml");
+                let placement = dir.join("placement.json");
+                let written = std::fs::write(&world, &scene.world_xml).and_then(|()| {
+                    std::fs::write(&placement, serde_json::to_string(&scene.placement)?)
+                });
+                written.map_err(|e| format!("{}: {e}", dir.display()))?;
+                let mut c = Command::new(bin.join("python"));
+                c.arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/franka_sim_scene.py"))
+                    .args([&model, &world, &placement, &truth])
+                    .arg("--");
+                c
+            }
+        };
+        let child = command
             .args(["--gripper-physics", "--enforce-comm-constraints", "--port"])
             .arg(port.to_string())
             .env("FR3_MJCF", &model)
@@ -76,7 +133,12 @@ impl Server {
             .stderr(err)
             .spawn()
             .map_err(|e| format!("cannot start franka-sim: {e}"))?;
-        let mut server = Server { child, port, log };
+        let mut server = Server {
+            child,
+            port,
+            log,
+            truth,
+        };
         server.wait_ready(&bin)?;
         Ok(server)
     }
@@ -84,6 +146,19 @@ impl Server {
     /// Its address, for [`crate::drive::Connection`].
     pub fn address(&self) -> String {
         format!("127.0.0.1:{}", self.port)
+    }
+
+    /// The true poses of the scene's objects as the server's physics has them now, and its
+    /// time (s); nothing without a scene or before its first write.
+    pub fn truth(&self) -> Option<(f64, BTreeMap<String, [f64; 7]>)> {
+        #[derive(serde::Deserialize)]
+        struct Truth {
+            time: f64,
+            poses: BTreeMap<String, [f64; 7]>,
+        }
+        let text = std::fs::read_to_string(&self.truth).ok()?;
+        let truth: Truth = serde_json::from_str(&text).ok()?;
+        Some((truth.time, truth.poses))
     }
 
     /// Its process id.

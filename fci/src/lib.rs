@@ -7,28 +7,26 @@
 //! is refused before the robot moves ([`drive::refusals`]).
 //!
 //! ```
-//! let catalog = semantics::catalog::Catalog::load(
-//!     &sim::scenes_dir().join("circular_orbit.catalog.json"),
-//!     &robots::shipped("fr3").expect("the shipped FR3"),
-//! )
-//! .expect("the orbit's catalog");
+//! let fr3 = robots::shipped("fr3").expect("the shipped FR3");
+//! let catalog =
+//!     semantics::catalog::Catalog::load(&sim::scenes_dir().join("stacking.catalog.json"), &fr3)
+//!         .expect("the stacking catalog");
 //! let text = std::fs::read_to_string(
 //!     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/stacking.topology.json"),
 //! )
 //! .expect("the stacking example");
-//! let stacking = semantics::catalog::Catalog::load(
-//!     &sim::scenes_dir().join("stacking.catalog.json"),
-//!     &robots::shipped("fr3").expect("the shipped FR3"),
-//! )
-//! .expect("the stacking catalog");
-//! let typed = semantics::validate::validate_str(&text, &stacking).unwrap().typed.unwrap();
-//! let options = sim::session::RunOptions { robot: "fr3".into(), ..Default::default() };
-//! // Stacking grasps: this backend drives no gripper yet, and says so before connecting.
-//! let refused = fci::drive::refusals(&typed, &stacking, &options);
-//! assert!(refused.iter().any(|r| r.contains("no gripper")), "{refused:?}");
-//! # let _ = catalog;
+//! let typed = semantics::validate::validate_str(&text, &catalog).unwrap().typed.unwrap();
+//! let options = sim::session::RunOptions {
+//!     robot: "fr3".into(),
+//!     faults: vec!["push:20@3.0".parse().unwrap()],
+//!     ..Default::default()
+//! };
+//! // A fault changes a simulated world: refused before anything connects.
+//! let refused = fci::drive::refusals(&typed, &catalog, &options);
+//! assert!(refused.iter().any(|r| r.contains("push")), "{refused:?}");
 //! ```
 
 pub mod drive;
+pub mod franka_hand;
 pub mod franka_sim;
 pub mod robot_loop;

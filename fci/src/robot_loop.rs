@@ -8,7 +8,10 @@ use std::time::{Duration, Instant};
 use franka::{ActiveTorqueControl, FrankaError, RobotState, Torques};
 use runtime::robot::Joints;
 use sim::mujoco_world::MujocoWorld;
+use robots::GripperState;
 use sim::plant::{LoopReport, Plant, PlantError, Spread};
+
+use crate::franka_hand::FrankaHand;
 
 /// The largest change of a commanded torque in one millisecond (N·m): the robot refuses a
 /// torque rate above 1000 N·m/s, and this keeps 5 % from it.
@@ -36,6 +39,9 @@ pub struct RobotLoop<'r> {
     success: Vec<f64>,
     pause: Option<Pause>,
     ended: Option<String>,
+    hand: Option<FrankaHand>,
+    /// The opening the description's open command reaches (m): a grasp closes from it.
+    open_width: f64,
 }
 
 impl<'r> RobotLoop<'r> {
@@ -46,8 +52,9 @@ impl<'r> RobotLoop<'r> {
         mut control: ActiveTorqueControl<'r>,
         backend: String,
         cycles: usize,
-        pause: Option<Pause>,
+        (pause, hand): (Option<Pause>, Option<(FrankaHand, f64)>),
     ) -> Result<(RobotLoop<'r>, RobotState), FrankaError> {
+        let (hand, open_width) = hand.map_or((None, 0.0), |(h, w)| (Some(h), w));
         let (state, _) = control.read_once()?;
         let started = RobotLoop {
             control,
@@ -61,6 +68,8 @@ impl<'r> RobotLoop<'r> {
             success: Vec::with_capacity(cycles),
             pause,
             ended: None,
+            hand,
+            open_width,
         };
         Ok((started, state))
     }
@@ -139,8 +148,28 @@ impl Plant for RobotLoop<'_> {
         let period = period.as_secs_f64();
         self.clock += period;
         self.record(compute, &state, period);
+        if let Some(hand) = &self.hand {
+            world.set_gripper_width(hand.width());
+        }
         world.set_state(&joints(&state.q), &joints(&state.dq));
         Ok(period)
+    }
+
+    fn grip(&mut self, _: &mut MujocoWorld, state: GripperState) {
+        let closing = state.width < self.open_width;
+        if let Some(hand) = &self.hand {
+            hand.command(closing, state.width, self.open_width);
+        }
+    }
+
+    fn gripper_width(&self, world: &MujocoWorld) -> f64 {
+        self.hand
+            .as_ref()
+            .map_or_else(|| world.gripper_width(), FrankaHand::width)
+    }
+
+    fn moves_objects(&self) -> bool {
+        false
     }
 
     fn loop_report(&self) -> Option<LoopReport> {

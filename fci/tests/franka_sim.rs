@@ -1,7 +1,8 @@
 //! The session on a Franka's torque loop, against franka-sim speaking the real protocol
 //! (`scripts/setup.sh` installs it): the orbit succeeds on five seeds with its cycles answered
-//! in time, a 50 ms pause ends the run with the robot's abort named, a killed server ends it
-//! naming the lost connection, and a control cycle allocates nothing. Each test starts its
+//! in time, the stacking topology picks and places a block the server's physics weighs, a
+//! 50 ms pause ends the run with the robot's abort named, a killed server ends it naming the
+//! lost connection, and a control cycle allocates nothing. Each test starts its
 //! own server on a free port and stops it by its process id; they run one at a time, since
 //! franka-sim's gripper port (1338) is fixed.
 
@@ -29,17 +30,21 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-fn orbit() -> (TypedTopology, Catalog, String) {
+fn task(scene: &str, topology: &str) -> (TypedTopology, Catalog, String) {
     let catalog = Catalog::load(
-        &root().join("sim/scenes/circular_orbit.catalog.json"),
+        &root().join(format!("sim/scenes/{scene}.catalog.json")),
         &robots::shipped("fr3").expect("the shipped FR3"),
     )
-    .expect("the orbit's catalog");
-    let text = std::fs::read_to_string(root().join("examples/circular_orbit.topology.json"))
-        .expect("the orbit's topology");
+    .expect("the scene's catalog");
+    let text = std::fs::read_to_string(root().join(format!("examples/{topology}.topology.json")))
+        .expect("the topology");
     let typed = validate_str(&text, &catalog).unwrap().typed.unwrap();
-    let xml = sim::scene_xml("circular_orbit").unwrap();
+    let xml = sim::scene_xml(scene).unwrap();
     (typed, catalog, xml)
+}
+
+fn orbit() -> (TypedTopology, Catalog, String) {
+    task("circular_orbit", "circular_orbit")
 }
 
 fn options(seed: u64) -> RunOptions {
@@ -52,7 +57,7 @@ fn options(seed: u64) -> RunOptions {
 
 fn server(test: &str) -> Server {
     let dir = std::env::temp_dir().join(format!("taskmap-fci-{test}-{}", std::process::id()));
-    Server::start(&dir).unwrap_or_else(|e| panic!("{e}"))
+    Server::start(&dir, None).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn connection(server: &Server, pause: Option<Pause>) -> Connection {
@@ -94,6 +99,41 @@ fn the_orbit_succeeds_through_the_fci_on_five_seeds_with_its_cycles_answered_in_
         assert!(
             robot_loop.compute_us.p99 < 1000.0,
             "seed {seed}: {robot_loop}"
+        );
+    }
+}
+
+/// The stacking topology, unchanged: the server's physics has the blocks (their weight given
+/// back), the controller believes them where the seed placed them and carries the one it
+/// grasps. The verdict asked of the world is read off the server: the red block rests on the
+/// yellow one.
+#[test]
+fn stacking_through_the_fci_puts_the_red_block_on_the_yellow_one_in_the_servers_world() {
+    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (typed, catalog, xml) = task("stacking", "stacking");
+    for seed in 0..3 {
+        let options = options(seed);
+        let scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options).unwrap();
+        let dir = std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
+        let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
+        let report = fci::drive::run(
+            (&typed, &catalog, &xml),
+            &options,
+            &connection(&server, None),
+            Some(&dir.join("out")),
+            |_| true,
+        )
+        .unwrap();
+        std::thread::sleep(Duration::from_millis(100));
+        let (_, truth) = server.truth().expect("the server wrote its objects' poses");
+        let (red, yellow) = (truth["red_block"], truth["yellow_block"]);
+        let beside = ((red[0] - yellow[0]).powi(2) + (red[1] - yellow[1]).powi(2)).sqrt();
+        let above = red[2] - yellow[2];
+        assert!(
+            report.success && beside < 0.01 && (above - 0.05).abs() < 0.003,
+            "seed {seed}: the red block {beside:.4} m beside and {above:.4} m above the yellow one in the server's world; {:?}; {:?}",
+            report.verdict,
+            report.robot_loop
         );
     }
 }

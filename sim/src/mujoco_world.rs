@@ -216,6 +216,22 @@ impl MujocoWorld {
         })
     }
 
+    /// Puts free body `b` at `pose`, at rest (nothing when it has no free joint).
+    pub fn place_free_body(&mut self, b: usize, pose: &Isometry3<f64>) {
+        let model = self.data.model();
+        let joint = model.body_jntadr()[b];
+        if joint < 0 || model.jnt_type()[joint as usize] != MjtJoint::mjJNT_FREE {
+            return;
+        }
+        let (qpos, dof) = (
+            model.jnt_qposadr()[joint as usize] as usize,
+            model.jnt_dofadr()[joint as usize] as usize,
+        );
+        let (t, r) = (pose.translation.vector, pose.rotation);
+        self.data.qpos_mut()[qpos..qpos + 7].copy_from_slice(&[t.x, t.y, t.z, r.w, r.i, r.j, r.k]);
+        self.data.qvel_mut()[dof..dof + 6].fill(0.0);
+    }
+
     /// The MuJoCo id of the body named `name`, without allocating.
     pub fn body_id(&self, name: &str) -> Option<usize> {
         self.body_ids.get(name).copied()
@@ -248,6 +264,15 @@ impl MujocoWorld {
     pub fn gripper_width(&self) -> f64 {
         let qpos = self.data.qpos();
         self.arm.fingers.iter().map(|&a| qpos[a]).sum()
+    }
+
+    /// Sets the fingers to an opening (m) as a robot's hand measured it, shared equally.
+    pub fn set_gripper_width(&mut self, width: f64) {
+        let share = width / self.arm.fingers.len().max(1) as f64;
+        let qpos = self.data.qpos_mut();
+        for &a in &self.arm.fingers {
+            qpos[a] = share;
+        }
     }
 
     /// Commands the gripper's actuator.

@@ -5,6 +5,7 @@
 //! the RMPflow root, the safety layer and the verdict the same way on either; what differs is
 //! declared by the plant, not branched on in the session.
 
+use robots::GripperState;
 use runtime::robot::Joints;
 use serde::Serialize;
 
@@ -16,6 +17,17 @@ pub trait Plant {
     /// control period, and leaves `world` at the state measured after it. Gives the time that
     /// passed (s), by the plant's own clock.
     fn advance(&mut self, world: &mut MujocoWorld, tau: &Joints) -> Result<f64, PlantError>;
+
+    /// Commands the gripper to `state` (the description's open or closed command and the
+    /// opening it reaches).
+    fn grip(&mut self, world: &mut MujocoWorld, state: GripperState);
+
+    /// The gripper's opening now (m), as the plant measures it.
+    fn gripper_width(&self, world: &MujocoWorld) -> f64;
+
+    /// Whether the world's objects move by themselves. A simulator's do; a robot's model
+    /// holds only what the robot measures, so the session carries what the hand holds with it.
+    fn moves_objects(&self) -> bool;
 
     /// What the control loop measured about itself, for the report (the simulator has no
     /// deadline, so nothing).
@@ -33,6 +45,18 @@ impl Plant for Simulated {
         world.drive(tau);
         world.data.step();
         Ok(world.data.model().opt().timestep)
+    }
+
+    fn grip(&mut self, world: &mut MujocoWorld, state: GripperState) {
+        world.command_gripper(state.command);
+    }
+
+    fn gripper_width(&self, world: &MujocoWorld) -> f64 {
+        world.gripper_width()
+    }
+
+    fn moves_objects(&self) -> bool {
+        true
     }
 }
 

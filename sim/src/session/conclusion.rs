@@ -29,7 +29,7 @@ impl Session<'_> {
             self.recorder.mark(time, self.executor.current(), text);
         }
         self.weighed.extend(self.weighing.release());
-        let final_poses = self.final_poses();
+        let final_poses = self.object_poses();
         let duration = self.time;
         let finished = self.ended == Some(Ending::Finished);
         // Let what was released come to rest before verifying what the task leaves in place.
@@ -100,8 +100,9 @@ impl Session<'_> {
         Ok((report, track))
     }
 
-    /// The catalog objects' poses now: position and quaternion (w, x, y, z).
-    fn final_poses(&self) -> BTreeMap<String, [f64; 7]> {
+    /// The catalog objects' poses now, by body: position and quaternion (w, x, y, z). Before
+    /// the first step, where the seed placed them.
+    pub fn object_poses(&self) -> BTreeMap<String, [f64; 7]> {
         let obs = SimObservation(&self.mj);
         self.catalog
             .entities

@@ -4,7 +4,6 @@
 use robots::GripperState;
 use semantics::topology::GripperCommand;
 
-use crate::mujoco_world::MujocoWorld;
 use crate::report::EventReport;
 
 /// Fingers within this of the target width have reached it (m).
@@ -55,20 +54,19 @@ impl Gripper {
         }
     }
 
-    /// Issues the event of relation `relation` (id `id`) at time `t`.
+    /// Issues the event of relation `relation` (id `id`) at time `t`; gives the state to
+    /// command.
     pub fn issue(
         &mut self,
-        mj: &mut MujocoWorld,
         (relation, id): (usize, &str),
         command: GripperCommand,
         t: f64,
-    ) {
+    ) -> GripperState {
         let state = if command == GripperCommand::Open {
             self.open
         } else {
             self.closed
         };
-        mj.command_gripper(state.command);
         self.commanded = state.command;
         self.pending = Some(Pending {
             relation,
@@ -83,6 +81,7 @@ impl Gripper {
             acknowledged: None,
             width: None,
         });
+        state
     }
 
     /// After a physics step at time `t`: the relation whose event is acknowledged now.

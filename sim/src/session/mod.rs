@@ -290,7 +290,7 @@ impl<'a> Session<'a> {
         self.estimate.update(self.time, &self.mj);
         if self.entering {
             self.entering = false;
-            if !self.enter()? {
+            if !self.enter(plant)? {
                 self.ended = Some(Ending::Finished);
                 stepped.ended = self.ended;
                 return Ok(stepped);
@@ -325,7 +325,10 @@ impl<'a> Session<'a> {
         let free = self.activation.hangs_free(&self.controller);
         self.weighing
             .sample(&self.mj, self.controller.dt, self.time, free);
-        stepped.acknowledged = self.observe_and_record(commanded);
+        if !plant.moves_objects() {
+            self.carry_held();
+        }
+        stepped.acknowledged = self.observe_and_record(plant, commanded);
         self.timing.logging += logging_started.elapsed().as_secs_f64();
         self.guard(&mut stepped);
         Ok(stepped)
@@ -341,6 +344,28 @@ impl<'a> Session<'a> {
             residuals: Vec::new(),
             pending_events: Vec::new(),
         });
+    }
+
+    /// Moves what the hand holds with it, each held object where its grasp put it in the
+    /// hand: for a plant whose world holds only what the robot measures, that is where the
+    /// objects are believed to be.
+    fn carry_held(&mut self) {
+        if self.holds.0.is_empty() {
+            return;
+        }
+        for (object, (link, in_link)) in &self.holds.0 {
+            let (Some(body), Some(link)) = (
+                self.catalog.entities.get(object).and_then(|e| e.body.as_deref()),
+                self.mj.body(link),
+            ) else {
+                continue;
+            };
+            let pose = self.mj.pose(link) * in_link;
+            if let Some(b) = self.mj.body_id(body) {
+                self.mj.place_free_body(b, &pose);
+            }
+        }
+        self.mj.data.kinematics();
     }
 
     /// The arm's state as a robot measured it before the run's first step: where the run
@@ -381,7 +406,7 @@ impl<'a> Session<'a> {
     }
 
     /// Grounds the current phase and issues its events; `false` when no phase is left.
-    fn enter(&mut self) -> Result<bool, RunError> {
+    fn enter(&mut self, plant: &mut dyn Plant) -> Result<bool, RunError> {
         let Some(spec) = self.executor.phase() else {
             return Ok(false);
         };
@@ -425,8 +450,8 @@ impl<'a> Session<'a> {
                     self.weighed.extend(self.weighing.release());
                 }
                 let id = self.typed.relations[e].id.as_str();
-                self.gripper
-                    .issue(&mut self.mj, (e, id), command, self.time);
+                let state = self.gripper.issue((e, id), command, self.time);
+                plant.grip(&mut self.mj, state);
             }
         }
         self.status.fill(RelationStatus::default());
@@ -488,7 +513,7 @@ impl<'a> Session<'a> {
     }
 
     /// After the physics step: recordings, relation status, the gripper's acknowledgment.
-    fn observe_and_record(&mut self, commanded: Commanded) -> Option<usize> {
+    fn observe_and_record(&mut self, plant: &dyn Plant, commanded: Commanded) -> Option<usize> {
         let Commanded {
             q,
             qd,
@@ -520,7 +545,9 @@ impl<'a> Session<'a> {
                 acknowledged: false,
             };
         }
-        let acknowledged = self.gripper.update(self.mj.gripper_width(), self.time);
+        let acknowledged = self
+            .gripper
+            .update(plant.gripper_width(&self.mj), self.time);
         if let Some(e) = acknowledged {
             self.status[e].acknowledged = true;
         }
