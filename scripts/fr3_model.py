@@ -17,8 +17,13 @@ What is changed, and why:
   self-collision reflex watches and from which `taskmap robots spheres fr3` fits the links'
   spheres. They follow the links' published shapes (franka_description's collision meshes),
   slightly inside them so that the reflex does not fire in the arm's ordinary postures;
-- static links are kept (`fusestatic="false"`), so the flange `fr3_link8` exists for the
-  hand to go on, as on the real robot.
+- static links are kept (`fusestatic="false"`), so the flange `link8` exists for the hand to
+  go on, as on the real robot;
+- each joint gets a rotor inertia (armature) of 0.1 kg·m² and the model MuJoCo's
+  `implicitfast` integrator, as MuJoCo Menagerie's `franka_fr3` has them: the URDF has no
+  rotor inertia, and without it the light wrist (link7's inertia is 6e-7 kg·m² about one
+  axis) makes franka-sim's own 1 kHz position servo ring, so the arm is already moving at
+  2.7 rad/s when a client connects.
 """
 
 import re
@@ -27,6 +32,9 @@ import xml.etree.ElementTree as ET
 from importlib import resources
 
 import mujoco
+
+# Rotor inertia of each joint (kg·m²): MuJoCo Menagerie's franka_fr3.
+ARMATURE = 0.1
 
 # Per link: capsules as (from, to, radius) in the link's frame (m), after the URDF's joint
 # frames (Craig's modified DH convention of the Franka arms).
@@ -73,9 +81,11 @@ def main(out: str) -> None:
             geom.fromto = [*start, *end]
             geom.size = [radius, 0, 0]
             geom.rgba = [0.9, 0.9, 0.92, 1]
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     joints = {j.name: j for j in spec.joints}
     for i in range(1, 8):
         joint = joints[f"joint{i}"]
+        joint.armature = ARMATURE
         motor = spec.add_actuator()
         motor.name = f"torque{i}"
         motor.target = joint.name

@@ -35,7 +35,7 @@ def composed(arm_path: str, world_path: str, placement: dict) -> str:
             raise SystemExit(f"the scene has no body {name}")
         body.pos = pose[:3]
         body.quat = pose[3:]
-    world.worldbody.add_frame().attach_body(arm.worldbody.first_body(), "", "")
+    world.worldbody.add_frame().attach_body(arm.worldbody.first_body(), "fr3_", "")
     world.compile()
     handle, path = tempfile.mkstemp(suffix=".xml", prefix="franka-sim-scene-")
     with os.fdopen(handle, "w") as f:

@@ -42,8 +42,7 @@ impl FrankaHand {
     /// and starts reading its state.
     pub fn connect(address: &str) -> Result<FrankaHand, String> {
         let host = address.rsplit_once(':').map_or(address, |(host, _)| host);
-        let gripper =
-            Arc::new(Gripper::new(host).map_err(|e| format!("the hand at {host}: {e}"))?);
+        let gripper = Arc::new(Gripper::new(host).map_err(|e| format!("the hand at {host}: {e}"))?);
         let first = gripper
             .read_once()
             .map_err(|e| format!("the hand at {host}: {e}"))?;
@@ -128,7 +127,10 @@ impl FrankaHand {
 
     /// What went wrong with the hand, if anything did.
     pub fn failure(&self) -> Option<String> {
-        self.failed.lock().unwrap_or_else(|p| p.into_inner()).clone()
+        self.failed
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .clone()
     }
 }
 

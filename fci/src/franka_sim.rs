@@ -73,12 +73,15 @@ impl Scene {
             ..options.clone()
         };
         let session = Session::new(typed, catalog, scene_xml, &quiet, None)?;
+        let world = sim::mjcf::world(
+            scene_xml,
+            sim::mjcf::Look::Primitives,
+            sim::mjcf::RobotParts::default(),
+        );
         Ok(Scene {
-            world_xml: sim::mjcf::world(
-                scene_xml,
-                sim::mjcf::Look::Primitives,
-                sim::mjcf::RobotParts::default(),
-            ),
+            // franka-sim's MuJoCo (3.2.7) predates sleeping bodies; leaving it off changes
+            // nothing an awake body does.
+            world_xml: world.replace(r#"<flag sleep="enable"/>"#, ""),
             placement: session.object_poses(),
         })
     }
@@ -174,27 +177,50 @@ impl Server {
 
     fn wait_ready(&mut self, bin: &Path) -> Result<(), String> {
         let started = Instant::now();
-        let check = Command::new(bin.join("franka-sim-check"))
-            .args(["--port", &self.port.to_string(), "--timeout"])
-            .arg(READY_WITHIN.as_secs().to_string())
-            .output()
-            .map_err(|e| format!("cannot run franka-sim-check: {e}"))?;
-        if check.status.success() {
-            return Ok(());
+        let mut said = String::new();
+        while started.elapsed() < READY_WITHIN {
+            // Short probes, so a server that died is found at once, not after the whole wait.
+            let check = Command::new(bin.join("franka-sim-check"))
+                .args(["--port", &self.port.to_string(), "--timeout", "2"])
+                .output()
+                .map_err(|e| format!("cannot run franka-sim-check: {e}"))?;
+            if check.status.success() {
+                return self.gripper_bound();
+            }
+            said = String::from_utf8_lossy(&check.stdout).trim().to_string();
+            if let Ok(Some(status)) = self.child.try_wait() {
+                said = format!("it exited ({status})");
+                break;
+            }
         }
         self.kill();
         let log = std::fs::read_to_string(&self.log).unwrap_or_default();
         let tail: Vec<&str> = log.lines().rev().take(15).collect();
         let mut message = format!(
-            "franka-sim on port {} did not answer within {:.0} s: {}",
+            "franka-sim on port {} did not answer within {:.0} s: {said}",
             self.port,
             started.elapsed().as_secs_f64(),
-            String::from_utf8_lossy(&check.stdout).trim()
         );
         for line in tail.iter().rev() {
             let _ = write!(message, "\n  {line}");
         }
         Err(message)
+    }
+}
+
+impl Server {
+    /// The gripper's port is fixed (1338): a second server cannot bind it, and its hand's
+    /// commands would go to the first one's.
+    fn gripper_bound(&mut self) -> Result<(), String> {
+        let log = std::fs::read_to_string(&self.log).unwrap_or_default();
+        if log.contains("already in use") {
+            self.kill();
+            return Err(format!(
+                "franka-sim on port {}: another franka-sim holds the gripper's port 1338 (`pkill -f run-franka-sim-server` stops it)",
+                self.port
+            ));
+        }
+        Ok(())
     }
 }
 

@@ -6,9 +6,9 @@
 use std::time::{Duration, Instant};
 
 use franka::{ActiveTorqueControl, FrankaError, RobotState, Torques};
+use robots::GripperState;
 use runtime::robot::Joints;
 use sim::mujoco_world::MujocoWorld;
-use robots::GripperState;
 use sim::plant::{LoopReport, Plant, PlantError, Spread};
 
 use crate::franka_hand::FrankaHand;

@@ -109,12 +109,15 @@ fn the_orbit_succeeds_through_the_fci_on_five_seeds_with_its_cycles_answered_in_
 /// yellow one.
 #[test]
 fn stacking_through_the_fci_puts_the_red_block_on_the_yellow_one_in_the_servers_world() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let (typed, catalog, xml) = task("stacking", "stacking");
     for seed in 0..3 {
         let options = options(seed);
         let scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options).unwrap();
-        let dir = std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
         let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
         let report = fci::drive::run(
             (&typed, &catalog, &xml),
@@ -224,7 +227,8 @@ fn a_control_cycle_on_the_robots_loop_allocates_nothing() {
     let mut session = Session::new(&typed, &catalog, &xml, &options, None).unwrap();
     let robot = Robot::new(&server.address(), RealtimeConfig::Ignore).unwrap();
     let control = robot.start_torque_control().unwrap();
-    let (mut plant, first) = RobotLoop::start(control, "test".into(), 20_000, None).unwrap();
+    let (mut plant, first) =
+        RobotLoop::start(control, "test".into(), 20_000, (None, None)).unwrap();
     session.measured(&joints(&first.q), &joints(&first.dq));
     while session.phase() != orbit || session.phases().len() <= orbit {
         assert!(session.ended().is_none(), "ended before `orbit`");

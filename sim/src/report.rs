@@ -234,7 +234,7 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
         lines.push("the robot's loop".into());
         lines.push(format!("  {l}"));
         lines.push(
-            "relations verified on the robot's measured state (objects where the catalog places them)"
+            "relations verified on the robot's measured state (objects where the catalog places them, or where the hand carried them)"
                 .into(),
         );
     } else {

@@ -355,7 +355,10 @@ impl<'a> Session<'a> {
         }
         for (object, (link, in_link)) in &self.holds.0 {
             let (Some(body), Some(link)) = (
-                self.catalog.entities.get(object).and_then(|e| e.body.as_deref()),
+                self.catalog
+                    .entities
+                    .get(object)
+                    .and_then(|e| e.body.as_deref()),
                 self.mj.body(link),
             ) else {
                 continue;
