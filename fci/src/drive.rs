@@ -2,7 +2,7 @@
 //! before motion, the session stepped on the robot's loop, and the motion ended whatever
 //! happened.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use franka::{RealtimeConfig, Robot, RobotMode, RobotOptions};
 use semantics::catalog::Catalog;
@@ -12,7 +12,8 @@ use sim::report::Report;
 use sim::session::{RunError, RunOptions, Session};
 
 use crate::franka_hand::FrankaHand;
-use crate::robot_loop::{Pause, RobotLoop, describe, joints};
+use crate::poses::PoseSource;
+use crate::robot_loop::{Pause, Peripherals, RobotLoop, describe, joints};
 
 /// Where the robot is and how its loop runs.
 #[derive(Clone, Debug)]
@@ -24,6 +25,9 @@ pub struct Connection {
     pub realtime: bool,
     /// A pause of the loop, to see how the robot ends a motion nobody answers.
     pub pause: Option<Pause>,
+    /// A JSON-lines file or stream of object poses ([`crate::poses`]); without one, objects
+    /// are where the catalog places them.
+    pub poses: Option<PathBuf>,
 }
 
 /// What the robot will be asked to do, shown before it moves.
@@ -107,8 +111,9 @@ pub fn refusals(typed: &TypedTopology, catalog: &Catalog, options: &RunOptions) 
 }
 
 /// Runs `typed` on the robot `connection` names: refused with every reason at once before
-/// anything moves; otherwise connected, shown to `confirm` (the run goes on only when it
-/// says so), then stepped on the robot's loop until the phases end or the loop does. The
+/// anything moves; otherwise connected, checked from the robot's state (its joint limits,
+/// every phase grounded, every target within reach: [`Session::preflight`]), shown to
+/// `confirm` (the run goes on only when it says so), then stepped on the robot's loop until the phases end or the loop does. The
 /// motion is ended in every case: finished when the phases finished, stopped otherwise.
 pub fn run(
     (typed, catalog, scene_xml): (&TypedTopology, &Catalog, &str),
@@ -146,6 +151,10 @@ pub fn run(
     };
     let mut session = Session::new(typed, catalog, scene_xml, &video_off, out)?;
     session.measured(&joints(&state.q), &joints(&state.dq));
+    let problems = session.preflight();
+    if !problems.is_empty() {
+        return Err(FciError::Refused(problems));
+    }
     let plan = Plan {
         start: state.q,
         phases: typed
@@ -178,12 +187,36 @@ pub fn run(
     } else {
         None
     };
+    let poses = match &connection.poses {
+        None => None,
+        Some(path) => {
+            let objects: Vec<String> = catalog
+                .entities
+                .values()
+                .filter(|e| e.kind == semantics::catalog::EntityKind::Object)
+                .filter_map(|e| e.body.clone())
+                .collect();
+            let model = session.data().model();
+            let source = PoseSource::open(path, model, &objects)
+                .map_err(|why| FciError::Refused(vec![why]))?;
+            // What is wrong with the poses read so far is said before anything moves.
+            if let Some(why) = source.failure() {
+                return Err(FciError::Refused(vec![why]));
+            }
+            Some(source)
+        }
+    };
     let control = robot
         .start_torque_control()
         .map_err(|e| robot_error(describe(&e)))?;
     let cycles = ((options.phase_timeout * typed.phases.len() as f64 + 5.0) * 1e3) as usize;
     let backend = format!("fci {}", connection.address);
-    let (mut plant, first) = RobotLoop::start(control, backend, cycles, (connection.pause, hand))
+    let peripherals = Peripherals {
+        pause: connection.pause,
+        hand,
+        poses,
+    };
+    let (mut plant, first) = RobotLoop::start(control, backend, cycles, peripherals)
         .map_err(|e| robot_error(describe(&e)))?;
     session.measured(&joints(&first.q), &joints(&first.dq));
     let finished = session.finish_on(&mut plant);

@@ -29,4 +29,5 @@
 pub mod drive;
 pub mod franka_hand;
 pub mod franka_sim;
+pub mod poses;
 pub mod robot_loop;

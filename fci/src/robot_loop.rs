@@ -12,6 +12,7 @@ use sim::mujoco_world::MujocoWorld;
 use sim::plant::{LoopReport, Plant, PlantError, Spread};
 
 use crate::franka_hand::FrankaHand;
+use crate::poses::PoseSource;
 
 /// The largest change of a commanded torque in one millisecond (N·m): the robot refuses a
 /// torque rate above 1000 N·m/s, and this keeps 5 % from it.
@@ -42,6 +43,18 @@ pub struct RobotLoop<'r> {
     hand: Option<FrankaHand>,
     /// The opening the description's open command reaches (m): a grasp closes from it.
     open_width: f64,
+    poses: Option<PoseSource>,
+}
+
+/// What the loop has besides the arm.
+#[derive(Default)]
+pub struct Peripherals {
+    /// A pause to make, to see the robot end a motion nobody answers.
+    pub pause: Option<Pause>,
+    /// The hand, with the opening its open command reaches (m).
+    pub hand: Option<(FrankaHand, f64)>,
+    /// Where the objects' poses come from, besides the catalog's placement.
+    pub poses: Option<PoseSource>,
 }
 
 impl<'r> RobotLoop<'r> {
@@ -52,8 +65,9 @@ impl<'r> RobotLoop<'r> {
         mut control: ActiveTorqueControl<'r>,
         backend: String,
         cycles: usize,
-        (pause, hand): (Option<Pause>, Option<(FrankaHand, f64)>),
+        peripherals: Peripherals,
     ) -> Result<(RobotLoop<'r>, RobotState), FrankaError> {
+        let Peripherals { pause, hand, poses } = peripherals;
         let (hand, open_width) = hand.map_or((None, 0.0), |(h, w)| (Some(h), w));
         let (state, _) = control.read_once()?;
         let started = RobotLoop {
@@ -70,6 +84,7 @@ impl<'r> RobotLoop<'r> {
             ended: None,
             hand,
             open_width,
+            poses,
         };
         Ok((started, state))
     }
@@ -153,6 +168,16 @@ impl Plant for RobotLoop<'_> {
         }
         world.set_state(&joints(&state.q), &joints(&state.dq));
         Ok(period)
+    }
+
+    fn observe(&mut self, world: &mut MujocoWorld) -> Result<(), PlantError> {
+        let Some(poses) = &self.poses else {
+            return Ok(());
+        };
+        poses.place(world).map_err(|why| {
+            self.ended = Some(why.clone());
+            PlantError(why)
+        })
     }
 
     fn grip(&mut self, _: &mut MujocoWorld, state: GripperState) {

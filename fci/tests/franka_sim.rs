@@ -1,7 +1,8 @@
 //! The session on a Franka's torque loop, against franka-sim speaking the real protocol
 //! (`scripts/setup.sh` installs it): the orbit succeeds on five seeds with its cycles answered
-//! in time, the stacking topology picks and places a block the server's physics weighs, a
-//! 50 ms pause ends the run with the robot's abort named, a killed server ends it naming the
+//! in time, the stacking topology picks and places a block the server's physics weighs (also
+//! where only a pose file says it is), a bad pose line is refused before motion, a 50 ms pause
+//! ends the run with the robot's abort named, a killed server ends it naming the
 //! lost connection, and a control cycle allocates nothing. Each test starts its
 //! own server on a free port and stops it by its process id; they run one at a time, since
 //! franka-sim's gripper port (1338) is fixed.
@@ -65,7 +66,27 @@ fn connection(server: &Server, pause: Option<Pause>) -> Connection {
         address: server.address(),
         realtime: false,
         pause,
+        poses: None,
     }
+}
+
+fn stack(server: &Server, seed: u64, poses: Option<PathBuf>) -> Result<Report, FciError> {
+    let (typed, catalog, xml) = task("stacking", "stacking");
+    let connection = Connection {
+        poses,
+        ..connection(server, None)
+    };
+    let out = std::env::temp_dir().join(format!("taskmap-fci-stack-run-{}-{seed}", server.port));
+    fci::drive::run((&typed, &catalog, &xml), &options(seed), &connection, Some(&out), |_| true)
+}
+
+/// Whether the red block rests on the yellow one in the server's world: (across, above) m.
+fn red_on_yellow(server: &Server) -> (f64, f64) {
+    std::thread::sleep(Duration::from_millis(100));
+    let (_, truth) = server.truth().expect("the server wrote its objects' poses");
+    let (red, yellow) = (truth["red_block"], truth["yellow_block"]);
+    let across = ((red[0] - yellow[0]).powi(2) + (red[1] - yellow[1]).powi(2)).sqrt();
+    (across, red[2] - yellow[2])
 }
 
 fn run(server: &Server, seed: u64, pause: Option<Pause>) -> Result<Report, FciError> {
@@ -114,30 +135,58 @@ fn stacking_through_the_fci_puts_the_red_block_on_the_yellow_one_in_the_servers_
         .unwrap_or_else(|e| e.into_inner());
     let (typed, catalog, xml) = task("stacking", "stacking");
     for seed in 0..3 {
-        let options = options(seed);
-        let scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options).unwrap();
-        let dir =
-            std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
+        let scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options(seed)).unwrap();
+        let dir = std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
         let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
-        let report = fci::drive::run(
-            (&typed, &catalog, &xml),
-            &options,
-            &connection(&server, None),
-            Some(&dir.join("out")),
-            |_| true,
-        )
-        .unwrap();
-        std::thread::sleep(Duration::from_millis(100));
-        let (_, truth) = server.truth().expect("the server wrote its objects' poses");
-        let (red, yellow) = (truth["red_block"], truth["yellow_block"]);
-        let beside = ((red[0] - yellow[0]).powi(2) + (red[1] - yellow[1]).powi(2)).sqrt();
-        let above = red[2] - yellow[2];
+        let report = stack(&server, seed, None).unwrap();
+        let (across, above) = red_on_yellow(&server);
         assert!(
-            report.success && beside < 0.01 && (above - 0.05).abs() < 0.003,
-            "seed {seed}: the red block {beside:.4} m beside and {above:.4} m above the yellow one in the server's world; {:?}; {:?}",
+            report.success && across < 0.01 && (above - 0.05).abs() < 0.003,
+            "seed {seed}: the red block {across:.4} m across and {above:.4} m above the yellow one in the server's world; {:?}; {:?}",
             report.verdict,
             report.robot_loop
         );
+    }
+}
+
+/// The user put the red block 4 cm from where the catalog's placement says; a pose file says
+/// where it is, and the stacking still puts it on the yellow one.
+#[test]
+fn a_pose_file_tells_the_controller_where_the_block_really_is() {
+    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let (typed, catalog, xml) = task("stacking", "stacking");
+    let mut scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options(0)).unwrap();
+    let red = scene.placement.get_mut("red_block").expect("the red block");
+    red[1] += 0.04;
+    let dir = std::env::temp_dir().join(format!("taskmap-fci-poses-{}", std::process::id()));
+    let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
+    let poses = dir.join("poses.jsonl");
+    let line = serde_json::json!({"t": 0.0, "body": "red_block", "pose": scene.placement["red_block"]});
+    std::fs::write(&poses, format!("{line}\n")).unwrap();
+    let report = stack(&server, 0, Some(poses)).unwrap();
+    let (across, above) = red_on_yellow(&server);
+    assert!(
+        report.success && across < 0.01 && (above - 0.05).abs() < 0.003,
+        "the red block {across:.4} m across and {above:.4} m above the yellow one; {:?}",
+        report.verdict
+    );
+}
+
+/// A pose line that is not a pose is refused before the robot moves, with its line.
+#[test]
+fn a_pose_line_that_is_no_pose_is_refused_with_its_line_before_the_robot_moves() {
+    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let server = server("bad-poses");
+    let poses = std::env::temp_dir().join(format!("taskmap-fci-bad-poses-{}.jsonl", std::process::id()));
+    let good = r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025, 1, 0, 0, 0]}"#;
+    for (bad, says) in [
+        (r#"{"t": 0.0, "body": "blue_block", "pose": [0.5, 0.0, 0.025, 1, 0, 0, 0]}"#, "no object body `blue_block`"),
+        (r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025]}"#, "expected"),
+        (r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025, 2, 0, 0, 0]}"#, "unit quaternion"),
+    ] {
+        std::fs::write(&poses, format!("{good}\n{bad}\n")).unwrap();
+        let e = stack(&server, 0, Some(poses.clone())).expect_err("refused").to_string();
+        assert!(e.contains("line 2") && e.contains(says), "{e}");
     }
 }
 
@@ -228,7 +277,7 @@ fn a_control_cycle_on_the_robots_loop_allocates_nothing() {
     let robot = Robot::new(&server.address(), RealtimeConfig::Ignore).unwrap();
     let control = robot.start_torque_control().unwrap();
     let (mut plant, first) =
-        RobotLoop::start(control, "test".into(), 20_000, (None, None)).unwrap();
+        RobotLoop::start(control, "test".into(), 20_000, Default::default()).unwrap();
     session.measured(&joints(&first.q), &joints(&first.dq));
     while session.phase() != orbit || session.phases().len() <= orbit {
         assert!(session.ended().is_none(), "ended before `orbit`");

@@ -216,6 +216,21 @@ impl MujocoWorld {
         })
     }
 
+    /// Where the arm's first joint is in the world, and an upper bound of how far the tool
+    /// centre can get from it: the links' lengths from there to the hand and the tool
+    /// centre's offset, end to end (the triangle inequality along the chain).
+    pub fn reach(&self) -> (Vector3<f64>, f64) {
+        let model = self.data.model();
+        let joint = model.dof_jntid()[self.arm.qvel[0]] as usize;
+        let first = model.jnt_bodyid()[joint] as usize;
+        let a = self.data.xanchor()[joint];
+        let norm = |v: [f64; 3]| Vector3::from(v).norm();
+        let after_first = self.arm.links.iter().skip_while(|&&b| b != first).skip(1);
+        let links: f64 = after_first.map(|&b| norm(model.body_pos()[b])).sum();
+        let reach = norm(model.jnt_pos()[joint]) + links + self.arm.tcp().norm();
+        (Vector3::new(a[0], a[1], a[2]), reach)
+    }
+
     /// Puts free body `b` at `pose`, at rest (nothing when it has no free joint).
     pub fn place_free_body(&mut self, b: usize, pose: &Isometry3<f64>) {
         let model = self.data.model();

@@ -18,6 +18,13 @@ pub trait Plant {
     /// passed (s), by the plant's own clock.
     fn advance(&mut self, world: &mut MujocoWorld, tau: &Joints) -> Result<f64, PlantError>;
 
+    /// Brings what the plant observes of the world up to date before a step uses it (objects
+    /// seen by a tracker); a simulator's world is up to date already.
+    fn observe(&mut self, world: &mut MujocoWorld) -> Result<(), PlantError> {
+        let _ = world;
+        Ok(())
+    }
+
     /// Commands the gripper to `state` (the description's open or closed command and the
     /// opening it reaches).
     fn grip(&mut self, world: &mut MujocoWorld, state: GripperState);

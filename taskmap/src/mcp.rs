@@ -34,6 +34,18 @@ pub struct McpArgs {
     /// Do not render videos.
     #[arg(long)]
     pub no_video: bool,
+    /// Execute on a Franka over its network interface (FCI) at HOST[:PORT] instead of
+    /// simulating (docs/fci.md). A client cannot answer the prompt before motion, so this
+    /// needs --yes: the operator's consent to every run a client asks for, whose plan is
+    /// printed on the server's stderr.
+    #[arg(long, value_name = "HOST[:PORT]", requires = "yes")]
+    pub fci: Option<String>,
+    /// With --fci: run without a real-time kernel and scheduling priority (a simulator).
+    #[arg(long, requires = "fci")]
+    pub no_realtime: bool,
+    /// With --fci: move the robot for each execution without asking.
+    #[arg(long, requires = "fci")]
+    pub yes: bool,
 }
 
 /// The server's state.
@@ -264,7 +276,7 @@ impl Server {
     }
 
     #[tool(
-        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated robot (`robot`, default the Panda). Refuses a topology with a relation the robot cannot act on. Returns the report summary (success and the verdict's reasons, phases with times and completion, failure) and where the report, residual plot and video were written."
+        description = "Validates a Semantic Topology and, only if it is valid, executes it in MuJoCo on the simulated robot (`robot`, default the Panda), or on the Franka the server was started for (`taskmap mcp --fci`). Refuses a topology with a relation the robot cannot act on. Returns the report summary (success and the verdict's reasons, phases with times and completion, failure) and where the report, residual plot and video were written."
     )]
     async fn execute_topology(
         &self,
@@ -316,9 +328,24 @@ impl Server {
         let simulator = self.simulator.clone();
         let out = dir.clone();
         let (progress, forwarded) = progress_channel(&context);
+        let robot_at = self.args.fci.clone().map(|address| fci::drive::Connection {
+            address,
+            realtime: !self.args.no_realtime,
+            pause: None,
+            poses: None,
+        });
         let job = tokio::task::spawn_blocking(move || {
             let _one_at_a_time = simulator.lock().unwrap_or_else(|p| p.into_inner());
-            execute(&typed, &c, &xml, &options, &out, &progress)
+            match &robot_at {
+                None => execute(&typed, &c, &xml, &options, &out, &progress).map_err(|e| e.to_string()),
+                Some(connection) => {
+                    fci::drive::run((&typed, &c, &xml), &options, connection, Some(&out), |plan| {
+                        eprint!("{plan}");
+                        true
+                    })
+                    .map_err(|e| e.to_string())
+                }
+            }
         });
         // The run stops itself at the limit; the margin covers waiting for the simulator.
         let report = match tokio::time::timeout(limit * 2 + Duration::from_secs(5), job).await {
@@ -329,7 +356,7 @@ impl Server {
                     None,
                 ));
             }
-            Ok(Ok(Err(e))) => return refused(e.to_string()),
+            Ok(Ok(Err(e))) => return refused(e),
             Ok(Ok(Ok(r))) => r,
         };
         // Every progress notification goes out before the result.

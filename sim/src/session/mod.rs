@@ -19,6 +19,7 @@ mod gripper;
 mod guard;
 mod load;
 mod options;
+mod preflight;
 mod recorder;
 mod scene;
 mod support;
@@ -286,6 +287,15 @@ impl<'a> Session<'a> {
         };
         if self.ended.is_some() {
             return Ok(stepped);
+        }
+        if plant.observe(&mut self.mj).is_err() {
+            // The plant keeps the cause for its report.
+            self.lost_plant();
+            stepped.ended = self.ended;
+            return Ok(stepped);
+        }
+        if !plant.moves_objects() {
+            self.carry_held();
         }
         self.estimate.update(self.time, &self.mj);
         if self.entering {

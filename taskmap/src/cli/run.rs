@@ -67,12 +67,21 @@ pub struct RunArgs {
     #[arg(long, requires = "fci")]
     no_realtime: bool,
     /// With --fci: move without asking (the plan is still printed).
-    #[arg(long, requires = "fci")]
+    #[arg(long, requires = "fci", conflicts_with = "dry_run")]
     yes: bool,
+    /// With --fci: connect, check every phase against the robot's state, print the plan and
+    /// stop without moving.
+    #[arg(long, requires = "fci")]
+    dry_run: bool,
     /// With --fci: pause the control loop for SECONDS at TIME (s on the robot's clock), to
     /// see the robot end a motion nobody answers (it aborts after 20 lost cycles).
     #[arg(long, value_name = "SECONDS@TIME", requires = "fci", value_parser = pause)]
     pause: Option<fci::robot_loop::Pause>,
+    /// With --fci: object poses from a JSON-lines file or stream (a FIFO a tracker writes),
+    /// one `{"t": SECONDS, "body": NAME, "pose": [x, y, z, qw, qx, qy, qz]}` per line; the
+    /// catalog's placement for the objects it does not name.
+    #[arg(long, value_name = "FILE", requires = "fci")]
+    poses: Option<PathBuf>,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -95,9 +104,8 @@ fn pause(text: &str) -> Result<fci::robot_loop::Pause, String> {
     Ok(fci::robot_loop::Pause { at, seconds })
 }
 
-/// Prints the plan and asks before the robot moves, unless `yes`.
-fn confirmed(plan: &fci::drive::Plan, yes: bool) -> bool {
-    eprint!("{plan}");
+/// Asks before the robot moves, unless `yes`.
+fn confirmed(yes: bool) -> bool {
     if yes {
         return true;
     }
@@ -281,17 +289,25 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
             address,
             realtime: !a.no_realtime,
             pause: a.pause,
+            poses: a.poses,
         };
-        let yes = a.yes;
+        let (yes, dry_run) = (a.yes, a.dry_run);
         let ran = fci::drive::run(
             (&typed, &catalog, &xml),
             &options,
             &connection,
             Some(&a.out),
-            |plan| confirmed(plan, yes),
+            |plan| {
+                eprint!("{plan}");
+                !dry_run && confirmed(yes)
+            },
         );
         return match ran {
             Ok(report) => Ok(shown_report(&report, &a.out, a.format)),
+            Err(fci::drive::FciError::NotConfirmed) if dry_run => {
+                eprintln!("dry run: every phase grounds and every target is within reach; the robot did not move");
+                Ok(ExitCode::SUCCESS)
+            }
             Err(e @ (fci::drive::FciError::Refused(_) | fci::drive::FciError::NotConfirmed)) => {
                 eprintln!("{e}");
                 Ok(ExitCode::FAILURE)
