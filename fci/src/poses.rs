@@ -1,7 +1,7 @@
 //! Object poses from outside the robot: a JSON-lines file or stream (a FIFO a tracker
 //! writes into), one pose per line, `{"t": SECONDS, "body": NAME, "pose": [x, y, z, qw, qx, qy,
-//! qz]}`. A thread reads it; the loop takes the latest pose of each body without waiting (a
-//! pose being written is taken next cycle). A line that is not such a pose ends the run with
+//! qz]}`. A thread reads it; the loop places each body at its newest pose once, without
+//! waiting (a pose being written is taken next cycle). A line that is not such a pose ends the run with
 //! where and what, never a pose guessed.
 
 use std::io::BufRead;
@@ -23,16 +23,27 @@ const FIRST_WITHIN: Duration = Duration::from_secs(2);
 #[serde(deny_unknown_fields)]
 struct Line {
     /// When the pose was taken (s, the source's clock; kept for the user, not used).
-    #[allow(dead_code, reason = "a pose's time is the source's; the loop takes the latest")]
+    #[allow(
+        dead_code,
+        reason = "a pose's time is the source's; the loop takes the latest"
+    )]
     t: f64,
     body: String,
     pose: [f64; 7],
 }
 
+/// An object body the source may name, with its latest pose.
+struct Tracked {
+    body: usize,
+    name: String,
+    /// A pose read and not yet placed: each is placed once, so a pose the source gave long
+    /// ago does not put back an object the robot has moved since.
+    pose: Mutex<Option<Isometry3<f64>>>,
+}
+
 /// The latest pose of each object body, and what went wrong with the source.
 struct Latest {
-    /// (MuJoCo body, its name, its latest pose).
-    bodies: Vec<(usize, String, Mutex<Option<Isometry3<f64>>>)>,
+    bodies: Vec<Tracked>,
     failed: Mutex<Option<String>>,
     lines: Mutex<usize>,
     ended: Mutex<bool>,
@@ -53,8 +64,11 @@ impl PoseSource {
         let bodies = objects
             .iter()
             .filter_map(|name| {
-                let b = model.name_to_id(MjtObjBase::mjOBJ_BODY, name)?;
-                Some((b, name.clone(), Mutex::new(None)))
+                Some(Tracked {
+                    body: model.name_to_id(MjtObjBase::mjOBJ_BODY, name)?,
+                    name: name.clone(),
+                    pose: Mutex::new(None),
+                })
             })
             .collect();
         let latest = Arc::new(Latest {
@@ -86,7 +100,7 @@ impl PoseSource {
         lock(&self.latest.failed).clone()
     }
 
-    /// Puts every body with a pose where the source last saw it; gives why the source
+    /// Puts every body the source gave a new pose for where it saw it; gives why the source
     /// failed, if it did. Never waits for the reader.
     pub fn place(&self, world: &mut MujocoWorld) -> Result<(), String> {
         if let Ok(failed) = self.latest.failed.try_lock()
@@ -94,11 +108,11 @@ impl PoseSource {
         {
             return Err(why.clone());
         }
-        for (b, _, pose) in &self.latest.bodies {
-            if let Ok(pose) = pose.try_lock()
-                && let Some(p) = pose.as_ref()
+        for tracked in &self.latest.bodies {
+            if let Ok(mut pose) = tracked.pose.try_lock()
+                && let Some(p) = pose.take()
             {
-                world.place_free_body(*b, p);
+                world.place_free_body(tracked.body, &p);
             }
         }
         Ok(())
@@ -128,7 +142,7 @@ fn read(lines: impl BufRead, latest: &Latest, shown: &str) {
             .and_then(|text| pose_of(&text, latest));
         match parsed {
             Ok(None) => {}
-            Ok(Some((k, pose))) => *lock(&latest.bodies[k].2) = Some(pose),
+            Ok(Some((k, pose))) => *lock(&latest.bodies[k].pose) = Some(pose),
             Err(why) => {
                 *lock(&latest.failed) = Some(format!("--poses {shown} line {}: {why}", n + 1));
                 return;
@@ -144,14 +158,17 @@ fn pose_of(text: &str, latest: &Latest) -> Result<Option<(usize, Isometry3<f64>)
     if text.trim().is_empty() {
         return Ok(None);
     }
-    let line: Line = serde_json::from_str(text)
-        .map_err(|e| format!("{e} (expected {{\"t\": SECONDS, \"body\": NAME, \"pose\": [x, y, z, qw, qx, qy, qz]}})"))?;
+    let line: Line = serde_json::from_str(text).map_err(|e| {
+        format!(
+            "{e} (expected {{\"t\": SECONDS, \"body\": NAME, \"pose\": [x, y, z, qw, qx, qy, qz]}})"
+        )
+    })?;
     let k = latest
         .bodies
         .iter()
-        .position(|(_, name, _)| *name == line.body)
+        .position(|t| t.name == line.body)
         .ok_or_else(|| {
-            let names: Vec<&str> = latest.bodies.iter().map(|(_, n, _)| n.as_str()).collect();
+            let names: Vec<&str> = latest.bodies.iter().map(|t| t.name.as_str()).collect();
             format!(
                 "no object body `{}` in the scene (it has {})",
                 line.body,

@@ -77,7 +77,13 @@ fn stack(server: &Server, seed: u64, poses: Option<PathBuf>) -> Result<Report, F
         ..connection(server, None)
     };
     let out = std::env::temp_dir().join(format!("taskmap-fci-stack-run-{}-{seed}", server.port));
-    fci::drive::run((&typed, &catalog, &xml), &options(seed), &connection, Some(&out), |_| true)
+    fci::drive::run(
+        (&typed, &catalog, &xml),
+        &options(seed),
+        &connection,
+        Some(&out),
+        |_| true,
+    )
 }
 
 /// Whether the red block rests on the yellow one in the server's world: (across, above) m.
@@ -136,7 +142,8 @@ fn stacking_through_the_fci_puts_the_red_block_on_the_yellow_one_in_the_servers_
     let (typed, catalog, xml) = task("stacking", "stacking");
     for seed in 0..3 {
         let scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options(seed)).unwrap();
-        let dir = std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
+        let dir =
+            std::env::temp_dir().join(format!("taskmap-fci-stack-{}-{seed}", std::process::id()));
         let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
         let report = stack(&server, seed, None).unwrap();
         let (across, above) = red_on_yellow(&server);
@@ -153,7 +160,9 @@ fn stacking_through_the_fci_puts_the_red_block_on_the_yellow_one_in_the_servers_
 /// where it is, and the stacking still puts it on the yellow one.
 #[test]
 fn a_pose_file_tells_the_controller_where_the_block_really_is() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let (typed, catalog, xml) = task("stacking", "stacking");
     let mut scene = fci::franka_sim::Scene::of((&typed, &catalog, &xml), &options(0)).unwrap();
     let red = scene.placement.get_mut("red_block").expect("the red block");
@@ -161,7 +170,8 @@ fn a_pose_file_tells_the_controller_where_the_block_really_is() {
     let dir = std::env::temp_dir().join(format!("taskmap-fci-poses-{}", std::process::id()));
     let server = Server::start(&dir, Some(&scene)).unwrap_or_else(|e| panic!("{e}"));
     let poses = dir.join("poses.jsonl");
-    let line = serde_json::json!({"t": 0.0, "body": "red_block", "pose": scene.placement["red_block"]});
+    let line =
+        serde_json::json!({"t": 0.0, "body": "red_block", "pose": scene.placement["red_block"]});
     std::fs::write(&poses, format!("{line}\n")).unwrap();
     let report = stack(&server, 0, Some(poses)).unwrap();
     let (across, above) = red_on_yellow(&server);
@@ -175,17 +185,33 @@ fn a_pose_file_tells_the_controller_where_the_block_really_is() {
 /// A pose line that is not a pose is refused before the robot moves, with its line.
 #[test]
 fn a_pose_line_that_is_no_pose_is_refused_with_its_line_before_the_robot_moves() {
-    let _one = ONE_SERVER_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let _one = ONE_SERVER_AT_A_TIME
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
     let server = server("bad-poses");
-    let poses = std::env::temp_dir().join(format!("taskmap-fci-bad-poses-{}.jsonl", std::process::id()));
+    let poses = std::env::temp_dir().join(format!(
+        "taskmap-fci-bad-poses-{}.jsonl",
+        std::process::id()
+    ));
     let good = r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025, 1, 0, 0, 0]}"#;
     for (bad, says) in [
-        (r#"{"t": 0.0, "body": "blue_block", "pose": [0.5, 0.0, 0.025, 1, 0, 0, 0]}"#, "no object body `blue_block`"),
-        (r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025]}"#, "expected"),
-        (r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025, 2, 0, 0, 0]}"#, "unit quaternion"),
+        (
+            r#"{"t": 0.0, "body": "blue_block", "pose": [0.5, 0.0, 0.025, 1, 0, 0, 0]}"#,
+            "no object body `blue_block`",
+        ),
+        (
+            r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025]}"#,
+            "expected",
+        ),
+        (
+            r#"{"t": 0.0, "body": "red_block", "pose": [0.5, 0.0, 0.025, 2, 0, 0, 0]}"#,
+            "unit quaternion",
+        ),
     ] {
         std::fs::write(&poses, format!("{good}\n{bad}\n")).unwrap();
-        let e = stack(&server, 0, Some(poses.clone())).expect_err("refused").to_string();
+        let e = stack(&server, 0, Some(poses.clone()))
+            .expect_err("refused")
+            .to_string();
         assert!(e.contains("line 2") && e.contains(says), "{e}");
     }
 }

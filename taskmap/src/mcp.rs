@@ -337,14 +337,20 @@ impl Server {
         let job = tokio::task::spawn_blocking(move || {
             let _one_at_a_time = simulator.lock().unwrap_or_else(|p| p.into_inner());
             match &robot_at {
-                None => execute(&typed, &c, &xml, &options, &out, &progress).map_err(|e| e.to_string()),
-                Some(connection) => {
-                    fci::drive::run((&typed, &c, &xml), &options, connection, Some(&out), |plan| {
+                None => {
+                    execute(&typed, &c, &xml, &options, &out, &progress).map_err(|e| e.to_string())
+                }
+                Some(connection) => fci::drive::run(
+                    (&typed, &c, &xml),
+                    &options,
+                    connection,
+                    Some(&out),
+                    |plan| {
                         eprint!("{plan}");
                         true
-                    })
-                    .map_err(|e| e.to_string())
-                }
+                    },
+                )
+                .map_err(|e| e.to_string()),
             }
         });
         // The run stops itself at the limit; the margin covers waiting for the simulator.

@@ -632,3 +632,47 @@ fn every_scene_names_the_robot_s_hand_hand() {
         "{text}"
     );
 }
+
+/// On a robot, what cannot run is refused before anything connects, with every reason at
+/// once; the FCI's options need `--fci`, and an MCP server on a robot needs the operator's
+/// `--yes`.
+#[test]
+fn a_run_on_a_robot_refuses_what_cannot_run_before_connecting() {
+    let door = repo("examples/door_articulation.topology.json");
+    let o = taskmap(&[
+        "run",
+        &door,
+        "--scene",
+        "door_articulation",
+        "--robot",
+        "fr3",
+        "--fci",
+        "192.0.2.1",
+        "--fault",
+        "push:10@1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("refused before the robot moves"), "{e}");
+    assert!(e.contains("--fault push:10@1"), "{e}");
+    assert!(
+        e.contains("is articulated, and nothing measures its joints"),
+        "{e}"
+    );
+    let stacking = repo("examples/stacking.topology.json");
+    for args in [
+        vec![
+            "run",
+            &stacking,
+            "--scene",
+            "stacking",
+            "--poses",
+            "poses.jsonl",
+        ],
+        vec!["run", &stacking, "--scene", "stacking", "--dry-run"],
+        vec!["mcp", "--fci", "192.0.2.1"],
+    ] {
+        let o = taskmap(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+    }
+}

@@ -40,7 +40,11 @@ impl Session<'_> {
                 let g = leaf.grounded();
                 // A target the robot carries moves with it; one fixed in the world must be
                 // within reach of the shoulder.
-                if g.reference.body.as_deref().is_some_and(|b| self.mj.body(b).is_some()) {
+                if g.reference
+                    .body
+                    .as_deref()
+                    .is_some_and(|b| self.mj.body(b).is_some())
+                {
                     continue;
                 }
                 let Some((at, radius)) = extent(&g.reference, &self.mj) else {
@@ -87,6 +91,6 @@ fn extent(
         AnyPrimitive::Frame(f) => Some((f.position(), 0.0)),
         AnyPrimitive::Sphere(s) => Some((s.center(), s.radius())),
         AnyPrimitive::Circle(c) => Some((c.center(), c.radius())),
-        AnyPrimitive::Line(_) | AnyPrimitive::Plane(_) | AnyPrimitive::Direction(_) => None,
+        _ => None,
     }
 }

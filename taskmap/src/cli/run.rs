@@ -305,7 +305,9 @@ pub(super) fn command(a: RunArgs) -> Result<ExitCode, UsageError> {
         return match ran {
             Ok(report) => Ok(shown_report(&report, &a.out, a.format)),
             Err(fci::drive::FciError::NotConfirmed) if dry_run => {
-                eprintln!("dry run: every phase grounds and every target is within reach; the robot did not move");
+                eprintln!(
+                    "dry run: every phase grounds and every target is within reach; the robot did not move"
+                );
                 Ok(ExitCode::SUCCESS)
             }
             Err(e @ (fci::drive::FciError::Refused(_) | fci::drive::FciError::NotConfirmed)) => {
