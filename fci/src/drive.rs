@@ -14,6 +14,7 @@ use sim::session::{RunError, RunOptions, Session};
 use crate::franka_hand::FrankaHand;
 use crate::poses::PoseSource;
 use crate::robot_loop::{Pause, Peripherals, RobotLoop, describe, joints};
+use crate::served_model;
 
 /// Where the robot is and how its loop runs.
 #[derive(Clone, Debug)]
@@ -151,7 +152,12 @@ pub fn run(
     };
     let mut session = Session::new(typed, catalog, scene_xml, &video_off, out)?;
     session.measured(&joints(&state.q), &joints(&state.dq));
-    let problems = session.preflight();
+    let mut problems = session.preflight();
+    let served = robot.robot_model().map_err(|e| robot_error(describe(&e)))?;
+    problems.extend(served_model::disagreements(
+        &served,
+        &hinge_ranges(&session, options),
+    ));
     if !problems.is_empty() {
         return Err(FciError::Refused(problems));
     }
@@ -231,4 +237,19 @@ pub fn run(
         let _ = robot.stop();
     }
     Ok(finished?.0)
+}
+
+/// The controller's hinge ranges, joint order, from the model it compiled.
+fn hinge_ranges(session: &Session, options: &RunOptions) -> Vec<(String, f64, f64)> {
+    let model = session.data().model();
+    let joints =
+        sim::robot::description(&options.robot).map_or_else(|_| Vec::new(), |d| d.joints.clone());
+    joints
+        .into_iter()
+        .filter_map(|name| {
+            let j = model.name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT, &name)?;
+            let [lo, hi] = model.jnt_range()[j];
+            Some((name, lo, hi))
+        })
+        .collect()
 }

@@ -31,3 +31,4 @@ pub mod franka_hand;
 pub mod franka_sim;
 pub mod poses;
 pub mod robot_loop;
+pub mod served_model;

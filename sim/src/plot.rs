@@ -79,11 +79,12 @@ fn hex((r, g, b): (u8, u8, u8)) -> String {
     format!("#{r:02x}{g:02x}{b:02x}")
 }
 
-/// Draws the plot of a run whose phases (name, start time) are `phases`; returns relation id
-/// → colour (hex), the legend also written on the image.
+/// Draws the plot of a run whose phases (name, start time) are `phases`, its time axis named
+/// by `clock`; returns relation id → colour (hex), the legend also written on the image.
 pub fn residuals(
     trace: &Trace,
     phases: &[(String, f64)],
+    clock: &str,
     path: &Path,
 ) -> Result<BTreeMap<String, String>, String> {
     register_font()?;
@@ -107,7 +108,7 @@ pub fn residuals(
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
-        .x_desc("simulated time (s)")
+        .x_desc(format!("{clock} (s)"))
         .y_desc("|x|  (SI: metres and radians)")
         .label_style((FONT, 16))
         .axis_desc_style((FONT, 18))

@@ -275,8 +275,13 @@ pub fn render(report: &Report, out: &std::path::Path) -> String {
             ));
         }
     }
+    let clock = if report.robot_loop.is_some() {
+        "on the robot"
+    } else {
+        "simulated"
+    };
     lines.push(format!(
-        "{} after {:.2} s simulated; report in {}",
+        "{} after {:.2} s {clock}; report in {}",
         report.verdict.line(),
         report.duration,
         out.display()

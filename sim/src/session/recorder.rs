@@ -308,8 +308,14 @@ impl Recorder {
             .iter()
             .map(|p| (p.name.clone(), p.start))
             .collect();
+        // A robot's run is timed by the robot's clock, not a simulator's.
+        let clock = if report.robot_loop.is_some() {
+            "the robot's time"
+        } else {
+            "simulated time"
+        };
         report.plot_legend =
-            crate::plot::residuals(&self.trace, &starts, &dir.join("residuals.png"))
+            crate::plot::residuals(&self.trace, &starts, clock, &dir.join("residuals.png"))
                 .map_err(|e| RunError::Io("residuals.png".into(), std::io::Error::other(e)))?;
         let names = |i: usize| {
             let r = &typed.relations[i];
