@@ -18,8 +18,11 @@ use std::time::{Duration, Instant};
 /// minutes for nothing the comparison needs.
 const TASKMAP: &str = env!("CARGO_BIN_EXE_taskmap");
 
-/// The sweep: four items, two a shard, cheap in a debug build (2-4 s each).
-const SWEEP: &str = "table reuse --seeds 2 --families stacking,circular_orbit";
+/// The sweep: four items, two a shard, 2-4 s each in the test build. The test requeues a
+/// shard while its second item runs, so an item must last long enough to be caught running:
+/// at the 1 ms step, optimised, one lasted 0.3 s and was done before the requeue came; a
+/// 0.1 ms step is ten times the steps of the same run.
+const SWEEP: &str = "table reuse --seeds 2 --families stacking,circular_orbit --timestep 0.0001";
 
 /// What the test runs: munge's and Slurm's daemons and clients.
 const PROGRAMS: [&str; 9] = [
