@@ -71,18 +71,6 @@ with open(sys.argv[1] + "/libmujoco.so.3.17.0", "wb") as f:
     f.write(data)
 PY
     rm -rf .deps/wheel
-
-fsim=.deps/franka-sim
-if [ ! -x "$fsim/venv/bin/run-franka-sim-server" ]; then
-    echo "setup: installing franka-sim 1.1.7 (PyPI) into $fsim/venv"
-    rm -rf "$fsim/venv"
-    python3 -m venv "$fsim/venv"
-    "$fsim/venv/bin/pip" install --quiet --disable-pip-version-check franka-sim==1.1.7
-fi
-if [ ! -e "$fsim/fr3.xml" ] || [ scripts/fr3_model.py -nt "$fsim/fr3.xml" ]; then
-    echo "setup: writing the FR3's model from franka-sim's URDF ($fsim/fr3.xml)"
-    "$fsim/venv/bin/python" scripts/fr3_model.py "$fsim/fr3.xml"
-fi
 fi
 ln -sf libmujoco.so.3.17.0 "$lib/libmujoco.so"
 
