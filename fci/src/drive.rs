@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use franka::{RealtimeConfig, Robot, RobotMode, RobotOptions};
 use semantics::catalog::Catalog;
 use semantics::validate::{TypedAction, TypedTopology};
-use sim::plant::Plant as _;
 use sim::report::Report;
 use sim::session::{RunError, RunOptions, Session};
 
@@ -113,9 +112,10 @@ pub fn refusals(typed: &TypedTopology, catalog: &Catalog, options: &RunOptions) 
 
 /// Runs `typed` on the robot `connection` names: refused with every reason at once before
 /// anything moves; otherwise connected, checked from the robot's state (its joint limits,
-/// every phase grounded, every target within reach: [`Session::preflight`]), shown to
-/// `confirm` (the run goes on only when it says so), then stepped on the robot's loop until the phases end or the loop does. The
-/// motion is ended in every case: finished when the phases finished, stopped otherwise.
+/// every phase grounded, every target within reach: [`Session::preflight`]; the model it
+/// serves: [`served_model`]; the poses read so far), shown to `confirm` (the run goes on only
+/// when it says so), then stepped on the robot's loop until the phases end or the loop does.
+/// The motion is ended in every case: finished when the phases finished, stopped otherwise.
 pub fn run(
     (typed, catalog, scene_xml): (&TypedTopology, &Catalog, &str),
     options: &RunOptions,
@@ -131,6 +131,9 @@ pub fn run(
         address: connection.address.clone(),
         cause,
     };
+    // `refusals` has read it already; a second read failing is a robot error all the same.
+    let description =
+        sim::robot::description(&options.robot).map_err(|e| robot_error(e.to_string()))?;
     let realtime = if connection.realtime {
         RealtimeConfig::Enforce
     } else {
@@ -156,23 +159,13 @@ pub fn run(
     let served = robot.robot_model().map_err(|e| robot_error(describe(&e)))?;
     problems.extend(served_model::disagreements(
         &served,
-        &hinge_ranges(&session, options),
+        &hinge_ranges(&session, &description.joints),
     ));
     if !problems.is_empty() {
         return Err(FciError::Refused(problems));
     }
-    let plan = Plan {
-        start: state.q,
-        phases: typed
-            .phases
-            .iter()
-            .map(|(name, active)| {
-                let ids = active.iter().map(|&i| typed.relations[i].id.clone());
-                (name.clone(), ids.collect())
-            })
-            .collect(),
-    };
-    if !confirm(&plan) {
+    let poses = pose_source(connection, catalog, &session)?;
+    if !confirm(&Plan::of(typed, state.q)) {
         return Err(FciError::NotConfirmed);
     }
     let grips = typed
@@ -181,36 +174,10 @@ pub fn run(
         .any(|r| matches!(r.action, TypedAction::Gripper(_)));
     // Connected before the motion starts: the loop must not wait for the hand.
     let hand = if grips {
-        let open = sim::robot::description(&options.robot)
-            .map_err(|e| robot_error(e.to_string()))?
-            .gripper
-            .open
-            .width;
-        Some((
-            FrankaHand::connect(&connection.address).map_err(robot_error)?,
-            open,
-        ))
+        let hand = FrankaHand::connect(&connection.address).map_err(robot_error)?;
+        Some((hand, description.gripper.open.width))
     } else {
         None
-    };
-    let poses = match &connection.poses {
-        None => None,
-        Some(path) => {
-            let objects: Vec<String> = catalog
-                .entities
-                .values()
-                .filter(|e| e.kind == semantics::catalog::EntityKind::Object)
-                .filter_map(|e| e.body.clone())
-                .collect();
-            let model = session.data().model();
-            let source = PoseSource::open(path, model, &objects)
-                .map_err(|why| FciError::Refused(vec![why]))?;
-            // What is wrong with the poses read so far is said before anything moves.
-            if let Some(why) = source.failure() {
-                return Err(FciError::Refused(vec![why]));
-            }
-            Some(source)
-        }
     };
     let control = robot
         .start_torque_control()
@@ -226,30 +193,61 @@ pub fn run(
         .map_err(|e| robot_error(describe(&e)))?;
     session.measured(&joints(&first.q), &joints(&first.dq));
     let finished = session.finish_on(&mut plant);
-    let aborted = plant.loop_report().and_then(|r| r.ended).is_some();
-    let ended = if aborted {
-        Err(())
-    } else {
-        plant.finish().map_err(|_| ())
-    };
-    if ended.is_err() {
+    let ended_cleanly = plant.ended().is_none() && plant.finish().is_ok();
+    if !ended_cleanly {
         // The motion ended badly or could not be finished: make sure nothing is applied.
         let _ = robot.stop();
     }
     Ok(finished?.0)
 }
 
-/// The controller's hinge ranges, joint order, from the model it compiled.
-fn hinge_ranges(session: &Session, options: &RunOptions) -> Vec<(String, f64, f64)> {
+impl Plan {
+    /// The plan of `typed` from the robot's joint positions `start`.
+    fn of(typed: &TypedTopology, start: [f64; 7]) -> Plan {
+        let phases = typed.phases.iter().map(|(name, active)| {
+            let ids = active.iter().map(|&i| typed.relations[i].id.clone());
+            (name.clone(), ids.collect())
+        });
+        Plan {
+            start,
+            phases: phases.collect(),
+        }
+    }
+}
+
+/// The object poses `connection` names a source of, refused when what was read of it so far
+/// is wrong.
+fn pose_source(
+    connection: &Connection,
+    catalog: &Catalog,
+    session: &Session,
+) -> Result<Option<PoseSource>, FciError> {
+    let Some(path) = &connection.poses else {
+        return Ok(None);
+    };
+    let objects: Vec<String> = catalog
+        .entities
+        .values()
+        .filter(|e| e.kind == semantics::catalog::EntityKind::Object)
+        .filter_map(|e| e.body.clone())
+        .collect();
+    let source = PoseSource::open(path, session.data().model(), &objects)
+        .map_err(|why| FciError::Refused(vec![why]))?;
+    match source.failure() {
+        Some(why) => Err(FciError::Refused(vec![why])),
+        None => Ok(Some(source)),
+    }
+}
+
+/// The controller's hinge ranges of `joints`, in order, from the model it compiled.
+fn hinge_ranges(session: &Session, joints: &[String]) -> Vec<(String, f64, f64)> {
     let model = session.data().model();
-    let joints =
-        sim::robot::description(&options.robot).map_or_else(|_| Vec::new(), |d| d.joints.clone());
     joints
-        .into_iter()
+        .iter()
         .filter_map(|name| {
-            let j = model.name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT, &name)?;
+            let j = model.name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_JOINT, name)?;
             let [lo, hi] = model.jnt_range()[j];
-            Some((name, lo, hi))
+            Some((name.clone(), lo, hi))
         })
         .collect()
 }

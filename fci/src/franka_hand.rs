@@ -125,12 +125,10 @@ impl FrankaHand {
         self.grasped.load(Ordering::Relaxed)
     }
 
-    /// What went wrong with the hand, if anything did.
+    /// What went wrong with the hand, if anything did; never waits for its threads (a
+    /// failure being written is seen next cycle).
     pub fn failure(&self) -> Option<String> {
-        self.failed
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .clone()
+        self.failed.try_lock().ok().and_then(|f| f.clone())
     }
 }
 

@@ -96,8 +96,17 @@ impl<'r> RobotLoop<'r> {
         self.control.write_once(&last).map_err(|e| self.end(&e))
     }
 
+    /// How the loop ended, when something other than the task ended it.
+    pub fn ended(&self) -> Option<&str> {
+        self.ended.as_deref()
+    }
+
     fn end(&mut self, e: &FrankaError) -> PlantError {
-        let cause = describe(e);
+        self.fail(describe(e))
+    }
+
+    /// The loop ends for `cause`, which its report names.
+    fn fail(&mut self, cause: String) -> PlantError {
         self.ended = Some(cause.clone());
         PlantError(cause)
     }
@@ -145,13 +154,7 @@ pub fn joints(values: &[f64; 7]) -> Joints {
 
 impl Plant for RobotLoop<'_> {
     fn advance(&mut self, world: &mut MujocoWorld, tau: &Joints) -> Result<f64, PlantError> {
-        let command = match self.command(world, tau) {
-            Ok(command) => command,
-            Err(cause) => {
-                self.ended = Some(cause.clone());
-                return Err(PlantError(cause));
-            }
-        };
+        let command = self.command(world, tau).map_err(|cause| self.fail(cause))?;
         self.pause_if_due();
         self.control
             .write_once(&Torques::new(command))
@@ -171,13 +174,14 @@ impl Plant for RobotLoop<'_> {
     }
 
     fn observe(&mut self, world: &mut MujocoWorld) -> Result<(), PlantError> {
+        // A hand that refused a command or lost its state ends the run, as the arm's would.
+        if let Some(why) = self.hand.as_ref().and_then(FrankaHand::failure) {
+            return Err(self.fail(why));
+        }
         let Some(poses) = &self.poses else {
             return Ok(());
         };
-        poses.place(world).map_err(|why| {
-            self.ended = Some(why.clone());
-            PlantError(why)
-        })
+        poses.place(world).map_err(|why| self.fail(why))
     }
 
     fn grip(&mut self, _: &mut MujocoWorld, state: GripperState) {
