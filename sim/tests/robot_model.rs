@@ -153,6 +153,20 @@ fn the_panda_resolves_with_its_hand_past_seven_joints() {
     assert!((18.0..25.0).contains(&summary.mass), "{}", summary.mass);
 }
 
+/// A random posture 0.05 rad inside the joint limits (within ±3 rad).
+fn within_limits(
+    limits: &runtime::robot::JointLimits,
+    rng: &mut relations_core::sample::Sampler,
+) -> runtime::robot::Joints {
+    runtime::robot::Joints::from_fn(|i, _| {
+        let (lo, hi) = (
+            limits.position_min[i].max(-3.0),
+            limits.position_max[i].min(3.0),
+        );
+        rng.uniform(lo + 0.05, hi - 0.05)
+    })
+}
+
 /// Every shipped arm's chain, as the controller reads it from the compiled model, against
 /// MuJoCo's own `mj_jac` for every link at random states.
 #[test]
@@ -168,13 +182,7 @@ fn every_shipped_arm_s_chain_is_mujoco_s_kinematics() {
         let links = mj.arm.chain.names().to_vec();
         let mut rng = Sampler::new(17);
         for _ in 0..20 {
-            let q = Joints::from_fn(|i, _| {
-                let (lo, hi) = (
-                    limits.position_min[i].max(-3.0),
-                    limits.position_max[i].min(3.0),
-                );
-                rng.uniform(lo + 0.05, hi - 0.05)
-            });
+            let q = within_limits(&limits, &mut rng);
             mj.set_state(&q, &Joints::zeros());
             for (b, link) in links.iter().enumerate() {
                 let body = BodyId(b);
@@ -203,13 +211,7 @@ fn every_shipped_arm_s_gravity_torque_is_mujoco_s_bias_at_rest() {
         let limits = mj.limits().clone();
         let mut rng = Sampler::new(23);
         for _ in 0..20 {
-            let q = Joints::from_fn(|i, _| {
-                let (lo, hi) = (
-                    limits.position_min[i].max(-3.0),
-                    limits.position_max[i].min(3.0),
-                );
-                rng.uniform(lo + 0.05, hi - 0.05)
-            });
+            let q = within_limits(&limits, &mut rng);
             mj.set_state(&q, &Joints::zeros());
             let ours = mj.gravity_torque();
             let bias = mj.data.qfrc_bias();

@@ -333,8 +333,8 @@ impl<'a> Session<'a> {
         self.time += elapsed;
         self.steps += 1;
         let free = self.activation.hangs_free(&self.controller);
-        self.weighing
-            .sample(&self.mj, self.controller.dt, self.time, free);
+        // The period the plant measured: a robot's state may come two periods late.
+        self.weighing.sample(&self.mj, elapsed, self.time, free);
         if !plant.moves_objects() {
             self.carry_held();
         }
