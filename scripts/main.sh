@@ -5,7 +5,7 @@
 # E2 tables into out/e2/. Exits non-zero if the run fails or an E2 threshold is missed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh run
 # Without the default feature `viewer` (`run --view`): the main job watches nothing live, and the
 # viewer's GUI stack is a third of the build. The video needs only the offscreen renderer.
 cargo build --release --locked -p taskmap --no-default-features

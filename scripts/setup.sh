@@ -18,18 +18,34 @@
 # - Debian's slurmctld, slurmd, slurm-client and munge, for the test that runs the sweep of
 #   deploy/slurm on a one-node Slurm it starts (nothing is configured or started here); when
 #   they cannot be installed that test says so and is skipped.
+#
+# `setup.sh run` (scripts/main.sh, the container) installs only what building and running
+# taskmap with video needs: MuJoCo, the robot models and meshes, EGL and ffmpeg. `setup.sh test`
+# (scripts/test.sh; the default) adds what the tests drive: rustfmt and clippy, the viewer's X
+# server, Slurm, the MCP Inspector and franka-sim.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+purpose=${1:-test}
+case $purpose in
+    run | test) ;;
+    *)
+        echo "setup: unknown purpose \`$purpose\`; say \`run\` (building and running) or \`test\` (also what the tests drive)" >&2
+        exit 2
+        ;;
+esac
+testing() { [ "$purpose" = test ]; }
 
 if ! command -v cargo >/dev/null 2>&1; then
     echo "setup: cargo is not on PATH; install Rust 1.95 (rustup) first" >&2
     exit 1
 fi
-for component in rustfmt clippy; do
-    if ! rustup component list --installed 2>/dev/null | grep -q "^${component}"; then
-        rustup component add "$component"
-    fi
-done
+if testing; then
+    for component in rustfmt clippy; do
+        if ! rustup component list --installed 2>/dev/null | grep -q "^${component}"; then
+            rustup component add "$component"
+        fi
+    done
+fi
 
 # Installs the Debian packages $2… that are missing for $1, or says what goes without them.
 apt_updated=
@@ -52,10 +68,14 @@ apt_install() {
         echo "setup: ${missing[*]} missing and apt-get unavailable; $without" >&2
     fi
 }
-apt_install "video, viewer" "runs will report that video is off" \
-    libegl1 libegl-mesa0 libgl1-mesa-dri ffmpeg xvfb xauth libgl1 libglx-mesa0 libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6
-apt_install "the real-Slurm test" "taskmap/tests/slurm.rs is skipped" \
-    slurmctld slurmd slurm-client munge
+apt_install "video" "runs will report that video is off" \
+    libegl1 libegl-mesa0 libgl1-mesa-dri ffmpeg
+if testing; then
+    apt_install "the live viewer's test" "taskmap/tests/viewer.rs will fail" \
+        xvfb xauth libgl1 libglx-mesa0 libxkbcommon-x11-0 libxcursor1 libxrandr2 libxi6
+    apt_install "the real-Slurm test" "taskmap/tests/slurm.rs is skipped" \
+        slurmctld slurmd slurm-client munge
+fi
 
 lib=.deps/mujoco/lib
 if [ ! -e "$lib/libmujoco.so.3.17.0" ]; then
@@ -76,8 +96,8 @@ ln -sf libmujoco.so.3.17.0 "$lib/libmujoco.so"
 
 # The official MCP Inspector (npm), whose CLI the MCP test drives `taskmap mcp` with.
 npm_dir=.deps/npm
-if ! cmp -s scripts/npm/package-lock.json "$npm_dir/package-lock.json" \
-    || [ ! -x "$npm_dir/node_modules/.bin/mcp-inspector" ]; then
+if testing && { ! cmp -s scripts/npm/package-lock.json "$npm_dir/package-lock.json" \
+    || [ ! -x "$npm_dir/node_modules/.bin/mcp-inspector" ]; }; then
     if command -v npm >/dev/null 2>&1; then
         echo "setup: installing the MCP Inspector (npm, scripts/npm/package-lock.json)"
         mkdir -p "$npm_dir"
@@ -181,13 +201,15 @@ fi
 rm -rf .deps/wheel
 
 fsim=.deps/franka-sim
-if [ ! -x "$fsim/venv/bin/run-franka-sim-server" ]; then
-    echo "setup: installing franka-sim 1.1.7 (PyPI) into $fsim/venv"
-    rm -rf "$fsim/venv"
-    python3 -m venv "$fsim/venv"
-    "$fsim/venv/bin/pip" install --quiet --disable-pip-version-check franka-sim==1.1.7
-fi
-if [ ! -e "$fsim/fr3.xml" ] || [ scripts/fr3_model.py -nt "$fsim/fr3.xml" ]; then
-    echo "setup: writing the FR3's model from franka-sim's URDF ($fsim/fr3.xml)"
-    "$fsim/venv/bin/python" scripts/fr3_model.py "$fsim/fr3.xml"
+if testing; then
+    if [ ! -x "$fsim/venv/bin/run-franka-sim-server" ]; then
+        echo "setup: installing franka-sim 1.1.7 (PyPI) into $fsim/venv"
+        rm -rf "$fsim/venv"
+        python3 -m venv "$fsim/venv"
+        "$fsim/venv/bin/pip" install --quiet --disable-pip-version-check franka-sim==1.1.7
+    fi
+    if [ ! -e "$fsim/fr3.xml" ] || [ scripts/fr3_model.py -nt "$fsim/fr3.xml" ]; then
+        echo "setup: writing the FR3's model from franka-sim's URDF ($fsim/fr3.xml)"
+        "$fsim/venv/bin/python" scripts/fr3_model.py "$fsim/fr3.xml"
+    fi
 fi

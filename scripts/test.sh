@@ -4,14 +4,14 @@
 # built with warnings as errors. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh test
 cargo fmt --all --check
 cargo clippy --locked --workspace --all-targets -- -D warnings
-# The binary without the live viewer (as scripts/main.sh builds it), with its test of --view.
-cargo clippy --locked -p taskmap --no-default-features --all-targets -- -D warnings
+# Without default features: sim without the live viewer (as scripts/main.sh builds the
+# binary; sim is the only code that differs, and checking the whole binary again took 46 s),
+# and E2 and the form/step benchmarks, which build without MuJoCo.
+cargo clippy --locked -p sim -p experiments --no-default-features --all-targets -- -D warnings
 # CI=true makes insta fail on a changed snapshot instead of writing a new one.
 CI=true cargo test --locked --workspace
-# E2 and the form/step benchmarks build without MuJoCo.
-cargo check --locked -p experiments --no-default-features
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps
 echo "all tests passed"

@@ -1,6 +1,6 @@
 //! However malformed a model's reply, checking and scoring it returns findings and never
 //! panics, and a typed topology comes out only when the validator accepts the topology.
-//! `PROPTEST_CASES=100000 cargo test --release -p planner --test fuzz` runs it longer.
+//! `PROPTEST_CASES=100000 cargo test --release -p planner --test integration fuzz::` runs it longer.
 
 use planner::e1::score::score_item;
 use planner::e1::suite::Suite;

@@ -1,6 +1,6 @@
 //! Whatever the bytes, validation returns diagnostics and never panics: arbitrary JSON,
 //! arbitrary text, and valid topologies with random parts replaced or removed.
-//! `PROPTEST_CASES=100000 cargo test -p runtime --test fuzz --release` runs it longer.
+//! `PROPTEST_CASES=100000 cargo test --release -p semantics --test integration fuzz::` runs it longer.
 
 use proptest::prelude::*;
 use semantics::catalog::Catalog;

@@ -7,8 +7,8 @@
 //!   repository, and every chapter is in `docs/SUMMARY.md`;
 //! - the README stays a front door (at most 150 lines).
 //!
-//! `TASKMAP_UPDATE_DOCS=1 cargo test -p taskmap --test docs current` rewrites the generated
-//! pages.
+//! `TASKMAP_UPDATE_DOCS=1 cargo test -p taskmap --test integration current` rewrites the
+//! generated pages.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Component, Path, PathBuf};
@@ -17,7 +17,7 @@ use std::process::Command;
 use clap::CommandFactory;
 
 // Only the two tests that write, so the link checks do not read pages being rewritten.
-const REGENERATE: &str = "TASKMAP_UPDATE_DOCS=1 cargo test -p taskmap --test docs current";
+const REGENERATE: &str = "TASKMAP_UPDATE_DOCS=1 cargo test -p taskmap --test integration current";
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -1,7 +1,7 @@
 //! The layering ARCHITECTURE.md draws is the one Cargo builds: the workspace crates'
 //! dependencies (from `cargo metadata`) point one way, the planner needs no controller or
-//! simulator, only what compiles `.rel` files depends on the compiler, and within each crate
-//! no two source files import each other.
+//! simulator, only what compiles `.rel` files depends on the compiler, within each crate no
+//! two source files import each other, and every file in a `tests` folder is compiled.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -10,8 +10,8 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Each workspace crate's normal (not dev or build) dependencies on workspace crates.
-fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
+/// `cargo metadata` of the workspace's own packages.
+fn metadata() -> serde_json::Value {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = std::process::Command::new(cargo)
         .args([
@@ -29,10 +29,17 @@ fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    meta["packages"]
-        .as_array()
-        .unwrap()
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn packages(meta: &serde_json::Value) -> &[serde_json::Value] {
+    meta["packages"].as_array().unwrap()
+}
+
+/// Each workspace crate's normal (not dev or build) dependencies on workspace crates.
+fn workspace_dependencies() -> BTreeMap<String, BTreeSet<String>> {
+    let meta = metadata();
+    packages(&meta)
         .iter()
         .map(|p| {
             let deps = p["dependencies"]
@@ -218,4 +225,51 @@ fn no_two_source_files_of_a_crate_import_each_other() {
         }
     }
     assert!(pairs.is_empty(), "files that import each other: {pairs:#?}");
+}
+
+/// The modules a test binary's root declares (`mod stacking;`).
+fn declared_modules(root_file: &Path) -> BTreeSet<String> {
+    std::fs::read_to_string(root_file)
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mod ")?.strip_suffix(';'))
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn every_file_in_a_tests_folder_is_compiled() {
+    // The crates list their test binaries (`autotests = false`), so a file that is neither a
+    // binary nor a module of one would never run, silently.
+    let meta = metadata();
+    let mut stray = Vec::new();
+    for package in packages(&meta) {
+        let manifest = PathBuf::from(package["manifest_path"].as_str().unwrap());
+        let tests = manifest.parent().unwrap().join("tests");
+        let Ok(entries) = std::fs::read_dir(&tests) else {
+            continue;
+        };
+        let roots: Vec<PathBuf> = package["targets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["kind"].as_array().unwrap().iter().any(|k| k == "test"))
+            .map(|t| PathBuf::from(t["src_path"].as_str().unwrap()))
+            .collect();
+        let modules: BTreeSet<String> = roots.iter().flat_map(|r| declared_modules(r)).collect();
+        for entry in entries {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "rs") || roots.contains(&path) {
+                continue;
+            }
+            let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+            if !modules.contains(&stem) {
+                stray.push(path.display().to_string());
+            }
+        }
+    }
+    assert!(
+        stray.is_empty(),
+        "test files no test binary compiles (add `mod …;` to the crate's tests/main.rs): {stray:#?}"
+    );
 }

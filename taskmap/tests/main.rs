@@ -1,0 +1,16 @@
+//! The crate's integration tests as one binary: each file beside this one is a module, so
+//! they are linked once, not once a file, and run side by side. A file with a process-wide
+//! setting of its own (a counting allocator) stays a binary of its own (`Cargo.toml`).
+
+mod bench;
+mod cli;
+mod deploy;
+mod docs;
+mod faults;
+mod forms_check;
+mod inspector;
+mod language;
+mod mcp;
+mod shard;
+mod slurm;
+mod viewer;
