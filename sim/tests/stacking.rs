@@ -35,8 +35,11 @@ fn the_red_block_ends_on_the_yellow_block() {
             &typed,
             &catalog,
             &xml,
+            // Where the blocks end is the question here; the video is the 2 ms test's, below
+            // (five renders in software GL were most of this test's time).
             &RunOptions {
                 seed,
+                video: false,
                 ..Default::default()
             },
             Some(&out),

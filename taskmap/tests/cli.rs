@@ -477,6 +477,9 @@ fn e2_invariance_takes_its_configurations_from_executions() {
         "stacking",
         "--out",
         run_dir.to_str().unwrap(),
+        // The run's report is the question, not its video: a small one renders quickly.
+        "--video-size",
+        "320x180",
         "--format",
         "json",
     ]);
