@@ -4,7 +4,7 @@
 # built with warnings as errors. Exits non-zero on the first failure.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh run tools
+bash scripts/setup.sh run lint
 # What only the tests drive (apt, pip, npm: the network's time more than the CPU's) installs
 # while clippy compiles; the tests wait for it.
 drive_log=$(mktemp)
@@ -15,18 +15,14 @@ cargo clippy --locked --workspace --all-targets -- -D warnings
 # Without default features: sim without the live viewer (as scripts/main.sh builds the
 # binary; sim is the only code that differs, and checking the whole binary again took 46 s),
 # and E2 and the form/step benchmarks, which build without MuJoCo.
-cargo clippy --locked -p sim -p experiments --no-default-features -- -D warnings
+cargo clippy --locked -p sim -p experiments --no-default-features --all-targets -- -D warnings
 if ! wait "$drive"; then
     cat "$drive_log" >&2
     echo "setup drive failed" >&2
     exit 1
 fi
 cat "$drive_log"
-# CI=true makes insta fail on a changed snapshot instead of writing a new one. nextest runs the
-# tests of every binary side by side (.config/nextest.toml keeps the FCI's real-time tests
-# alone); it does not run doc tests, which cargo then does.
-export CI=true
-PATH="$PWD/.deps/nextest:$PATH" cargo nextest run --locked --workspace
-cargo test --locked --workspace --doc
+# CI=true makes insta fail on a changed snapshot instead of writing a new one.
+CI=true cargo test --locked --workspace
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps
 echo "all tests passed"
