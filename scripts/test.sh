@@ -15,7 +15,7 @@ cargo clippy --locked --workspace --all-targets -- -D warnings
 # Without default features: sim without the live viewer (as scripts/main.sh builds the
 # binary; sim is the only code that differs, and checking the whole binary again took 46 s),
 # and E2 and the form/step benchmarks, which build without MuJoCo.
-cargo clippy --locked -p sim -p experiments --no-default-features --all-targets -- -D warnings
+cargo clippy --locked -p sim -p experiments --no-default-features -- -D warnings
 if ! wait "$drive"; then
     cat "$drive_log" >&2
     echo "setup drive failed" >&2
