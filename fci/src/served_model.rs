@@ -6,46 +6,26 @@
 /// Ranges further apart than this (rad) disagree; URDFs print five decimals.
 const AGREE: f64 = 1e-3;
 
-/// The revolute joints of a URDF in document order: (name, lower, upper).
-pub fn revolute_ranges(urdf: &str) -> Vec<(String, f64, f64)> {
-    let mut out = Vec::new();
-    let mut rest = urdf;
-    while let Some(start) = rest.find("<joint ") {
-        let joint = &rest[start..];
-        let end = joint.find("</joint>").unwrap_or(joint.len());
-        let (body, after) = (&joint[..end], &joint[end..]);
-        rest = after;
-        let head_end = body.find('>').unwrap_or(body.len());
-        let head = &body[..head_end];
-        if attribute(head, "type") != Some("revolute") {
-            continue;
-        }
-        let Some(limit) = body.find("<limit").map(|i| &body[i..]) else {
-            continue;
-        };
-        let limit = &limit[..limit.find('>').unwrap_or(limit.len())];
-        let number = |name| attribute(limit, name).and_then(|v| v.parse::<f64>().ok());
-        if let (Some(name), Some(lower), Some(upper)) =
-            (attribute(head, "name"), number("lower"), number("upper"))
-        {
-            out.push((name.to_string(), lower, upper));
-        }
-    }
-    out
-}
-
-/// The value of `name="…"` in a tag's text.
-fn attribute<'t>(tag: &'t str, name: &str) -> Option<&'t str> {
-    let key = format!(" {name}=\"");
-    let start = tag.find(&key)? + key.len();
-    let len = tag[start..].find('"')?;
-    Some(&tag[start..start + len])
+/// The revolute joints of a URDF in document order: (name, lower, upper), read by urdf-rs
+/// (which franka-rs reads the served model with too).
+pub fn revolute_ranges(urdf: &str) -> Result<Vec<(String, f64, f64)>, String> {
+    let robot = urdf_rs::read_from_string(urdf)
+        .map_err(|e| format!("the robot serves a model that is no URDF urdf-rs reads: {e}"))?;
+    Ok(robot
+        .joints
+        .into_iter()
+        .filter(|j| j.joint_type == urdf_rs::JointType::Revolute)
+        .map(|j| (j.name, j.limit.lower, j.limit.upper))
+        .collect())
 }
 
 /// Where the served model's hinge ranges differ from the controller's (`ranges`, joint
 /// order, with each joint's name): one line per joint, or the counts when they differ.
 pub fn disagreements(urdf: &str, ranges: &[(String, f64, f64)]) -> Vec<String> {
-    let served = revolute_ranges(urdf);
+    let served = match revolute_ranges(urdf) {
+        Ok(served) => served,
+        Err(why) => return vec![why],
+    };
     if served.len() != ranges.len() {
         return vec![format!(
             "the robot serves a model with {} hinge joints; the description drives {}",
@@ -72,15 +52,15 @@ mod tests {
     use super::*;
 
     const URDF: &str = r#"<robot name="fr3">
-  <joint name="fr3_joint1" type="revolute"><limit effort="87.0" lower="-2.7501" upper="2.7501" velocity="2.62"/></joint>
-  <joint name="fr3_joint8" type="fixed"><origin xyz="0 0 0.107"/></joint>
-  <joint name="fr3_joint4" type="revolute"><limit effort="87.0" lower="-3.0481" upper="-0.1458" velocity="2.62"/></joint>
+  <joint name="fr3_joint1" type="revolute"><parent link="fr3_link0"/><child link="fr3_link1"/><limit effort="87.0" lower="-2.7501" upper="2.7501" velocity="2.62"/></joint>
+  <joint name="fr3_joint8" type="fixed"><parent link="fr3_link7"/><child link="fr3_link8"/><origin xyz="0 0 0.107"/></joint>
+  <joint name="fr3_joint4" type="revolute"><parent link="fr3_link3"/><child link="fr3_link4"/><limit effort="87.0" lower="-3.0481" upper="-0.1458" velocity="2.62"/></joint>
 </robot>"#;
 
     #[test]
     fn the_served_hinges_are_read_in_order_and_a_range_that_differs_is_named() {
         assert_eq!(
-            revolute_ranges(URDF),
+            revolute_ranges(URDF).unwrap(),
             vec![
                 ("fr3_joint1".to_string(), -2.7501, 2.7501),
                 ("fr3_joint4".to_string(), -3.0481, -0.1458)
@@ -100,5 +80,7 @@ mod tests {
         );
         let counted = disagreements(URDF, &ours(-0.1458)[..1]);
         assert!(counted[0].contains("2 hinge joints"), "{counted:?}");
+        let unread = disagreements("<robot", &ours(-0.1458));
+        assert!(unread[0].contains("no URDF"), "{unread:?}");
     }
 }
