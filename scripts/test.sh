@@ -18,10 +18,12 @@ cargo clippy --locked --workspace --all-targets -- -D warnings
 cargo clippy --locked -p sim -p experiments --no-default-features -- -D warnings
 if ! wait "$drive"; then
     cat "$drive_log" >&2
+    rm -f "$drive_log"
     echo "setup drive failed" >&2
     exit 1
 fi
 cat "$drive_log"
+rm -f "$drive_log"
 # CI=true makes insta fail on a changed snapshot instead of writing a new one.
 CI=true cargo test --locked --workspace
 RUSTDOCFLAGS="-D warnings" cargo doc --locked --workspace --no-deps
